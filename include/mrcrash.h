@@ -1,0 +1,515 @@
+/* mrcrash.h -- the whole public interface of mrcrash, an embeddable C99 library that simulates
+ * vehicle frontal crashes with lumped-parameter mass-spring-damper networks fitted with
+ * magneto-rheological absorbers (MRAs, Spencer's modified Bouc-Wen model). It is grouped by stage:
+ * versions and status codes; the MRA device; networks of primitive elements; generic ODE
+ * integrators; crash runs and their results; the paper's eight vehicle models; the weighted
+ * product method. Units are SI throughout (m, s, kg, N, V, J). Positions are measured along the
+ * crash direction, positive toward the barrier. An element joins node `a` (vehicle side) to node
+ * `b` (barrier side); its compression is d = x_a - x_b and its force f is positive in compression,
+ * acting as -f on `a` and +f on `b`. Every function returns an int status (MRC_OK = 0, failures
+ * negative) unless it is a free function or a name lookup; results come back through out-pointers
+ * and no struct crosses the boundary by value. Independent handles may be used from different
+ * threads at the same time; one handle must not be used by two threads at once. */
+#ifndef MRCRASH_H
+#define MRCRASH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------------------------------------
+ * Export macro, versions
+ * ----------------------------------------------------------------------------------------------*/
+#if defined(_WIN32) && defined(MRC_SHARED_BUILD)
+#  define MRC_API __declspec(dllexport)
+#elif defined(_WIN32) && defined(MRC_SHARED)
+#  define MRC_API __declspec(dllimport)
+#elif defined(__GNUC__) && defined(MRC_SHARED_BUILD)
+#  define MRC_API __attribute__((visibility("default")))
+#else
+#  define MRC_API
+#endif
+
+/* The project version (read by the build: one source of truth) and the ABI major, which is the
+ * shared library's SOVERSION. The ABI major moves only on an incompatible interface change. */
+#define MRC_VERSION_MAJOR 1
+#define MRC_VERSION_MINOR 0
+#define MRC_VERSION_PATCH 0
+#define MRC_ABI_VERSION 1
+#define MRC_VERSION_NUMBER (MRC_VERSION_MAJOR * 10000 + MRC_VERSION_MINOR * 100 + MRC_VERSION_PATCH)
+
+/*! mrc_version_string() : "MAJOR.MINOR.PATCH" of the library actually linked (static text). */
+MRC_API const char *mrc_version_string(void);
+/*! mrc_version_number() : MAJOR*10000 + MINOR*100 + PATCH of the library actually linked. */
+MRC_API int mrc_version_number(void);
+/*! mrc_abi_version() : ABI major of the library actually linked (equals its SOVERSION). */
+MRC_API int mrc_abi_version(void);
+
+/* ------------------------------------------------------------------------------------------------
+ * Status codes. Values are pinned: never renumbered, never reused; new ones are appended.
+ * ----------------------------------------------------------------------------------------------*/
+#define MRC_STATUS_MAP(X)                                                                          \
+  X(MRC_OK, 0, "success")                                                                          \
+  X(MRC_ERR_NULL, -1, "a required pointer argument is NULL")                                       \
+  X(MRC_ERR_NOMEM, -2, "memory allocation failed")                                                 \
+  X(MRC_ERR_KEY, -3, "unknown parameter, state or quantity key")                                   \
+  X(MRC_ERR_VALUE, -4, "value not finite or outside its physical range")                           \
+  X(MRC_ERR_ARG, -5, "invalid argument")                                                           \
+  X(MRC_ERR_STATE, -6, "call not valid in the object's current state")                             \
+  X(MRC_ERR_NODE, -7, "unknown node")                                                              \
+  X(MRC_ERR_SELF_LOOP, -8, "element joins a node to itself")                                       \
+  X(MRC_ERR_MASS, -9, "mass must be positive and finite")                                          \
+  X(MRC_ERR_COEF, -10, "element coefficient negative or not finite")                               \
+  X(MRC_ERR_FLOATING, -11, "massless node has no damping path to a mass or fixed node")            \
+  X(MRC_ERR_NO_MASS, -12, "network has no mass node")                                              \
+  X(MRC_ERR_METHOD, -13, "unknown integration method")                                             \
+  X(MRC_ERR_NONFINITE, -14, "integration produced a non-finite state")                             \
+  X(MRC_ERR_STEP_UNDERFLOW, -15, "step size fell below the minimum")                               \
+  X(MRC_ERR_MAX_STEPS, -16, "maximum number of steps reached")                                     \
+  X(MRC_ERR_CALLBACK, -17, "a user callback aborted the run")                                      \
+  X(MRC_ERR_RANGE, -18, "index or size out of range")                                              \
+  X(MRC_ERR_ELEMENT, -19, "unknown element, or element of the wrong kind")                         \
+  X(MRC_ERR_SINGULAR, -20, "singular linear system")                                               \
+  X(MRC_ERR_SIZE, -21, "options struct size not recognised")                                       \
+  X(MRC_ERR_MODEL, -22, "unknown model or model role")                                             \
+  X(MRC_ERR_CONVERGENCE, -23, "iterative solve did not converge")
+
+typedef enum mrc_status {
+#define MRC_STATUS_ENUM_(name, value, text) name = value,
+  MRC_STATUS_MAP(MRC_STATUS_ENUM_)
+#undef MRC_STATUS_ENUM_
+  MRC_STATUS_END_ = -24 /* one past the last code; not a status */
+} mrc_status;
+
+/*! mrc_strerror() : static English text of a status code; "unknown status code" otherwise. */
+MRC_API const char *mrc_strerror(int code);
+/*! mrc_status_name() : the code's symbol as text ("MRC_ERR_VALUE"); NULL if unknown. */
+MRC_API const char *mrc_status_name(int code);
+
+/* ------------------------------------------------------------------------------------------------
+ * Memory. Every create function takes an optional allocator (NULL = malloc/free). It is copied;
+ * ctx must outlive the handle. Nothing allocates after creation/finalisation on hot paths.
+ * ----------------------------------------------------------------------------------------------*/
+typedef struct mrc_allocator {
+  void *(*alloc)(void *ctx, size_t size); /* NULL on failure; memory suitably aligned for double */
+  void (*free)(void *ctx, void *ptr);     /* must accept NULL */
+  void *ctx;
+} mrc_allocator;
+
+/* ------------------------------------------------------------------------------------------------
+ * The MRA device: Spencer's modified Bouc-Wen model (paper eqs 1-7).
+ *   F    = c1*ydot + k1*(x - x0)                                                 (1)
+ *   ydot = (alpha*z + c0*xdot + k0*(x - y)) / (c0 + c1)                           (2)
+ *   zdot = -gamma*|xdot-ydot|*z*|z|^(n-1) - beta*(xdot-ydot)*|z|^n + A*(xdot-ydot) (3)
+ *   alpha = alpha_a + alpha_b*u,  c0 = c0a + c0b*u,  c1 = c1a + c1b*u            (4-6)
+ *   udot = -eta*(u - v)                                                          (7)
+ * x is the stroke (compression d of the element), y the internal piston coordinate, z the
+ * hysteretic variable, u the filtered voltage and v the commanded voltage. Eliminating ydot, the
+ * force is affine in the stroke rate:
+ *   F = f0 + c*xdot,  f0 = c1/(c0+c1)*(alpha*z + k0*(x - y)) + k1*(x - x0),  c = c0*c1/(c0+c1).
+ * ----------------------------------------------------------------------------------------------*/
+typedef struct mrc_mra mrc_mra;
+
+/* Parameter keys (pinned). Defaults are the paper's Table 2 (Spencer 1997, SI units). */
+typedef enum mrc_mra_param {
+  MRC_MRA_C0A = 0,     /* N s/m,      default 2100    ; >= 0 */
+  MRC_MRA_C0B = 1,     /* N s/(m V),  default 350     ; >= 0 */
+  MRC_MRA_C1A = 2,     /* N s/m,      default 28300   ; >= 0 */
+  MRC_MRA_C1B = 3,     /* N s/(m V),  default 295     ; >= 0 */
+  MRC_MRA_ALPHA_A = 4, /* N/m,        default 14000   ; >= 0 */
+  MRC_MRA_ALPHA_B = 5, /* N/(m V),    default 69500   ; >= 0 */
+  MRC_MRA_K0 = 6,      /* N/m,        default 4690    ; >= 0 */
+  MRC_MRA_K1 = 7,      /* N/m,        default 500     ; >= 0 */
+  MRC_MRA_X0 = 8,      /* m,          default 0.143   ; any finite (accumulator offset) */
+  MRC_MRA_GAMMA = 9,   /* 1/m^2,      default 3.63e6  ; >= 0 */
+  MRC_MRA_BETA = 10,   /* 1/m^2,      default 3.63e6  ; >= 0 */
+  MRC_MRA_A = 11,      /* -,          default 301     ; >= 0 */
+  MRC_MRA_N = 12,      /* -,          default 2       ; >= 1 */
+  MRC_MRA_ETA = 13,    /* 1/s,        default 190     ; > 0 */
+  MRC_MRA_PARAM_COUNT = 14
+} mrc_mra_param;
+
+/* Internal state keys (pinned), the order of every state array of the device. */
+typedef enum mrc_mra_state {
+  MRC_MRA_STATE_Y = 0, /* m, internal piston coordinate */
+  MRC_MRA_STATE_Z = 1, /* m, hysteretic variable */
+  MRC_MRA_STATE_U = 2, /* V, filtered voltage */
+  MRC_MRA_STATE_COUNT = 3
+} mrc_mra_state;
+
+/* How `mrc_mra_advance` moves the stroke across a host step (pinned). */
+typedef enum mrc_mra_interp {
+  MRC_INTERP_HERMITE = 0, /* cubic Hermite through (d, ddot) at both step ends (default) */
+  MRC_INTERP_LINEAR = 1   /* d linear between step ends, rate constant = (d1 - d0)/dt */
+} mrc_mra_interp;
+
+/*! mrc_mra_create() : a device with Table 2 parameters, commanded voltage 0 and reset state.
+ *  Errors: MRC_ERR_NULL (out), MRC_ERR_NOMEM. *out is NULL on failure. */
+MRC_API int mrc_mra_create(mrc_mra **out, const mrc_allocator *alloc);
+/*! mrc_mra_clone() : a new device with the same parameters, voltage, state and history. */
+MRC_API int mrc_mra_clone(const mrc_mra *m, mrc_mra **out, const mrc_allocator *alloc);
+/*! mrc_mra_free() : releases the device; NULL is a no-op. */
+MRC_API void mrc_mra_free(mrc_mra *m);
+/*! mrc_mra_errmsg() : detailed text of the last failure on this handle ("" if none). */
+MRC_API const char *mrc_mra_errmsg(const mrc_mra *m);
+
+/*! mrc_mra_param_name() : short name of a key ("c0a", "alpha_b", "n", ...); NULL if unknown. */
+MRC_API const char *mrc_mra_param_name(int key);
+/*! mrc_mra_param_default() : Table 2 value of a key. Errors: MRC_ERR_KEY, MRC_ERR_NULL. */
+MRC_API int mrc_mra_param_default(int key, double *value);
+/*! mrc_mra_param_bounds() : closed physical range [lo, hi] of a key (hi = +inf; for eta the
+ *  bound lo = 0 is exclusive; for x0 lo = -inf). Errors: MRC_ERR_KEY, MRC_ERR_NULL. */
+MRC_API int mrc_mra_param_bounds(int key, double *lo, double *hi);
+/*! mrc_mra_set() : sets a parameter. A value that is not finite or outside its bounds returns
+ *  MRC_ERR_VALUE and leaves the device unchanged. Errors: MRC_ERR_NULL, MRC_ERR_KEY, MRC_ERR_VALUE. */
+MRC_API int mrc_mra_set(mrc_mra *m, int key, double value);
+/*! mrc_mra_get() : reads a parameter. Errors: MRC_ERR_NULL, MRC_ERR_KEY. */
+MRC_API int mrc_mra_get(const mrc_mra *m, int key, double *value);
+
+/*! mrc_mra_set_voltage() : commanded voltage v in V (finite, >= 0). The filtered voltage u follows
+ *  it through eq 7; u itself is a state. Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
+MRC_API int mrc_mra_set_voltage(mrc_mra *m, double volts);
+MRC_API int mrc_mra_get_voltage(const mrc_mra *m, double *volts);
+
+/*! mrc_mra_get_state() : copies (y, z, u) into state[3]. Errors: MRC_ERR_NULL. */
+MRC_API int mrc_mra_get_state(const mrc_mra *m, double *state);
+/*! mrc_mra_set_state() : sets (y, z, u) from state[3] (finite). Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
+MRC_API int mrc_mra_set_state(mrc_mra *m, const double *state);
+/*! mrc_mra_reset() : y = 0, z = 0, u = commanded voltage; time, stroke, stroke rate and absorbed
+ *  energy to 0. Parameters and voltage are kept. Errors: MRC_ERR_NULL. */
+MRC_API int mrc_mra_reset(mrc_mra *m);
+
+/* Model exchange: pure evaluations for a host that integrates (y, z, u) in its own solver.
+ * `state` is a (y, z, u) array, or NULL to use the device's own state. Nothing is modified. */
+/*! mrc_mra_affine() : f0 and c of F = f0 + c*ddot at stroke d (N, N s/m). */
+MRC_API int mrc_mra_affine(const mrc_mra *m, const double *state, double d, double *f0, double *c);
+/*! mrc_mra_force() : F (N) at stroke d (m) and stroke rate ddot (m/s), eq 1 with eq 2. */
+MRC_API int mrc_mra_force(const mrc_mra *m, const double *state, double d, double ddot, double *force);
+/*! mrc_mra_derivs() : dstate[3] = (ydot, zdot, udot) by eqs 2, 3, 7 at (d, ddot) and the
+ *  commanded voltage. Errors: MRC_ERR_NULL, MRC_ERR_VALUE (d or ddot not finite). */
+MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate);
+
+/* Co-simulation: the device keeps its own time, state, stroke and absorbed energy. */
+/*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp). */
+MRC_API int mrc_mra_set_interp(mrc_mra *m, int interp);
+/*! mrc_mra_set_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time, the start
+ *  of the next host step (after reset both are 0). Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
+MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
+/*! mrc_mra_advance() : advances the device over a host step dt (s, > 0, finite) during which the
+ *  stroke moves from its value at the current time to (d, ddot) at the step's end. The stiff
+ *  Bouc-Wen law is integrated inside with error control, accurately and stably for any dt. On
+ *  success *force is F at the end of the step (may be NULL) and the absorbed energy has grown by
+ *  the integral of F d(stroke) over the step. On failure the device is unchanged.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt <= 0 or not finite), MRC_ERR_VALUE, MRC_ERR_CONVERGENCE. */
+MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
+/*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
+MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
+MRC_API int mrc_mra_energy(const mrc_mra *m, double *joules);
+/*! mrc_mra_get_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time. */
+MRC_API int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot);
+
+/* ------------------------------------------------------------------------------------------------
+ * Networks of primitive elements. Nodes: fixed (prescribed position), mass (m, x, v) and
+ * massless (x only; its velocity follows from the force balance, which is linear in the unknown
+ * velocities because every element force is affine in its compression rate). Elements: spring,
+ * dashpot, MRA. Node and element ids are consecutive from 0 in order of creation. After
+ * mrc_net_finalize() the topology is frozen and nothing allocates; initial conditions, element
+ * coefficients and voltages may still be changed.
+ *
+ * Flat state vector of a finalised network (see mrc_net_state_index): for each mass node in id
+ * order x then v; then x of each massless node; then the internal states of each element in id
+ * order (MRA: y, z, u); then one absorbed-energy integral per element, E = int f * ddot dt (eq 17).
+ * ----------------------------------------------------------------------------------------------*/
+typedef struct mrc_net mrc_net;
+
+typedef enum mrc_node_kind { MRC_NODE_FIXED = 0, MRC_NODE_MASS = 1, MRC_NODE_MASSLESS = 2 } mrc_node_kind;
+typedef enum mrc_element_kind {
+  MRC_ELEMENT_SPRING = 0,
+  MRC_ELEMENT_DASHPOT = 1,
+  MRC_ELEMENT_MRA = 2
+} mrc_element_kind;
+
+MRC_API int mrc_net_create(mrc_net **out, const mrc_allocator *alloc);
+MRC_API void mrc_net_free(mrc_net *net);
+/*! mrc_net_errmsg() : detailed text of the last failure on this network, naming the node or
+ *  element at fault ("" if none). Run failures are reported here too. */
+MRC_API const char *mrc_net_errmsg(const mrc_net *net);
+
+/*! mrc_net_add_fixed() : node at prescribed position x (m). *id may be NULL. */
+MRC_API int mrc_net_add_fixed(mrc_net *net, double x, int *id);
+/*! mrc_net_add_mass() : node of mass m (kg, > 0) starting at x0 (m) with velocity v0 (m/s).
+ *  Errors: MRC_ERR_MASS, MRC_ERR_VALUE. */
+MRC_API int mrc_net_add_mass(mrc_net *net, double m, double x0, double v0, int *id);
+/*! mrc_net_add_massless() : massless node starting at x0 (m). */
+MRC_API int mrc_net_add_massless(mrc_net *net, double x0, int *id);
+/*! mrc_net_add_spring() : f = k*(d - d0), k in N/m (>= 0), d0 in m the compression at zero force.
+ *  Errors: MRC_ERR_NODE, MRC_ERR_SELF_LOOP, MRC_ERR_COEF. */
+MRC_API int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id);
+/*! mrc_net_add_dashpot() : f = c*ddot, c in N s/m (>= 0). */
+MRC_API int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id);
+/*! mrc_net_add_mra() : `count` (>= 1) identical devices in parallel, each with the parameters,
+ *  commanded voltage and current state (y, z, u) of `device` (copied; the device is not retained).
+ *  The element's force and energy are the totals over its devices. */
+MRC_API int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id);
+
+/*! mrc_net_finalize() : validates the whole network and sizes every work array. Errors naming the
+ *  offender: MRC_ERR_NO_MASS, MRC_ERR_FLOATING (massless node without a path of elements with
+ *  c > 0 to a mass or fixed node), MRC_ERR_STATE (already finalised). */
+MRC_API int mrc_net_finalize(mrc_net *net);
+
+MRC_API int mrc_net_node_count(const mrc_net *net, int *count);
+MRC_API int mrc_net_element_count(const mrc_net *net, int *count);
+MRC_API int mrc_net_node_kind(const mrc_net *net, int node, int *kind);
+MRC_API int mrc_net_element_kind(const mrc_net *net, int elem, int *kind);
+/*! mrc_net_element_nodes() : the element's nodes a (vehicle side) and b (barrier side). */
+MRC_API int mrc_net_element_nodes(const mrc_net *net, int elem, int *a, int *b);
+/*! mrc_net_mra_count() : number of devices of an MRA element. */
+MRC_API int mrc_net_mra_count(const mrc_net *net, int elem, int *count);
+
+/*! mrc_net_set_initial() : initial x0 (m) and v0 (m/s) of a mass node, or x0 of a massless or
+ *  fixed node (v0 must then be 0). Allowed before and after finalisation. */
+MRC_API int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0);
+/*! mrc_net_set_mass() : mass (kg, > 0) of a mass node. */
+MRC_API int mrc_net_set_mass(mrc_net *net, int node, double m);
+/*! mrc_net_set_coef() : k of a spring (N/m) or c of a dashpot (N s/m), >= 0. */
+MRC_API int mrc_net_set_coef(mrc_net *net, int elem, double value);
+/*! mrc_net_set_mra_param() / get : a parameter of every device of an MRA element. */
+MRC_API int mrc_net_set_mra_param(mrc_net *net, int elem, int key, double value);
+MRC_API int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value);
+/*! mrc_net_set_mra_state() : initial (y, z, u) of an MRA element's devices, state[3]. */
+MRC_API int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state);
+
+/* Voltage of an MRA element: constant (default, the device's), a piecewise-linear schedule, or a
+ * controller. The commanded voltage enters only through the filter, eq 7. */
+MRC_API int mrc_net_set_voltage(mrc_net *net, int elem, double volts);
+/*! mrc_net_set_voltage_schedule() : v(t) piecewise linear through n >= 1 points (t strictly
+ *  increasing, v >= 0, all finite), held constant before the first and after the last. Copied. */
+MRC_API int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const double *v, size_t n);
+/*! Controller callback: given time t (s) and, for every node in id order, position x[i] (m) and
+ *  velocity v[i] (m/s; massless nodes' from the force balance, fixed nodes' 0), writes the
+ *  commanded voltage (V, finite, >= 0). Returns 0 ok, > 0 reject the step and retry smaller (adaptive
+ *  methods), < 0 abort the run with MRC_ERR_CALLBACK. */
+typedef int (*mrc_voltage_fn)(double t, size_t n_nodes, const double *x, const double *v,
+                              double *volts, void *user);
+MRC_API int mrc_net_set_voltage_controller(mrc_net *net, int elem, mrc_voltage_fn fn, void *user);
+
+/*! mrc_net_state_size() : length of the flat state vector (finalised network). */
+MRC_API int mrc_net_state_size(const mrc_net *net, size_t *n);
+/* What a state index holds (pinned), for mrc_net_state_index. */
+typedef enum mrc_state_var {
+  MRC_VAR_NODE_X = 0,    /* item = node (mass or massless) */
+  MRC_VAR_NODE_V = 1,    /* item = mass node */
+  MRC_VAR_MRA_Y = 2,     /* item = MRA element */
+  MRC_VAR_MRA_Z = 3,
+  MRC_VAR_MRA_U = 4,
+  MRC_VAR_ENERGY = 5     /* item = element */
+} mrc_state_var;
+/*! mrc_net_state_index() : position of a variable in the flat state vector. */
+MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index);
+/*! mrc_net_initial_state() : fills y[n] with the initial state (n = state size). */
+MRC_API int mrc_net_initial_state(const mrc_net *net, double *y, size_t n);
+/*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0, or the status of a failing
+ *  controller (> 0 recoverable, < 0 abort) or MRC_ERR_SINGULAR. Allocates nothing. Not safe to
+ *  call on one network from two threads at once (it uses the network's work arrays). */
+MRC_API int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt);
+/*! mrc_net_rhs_callback() : the same as an mrc_rhs_fn with user = the network. */
+MRC_API int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net);
+/*! mrc_net_eval() : from a state y, every node's position, velocity and acceleration (arrays of
+ *  n_nodes, may be NULL) and every element's compression, rate and force (arrays of n_elems,
+ *  may be NULL). */
+MRC_API int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a,
+                         double *d, double *ddot, double *f);
+
+/* ------------------------------------------------------------------------------------------------
+ * Generic ODE integrators over any right-hand side y' = f(t, y).
+ * ----------------------------------------------------------------------------------------------*/
+/*! RHS callback: writes dydt[n]. Returns 0 ok, > 0 the step is rejected and retried smaller
+ *  (adaptive methods; a fixed-step method fails with MRC_ERR_CALLBACK), < 0 abort. */
+typedef int (*mrc_rhs_fn)(double t, const double *y, double *dydt, void *user);
+
+/* Integration methods (pinned ids; new methods are appended). */
+typedef enum mrc_method {
+  MRC_METHOD_RK4 = 1,  /* classical Runge-Kutta, fixed step h, 4 RHS calls per step, cubic Hermite dense output */
+  MRC_METHOD_RK45 = 2  /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
+} mrc_method;
+
+typedef struct mrc_ode_options {
+  size_t size;       /* sizeof(mrc_ode_options), set by mrc_ode_options_init */
+  int method;        /* mrc_method, default MRC_METHOD_RK45 */
+  double rtol;       /* relative tolerance, default 1e-6 (adaptive methods) */
+  double atol;       /* absolute tolerance, default 1e-9, applied to every component */
+  double h;          /* RK4: the fixed step (required, > 0); adaptive: first step (0 = automatic) */
+  double hmin;       /* smallest allowed step, default 0 (= 1e-14 relative to t) */
+  double hmax;       /* largest allowed step, default 0 (= unlimited) */
+  int64_t max_steps; /* per mrc_ode_evolve call and per run, default 10,000,000 */
+} mrc_ode_options;
+
+/*! mrc_ode_options_init() : defaults into *o; size = sizeof *o as the caller compiled it. */
+MRC_API int mrc_ode_options_init(mrc_ode_options *o, size_t size);
+
+typedef struct mrc_ode mrc_ode;
+/*! mrc_ode_create() : integrator for n >= 1 components. Errors: MRC_ERR_NULL, MRC_ERR_SIZE,
+ *  MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance or step), MRC_ERR_NOMEM. */
+MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc);
+MRC_API void mrc_ode_free(mrc_ode *ode);
+MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
+/*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. */
+MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
+/*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time). On failure the
+ *  time and state stay at the last accepted step: the time at which the failure happened.
+ *  Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW, MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK. */
+MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
+/*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out). */
+MRC_API int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y);
+/*! mrc_ode_dense() : y(t) from the continuous extension of the last accepted step,
+ *  t in [t_prev, t]. Errors: MRC_ERR_STATE (no step yet), MRC_ERR_RANGE. */
+MRC_API int mrc_ode_dense(const mrc_ode *ode, double t, double *y);
+/*! mrc_ode_time(), mrc_ode_state() : current time and state (n values). */
+MRC_API int mrc_ode_time(const mrc_ode *ode, double *t);
+MRC_API int mrc_ode_state(const mrc_ode *ode, double *y);
+/*! mrc_ode_last_step() : bounds of the last accepted step [t_prev, t] and the next step size. */
+MRC_API int mrc_ode_last_step(const mrc_ode *ode, double *t_prev, double *t, double *h_next);
+
+/* Statistics keys (pinned). */
+typedef enum mrc_stat {
+  MRC_STAT_STEPS = 0,     /* steps attempted */
+  MRC_STAT_ACCEPTED = 1,  /* steps accepted */
+  MRC_STAT_REJECTED = 2,  /* steps rejected (error test or callback > 0) */
+  MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations */
+  MRC_STAT_COUNT = 4
+} mrc_stat;
+MRC_API int mrc_ode_stat(const mrc_ode *ode, int key, int64_t *value);
+
+/* ------------------------------------------------------------------------------------------------
+ * Crash runs and results.
+ * ----------------------------------------------------------------------------------------------*/
+typedef struct mrc_sim_options {
+  size_t size;         /* sizeof(mrc_sim_options), set by mrc_sim_options_init */
+  mrc_ode_options ode; /* method, tolerances and step limits (ode.size is set by init too) */
+  double t_end;        /* end of the run, s (> 0), default 1.0 */
+  double sample_dt;    /* interval of the stored series, s; 0 = store no series (peaks only),
+                          default 1e-3. The last sample is at t_end. */
+} mrc_sim_options;
+
+MRC_API int mrc_sim_options_init(mrc_sim_options *o, size_t size);
+
+typedef struct mrc_result mrc_result;
+/*! mrc_sim_run() : integrates the finalised network from its initial state to t_end and returns a
+ *  new result. Errors: those of mrc_ode_create/step, MRC_ERR_STATE (not finalised); the network's
+ *  errmsg tells what and when. *out is NULL on failure. The network's work arrays are used, so one
+ *  network runs in one thread at a time. */
+MRC_API int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out);
+MRC_API void mrc_result_free(mrc_result *r);
+
+/*! mrc_result_sample_count() : number of stored samples (0 when sample_dt was 0). */
+MRC_API int mrc_result_sample_count(const mrc_result *r, size_t *n);
+/*! mrc_result_node_count() / element_count() : sizes of the network that was run. */
+MRC_API int mrc_result_node_count(const mrc_result *r, int *n);
+MRC_API int mrc_result_element_count(const mrc_result *r, int *n);
+/*! mrc_result_stat() : integrator statistics of the run (mrc_stat keys). */
+MRC_API int mrc_result_stat(const mrc_result *r, int key, int64_t *value);
+
+/* Series (pinned ids). Node series take a node id, element series an element id, time none. */
+typedef enum mrc_series {
+  MRC_SERIES_TIME = 0,        /* s */
+  MRC_SERIES_NODE_X = 1,      /* m */
+  MRC_SERIES_NODE_V = 2,      /* m/s */
+  MRC_SERIES_NODE_A = 3,      /* m/s^2 (0 for fixed and massless nodes) */
+  MRC_SERIES_ELEM_D = 4,      /* compression, m */
+  MRC_SERIES_ELEM_DDOT = 5,   /* compression rate, m/s */
+  MRC_SERIES_ELEM_FORCE = 6,  /* N, total over the element's devices */
+  MRC_SERIES_ELEM_ENERGY = 7, /* absorbed energy int f ddot dt, J, total */
+  MRC_SERIES_MRA_Y = 8,       /* MRA internal coordinate, m */
+  MRC_SERIES_MRA_Z = 9,       /* MRA hysteretic variable, m */
+  MRC_SERIES_MRA_U = 10,      /* MRA filtered voltage, V */
+  MRC_SERIES_MRA_VOLTAGE = 11 /* MRA commanded voltage, V */
+} mrc_series;
+/*! mrc_result_series() : copies the n stored samples of a series into out[n]; n must equal the
+ *  sample count. Errors: MRC_ERR_KEY, MRC_ERR_NODE, MRC_ERR_ELEMENT, MRC_ERR_RANGE. */
+MRC_API int mrc_result_series(const mrc_result *r, int series, int item, double *out, size_t n);
+
+/* Extrema over [0, t_end] (pinned ids), located on the integrator's continuous extension (not read
+ * off samples) to the accuracy of the integration. Node peaks take a node, element peaks an element. */
+typedef enum mrc_peak {
+  MRC_PEAK_NODE_MAX_X = 0,       /* max x: crush of a vehicle node, m */
+  MRC_PEAK_NODE_MAX_ABS_A = 1,   /* max |a| (deceleration), m/s^2; mass nodes */
+  MRC_PEAK_NODE_MAX_ABS_V = 2,   /* max |v|, m/s */
+  MRC_PEAK_ELEM_MAX_ABS_F = 3,   /* max |f|, N, total */
+  MRC_PEAK_ELEM_MAX_ABS_D = 4,   /* max |d|, the stroke, m */
+  MRC_PEAK_ELEM_MAX_ENERGY = 5,  /* max of the running absorbed energy, J, total */
+  MRC_PEAK_ELEM_MAX_FD = 6,      /* max of f*d (force times compression), J, total */
+  MRC_PEAK_COUNT = 7
+} mrc_peak;
+/*! mrc_result_peak() : value of an extremum and the time it happens (either may be NULL). */
+MRC_API int mrc_result_peak(const mrc_result *r, int peak, int item, double *value, double *time);
+/*! mrc_result_final_state() : the flat state at t_end into y[n] (n = the network's state size). */
+MRC_API int mrc_result_final_state(const mrc_result *r, double *y, size_t n);
+
+/* ------------------------------------------------------------------------------------------------
+ * The paper's eight models, built from primitive elements through the network API (pinned ids).
+ * ----------------------------------------------------------------------------------------------*/
+typedef enum mrc_model {
+  MRC_MODEL_1DOF_BASE = 0,         /* M -[k2 | c2]- barrier */
+  MRC_MODEL_1DOF_INTEGRATED = 1,   /* M -[k2 | c2 | N x MRA]- barrier */
+  MRC_MODEL_1DOF_EXTENDED = 2,     /* M -[N x MRA]- s -[k2 | c2]- barrier */
+  MRC_MODEL_2DOF_BASE = 3,         /* M2 -[k4 | c4]- M1 -[k3 | c3]- barrier */
+  MRC_MODEL_2DOF_INTEGRATED_M1 = 4,/* M2 -[k4 | c4]- M1 -[k3 | c3 | N x MRA]- barrier */
+  MRC_MODEL_2DOF_EXTENDED_M1 = 5,  /* M2 -[k4 | c4]- M1 -[N x MRA]- s1 -[k3 | c3]- barrier */
+  MRC_MODEL_2DOF_INTEGRATED_M2 = 6,/* M2 -[k4 | c4 | N x MRA]- M1 -[k3 | c3]- barrier */
+  MRC_MODEL_2DOF_EXTENDED_M2 = 7,  /* M2 -[N x MRA]- s2 -[k4 | c4]- M1 -[k3 | c3]- barrier */
+  MRC_MODEL_COUNT = 8
+} mrc_model;
+
+typedef struct mrc_model_options {
+  size_t size;        /* sizeof(mrc_model_options), set by mrc_model_options_init */
+  double speed;       /* impact speed v0, m/s (> 0), default 35 km/h = 9.7222 m/s */
+  double voltage;     /* commanded MRA voltage, V, default 2.25 */
+  int mra_count;      /* devices per MRA element, default 2 */
+  double u0;          /* initial filtered voltage u(0), V, default 0 (switched on at impact) */
+  double x0;          /* accumulator offset of eq 1, m, default 0.143 */
+  const mrc_mra *mra; /* other MRA parameters, or NULL for Table 2 (its x0 is replaced by x0) */
+  double m;           /* 1-DoF mass M, kg, default 873 */
+  double k2, c2;      /* 1-DoF structure, N/m and N s/m, default 344150 and 2427 */
+  double m1, m2;      /* 2-DoF front and cabin masses, kg, default 582 and 291 */
+  double k3, c3;      /* barrier-M1 structure, default 74681 N/m and 18176 N s/m */
+  double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
+} mrc_model_options;
+
+MRC_API int mrc_model_options_init(mrc_model_options *o, size_t size);
+/*! mrc_model_name() : "1dof_base", ..., "2dof_extended_m2"; NULL if unknown. */
+MRC_API const char *mrc_model_name(int model);
+/*! mrc_model_build() : a new finalised network of the model. Errors: MRC_ERR_MODEL, MRC_ERR_SIZE,
+ *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. */
+MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
+
+/* Roles of a model's nodes and elements (pinned). */
+typedef enum mrc_model_role {
+  MRC_ROLE_OCCUPANT = 0, /* node: M (1-DoF) or M2, the occupant cabin */
+  MRC_ROLE_FRONT = 1,    /* node: M (1-DoF) or M1, the front mass */
+  MRC_ROLE_BARRIER = 2,  /* node: the fixed barrier */
+  MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
+  MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
+} mrc_model_role;
+/*! mrc_model_role() : the node or element id that plays a role in a model. */
+MRC_API int mrc_model_role(int model, int role, int *id);
+
+/* ------------------------------------------------------------------------------------------------
+ * Weighted product method (paper eq 16): m alternatives scored on n criteria.
+ *   r_ij = min_i x_ij / x_ij (criterion minimised) or x_ij / max_i x_ij (maximised),
+ *   w_ij = r_ij ^ weight_j (the cells of the paper's Tables 8 and 10),  score_i = prod_j w_ij.
+ * ----------------------------------------------------------------------------------------------*/
+typedef enum mrc_wpm_sense { MRC_WPM_MINIMIZE = 0, MRC_WPM_MAXIMIZE = 1 } mrc_wpm_sense;
+/*! mrc_wpm() : x is m*n row-major (alternative i, criterion j), every value finite and > 0;
+ *  weights[n] finite and >= 0; sense[n] of mrc_wpm_sense, or NULL for all minimised. Outputs
+ *  normalized (r, m*n), weighted (w, m*n) and scores[m]; each may be NULL.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (m or n is 0), MRC_ERR_VALUE, MRC_ERR_KEY (sense). */
+MRC_API int mrc_wpm(size_t m, size_t n, const double *x, const double *weights, const int *sense,
+                    double *normalized, double *weighted, double *scores);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MRCRASH_H */
