@@ -493,8 +493,8 @@ typedef enum mrc_model_role {
   MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
   MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
 } mrc_model_role;
-/*! mrc_model_role() : the node or element id that plays a role in a model. */
-MRC_API int mrc_model_role(int model, int role, int *id);
+/*! mrc_model_role_id() : the node or element id that plays a role in a model. */
+MRC_API int mrc_model_role_id(int model, int role, int *id);
 
 /* ------------------------------------------------------------------------------------------------
  * Weighted product method (paper eq 16): m alternatives scored on n criteria.

@@ -90,7 +90,7 @@ void *mrc__calloc(const mrc_allocator *a, size_t count, size_t size) {
   void *p;
   if (size != 0 && count > (size_t)-1 / size) return NULL;
   p = mrc__alloc(a, count * size);
-  if (p != NULL) memset(p, 0, count * size ? count * size : 1);
+  if (p != NULL && count * size != 0) memset(p, 0, count * size);
   return p;
 }
 
