@@ -333,7 +333,12 @@ typedef int (*mrc_rhs_fn)(double t, const double *y, double *dydt, void *user);
 /* Integration methods (pinned ids; new methods are appended). */
 typedef enum mrc_method {
   MRC_METHOD_RK4 = 1,  /* classical Runge-Kutta, fixed step h, 4 RHS calls per step, cubic Hermite dense output */
-  MRC_METHOD_RK45 = 2  /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
+  MRC_METHOD_RK45 = 2, /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
+  /* Crash runs only (mrc_sim_run): RK45 on the network with the Bouc-Wen variable z of every MRA
+   * element taken in closed form along its relative stroke (the law is rate-independent; n = 2),
+   * which removes the MRA's stiffness; reversals of the relative stroke rate are located as events
+   * on the dense output. See docs/numerics.md. mrc_ode_create rejects it (MRC_ERR_METHOD). */
+  MRC_METHOD_RK45_HYST = 3
 } mrc_method;
 
 typedef struct mrc_ode_options {

@@ -1,0 +1,75 @@
+/* net_impl.h -- private layout of a network, shared by network.c (building, the right-hand side)
+ * and sim.c (crash runs, which read node and element outputs straight from the work arrays that
+ * the right-hand side fills). */
+#ifndef MRC_NET_IMPL_H
+#define MRC_NET_IMPL_H
+
+#include "hysteresis.h"
+
+#define MRC__NONE ((size_t)-1)
+
+enum { MRC__VOLT_CONST = 0, MRC__VOLT_SCHED = 1, MRC__VOLT_CTRL = 2 };
+
+typedef struct mrc__node {
+  int kind;       /* mrc_node_kind */
+  double m;       /* mass, kg (mass nodes) */
+  double x0, v0;  /* initial position / velocity (fixed nodes: their position) */
+  size_t ix, iv;  /* state indices of x and v, MRC__NONE if not states */
+  int ml;         /* index among massless nodes, -1 otherwise */
+  int reach;      /* scratch of the floating-node check */
+} mrc__node;
+
+typedef struct mrc__element {
+  int kind;                       /* mrc_element_kind */
+  int a, b;                       /* nodes: vehicle side, barrier side */
+  double k, d0;                   /* spring */
+  double c;                       /* dashpot */
+  double p[MRC_MRA_PARAM_COUNT];  /* MRA parameters */
+  double s0[MRC_MRA_STATE_COUNT]; /* MRA initial state */
+  int count;                      /* MRA devices in parallel */
+  int vmode;                      /* MRC__VOLT_* */
+  double volts;                   /* constant commanded voltage */
+  double *sched_t, *sched_v;      /* schedule (one allocation, sched_t owns it) */
+  size_t sched_n;
+  mrc_voltage_fn ctrl;
+  void *ctrl_user;
+  size_t is; /* first internal state index, MRC__NONE if none */
+  size_t ie; /* absorbed-energy state index */
+  /* hysteresis-exact runs: z = s * p(theta_r + s*(w - w_r)) with w = d - y (see hysteresis.h) */
+  mrc__bw bw;
+  double bw_s, bw_wr, bw_th;
+} mrc__element;
+
+struct mrc_net {
+  mrc_allocator alloc;
+  mrc__node *nodes;
+  mrc__element *els;
+  int nn, node_cap, ne, el_cap;
+  int finalized;
+  int n_mass, n_ml, has_ctrl;
+  int hyst;                     /* MRA z from the closed form (set by a hysteresis-exact run) */
+  size_t n_state;
+  double *work;                 /* one allocation for the arrays below */
+  double *wx, *wv, *wfs;        /* per node: position, velocity, sum of element forces */
+  double *wd, *wdd, *wf0, *wc;  /* per element: compression, rate, affine parts */
+  double *wf, *wvolt, *wz;      /* per element: force, commanded voltage, closed-form z */
+  double *wC, *wr;              /* massless-node system */
+  char err[MRC_ERRMSG_CAP];
+};
+
+/* z of an MRA element in a hysteresis-exact run at relative stroke w = d - y. */
+static inline double mrc__bw_z(const mrc__element *e, double w) {
+  return e->bw_s * mrc__bw_value(&e->bw, e->bw_th + e->bw_s * (w - e->bw_wr));
+}
+
+/* Position of node i at state y. */
+static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {
+  const mrc__node *nd = &net->nodes[i];
+  return nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
+}
+
+/* Fills wx, wv (massless velocities solved), wd, wdd, wf0, wc, wf, wfs (and wz in a
+ * hysteresis-exact run) from state y. */
+int mrc__net_kinematics(mrc_net *net, const double *y);
+
+#endif /* MRC_NET_IMPL_H */

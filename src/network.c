@@ -1,0 +1,804 @@
+/* network.c -- composable mass-spring-damper networks. Nodes (fixed, mass, massless) and elements
+ * (spring, dashpot, MRA) are added one by one; mrc_net_finalize validates the topology, lays out
+ * one flat ODE state vector and sizes every work array, after which the right-hand side runs
+ * without allocating. Every element reports its force as affine in its compression rate,
+ * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one small symmetric
+ * positive definite linear system C v = r (a Laplacian weighted by the c's), solved by Cholesky
+ * at every evaluation. The paper's series ("extended") arrangements need exactly this. */
+#include "net_impl.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+static const char *const kind_name[] = {"spring", "dashpot", "MRA"};
+static const char *const node_kind_name[] = {"fixed", "mass", "massless"};
+
+int mrc_net_create(mrc_net **out, const mrc_allocator *alloc) {
+  mrc_allocator a;
+  mrc_net *net;
+  if (out == NULL) return MRC_ERR_NULL;
+  *out = NULL;
+  mrc__allocator_init(&a, alloc);
+  net = (mrc_net *)mrc__calloc(&a, 1, sizeof *net);
+  if (net == NULL) return MRC_ERR_NOMEM;
+  net->alloc = a;
+  *out = net;
+  return MRC_OK;
+}
+
+void mrc_net_free(mrc_net *net) {
+  int i;
+  mrc_allocator a;
+  if (net == NULL) return;
+  a = net->alloc;
+  for (i = 0; i < net->ne; i++) {
+    mrc__free(&a, net->els[i].sched_t);
+  }
+  mrc__free(&a, net->nodes);
+  mrc__free(&a, net->els);
+  mrc__free(&a, net->work);
+  mrc__free(&a, net);
+}
+
+const char *mrc_net_errmsg(const mrc_net *net) { return net != NULL ? net->err : "network handle is NULL"; }
+
+/* ---- building ------------------------------------------------------------------------------ */
+
+static int grow(mrc_net *net, void **arr, int *cap, int count, size_t elem_size) {
+  void *p;
+  int ncap;
+  if (count < *cap) return MRC_OK;
+  ncap = *cap ? 2 * *cap : 8;
+  p = mrc__alloc(&net->alloc, (size_t)ncap * elem_size);
+  if (p == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "growing the network to %d items", ncap);
+  if (*arr != NULL) {
+    memcpy(p, *arr, (size_t)count * elem_size);
+    mrc__free(&net->alloc, *arr);
+  }
+  *arr = p;
+  *cap = ncap;
+  return MRC_OK;
+}
+
+static int add_node(mrc_net *net, int kind, double m, double x0, double v0, int *id) {
+  mrc__node *nd;
+  int rc;
+  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "nodes cannot be added after finalisation");
+  if (!mrc__finite(x0) || !mrc__finite(v0))
+    return mrc__fail(net->err, MRC_ERR_VALUE, "initial position %g or velocity %g of new %s node is not finite", x0,
+                     v0, node_kind_name[kind]);
+  rc = grow(net, (void **)&net->nodes, &net->node_cap, net->nn, sizeof *net->nodes);
+  if (rc != MRC_OK) return rc;
+  nd = &net->nodes[net->nn];
+  memset(nd, 0, sizeof *nd);
+  nd->kind = kind;
+  nd->m = m;
+  nd->x0 = x0;
+  nd->v0 = v0;
+  if (id != NULL) *id = net->nn;
+  net->nn++;
+  net->err[0] = '\0';
+  return MRC_OK;
+}
+
+int mrc_net_add_fixed(mrc_net *net, double x, int *id) {
+  if (net == NULL) return MRC_ERR_NULL;
+  return add_node(net, MRC_NODE_FIXED, 0.0, x, 0.0, id);
+}
+
+int mrc_net_add_mass(mrc_net *net, double m, double x0, double v0, int *id) {
+  if (net == NULL) return MRC_ERR_NULL;
+  if (!(mrc__finite(m) && m > 0.0))
+    return mrc__fail(net->err, MRC_ERR_MASS, "mass %g kg of new node %d", m, net->nn);
+  return add_node(net, MRC_NODE_MASS, m, x0, v0, id);
+}
+
+int mrc_net_add_massless(mrc_net *net, double x0, int *id) {
+  if (net == NULL) return MRC_ERR_NULL;
+  return add_node(net, MRC_NODE_MASSLESS, 0.0, x0, 0.0, id);
+}
+
+static int check_nodes(mrc_net *net, int a, int b, int kind) {
+  if (a < 0 || a >= net->nn)
+    return mrc__fail(net->err, MRC_ERR_NODE, "new %s element %d: node a = %d does not exist (the network has %d nodes)",
+                     kind_name[kind], net->ne, a, net->nn);
+  if (b < 0 || b >= net->nn)
+    return mrc__fail(net->err, MRC_ERR_NODE, "new %s element %d: node b = %d does not exist (the network has %d nodes)",
+                     kind_name[kind], net->ne, b, net->nn);
+  if (a == b)
+    return mrc__fail(net->err, MRC_ERR_SELF_LOOP, "new %s element %d joins node %d to itself", kind_name[kind], net->ne,
+                     a);
+  return MRC_OK;
+}
+
+static int add_element(mrc_net *net, const mrc__element *proto, int *id) {
+  int rc;
+  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "elements cannot be added after finalisation");
+  rc = check_nodes(net, proto->a, proto->b, proto->kind);
+  if (rc != MRC_OK) return rc;
+  rc = grow(net, (void **)&net->els, &net->el_cap, net->ne, sizeof *net->els);
+  if (rc != MRC_OK) return rc;
+  net->els[net->ne] = *proto;
+  if (id != NULL) *id = net->ne;
+  net->ne++;
+  net->err[0] = '\0';
+  return MRC_OK;
+}
+
+int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id) {
+  mrc__element e;
+  if (net == NULL) return MRC_ERR_NULL;
+  if (!(mrc__finite(k) && k >= 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new spring element %d: stiffness k = %g N/m", net->ne, k);
+  if (!mrc__finite(d0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new spring element %d: zero-force compression d0 = %g m", net->ne, d0);
+  memset(&e, 0, sizeof e);
+  e.kind = MRC_ELEMENT_SPRING;
+  e.a = a;
+  e.b = b;
+  e.k = k;
+  e.d0 = d0;
+  return add_element(net, &e, id);
+}
+
+int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id) {
+  mrc__element e;
+  if (net == NULL) return MRC_ERR_NULL;
+  if (!(mrc__finite(c) && c >= 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new dashpot element %d: damping c = %g N s/m", net->ne, c);
+  memset(&e, 0, sizeof e);
+  e.kind = MRC_ELEMENT_DASHPOT;
+  e.a = a;
+  e.b = b;
+  e.c = c;
+  return add_element(net, &e, id);
+}
+
+int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id) {
+  mrc__element e;
+  if (net == NULL || device == NULL) return net == NULL ? MRC_ERR_NULL : mrc__fail(net->err, MRC_ERR_NULL, "device");
+  if (count < 1)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "new MRA element %d: device count %d must be >= 1", net->ne, count);
+  memset(&e, 0, sizeof e);
+  e.kind = MRC_ELEMENT_MRA;
+  e.a = a;
+  e.b = b;
+  memcpy(e.p, device->p, sizeof e.p);
+  memcpy(e.s0, device->s, sizeof e.s0);
+  e.count = count;
+  e.vmode = MRC__VOLT_CONST;
+  e.volts = device->volts;
+  return add_element(net, &e, id);
+}
+
+/* ---- finalisation -------------------------------------------------------------------------- */
+
+/* Whether an element can carry a velocity-proportional force (c > 0) at every voltage u >= 0. */
+static int element_damps(const mrc__element *e) {
+  switch (e->kind) {
+  case MRC_ELEMENT_DASHPOT:
+    return e->c > 0.0;
+  case MRC_ELEMENT_MRA:
+    return e->p[MRC_MRA_C0A] > 0.0 && e->p[MRC_MRA_C1A] > 0.0;
+  default:
+    return 0;
+  }
+}
+
+/* Every massless node must reach a mass or fixed node through elements with c > 0; otherwise its
+ * velocity is undetermined and C is singular. A simple relaxation over elements is enough: the
+ * networks are small and this runs at finalisation or when a coefficient changes. */
+static int check_floating(mrc_net *net) {
+  int i, changed = 1;
+  for (i = 0; i < net->nn; i++) net->nodes[i].reach = net->nodes[i].kind != MRC_NODE_MASSLESS;
+  while (changed) {
+    changed = 0;
+    for (i = 0; i < net->ne; i++) {
+      const mrc__element *e = &net->els[i];
+      mrc__node *na = &net->nodes[e->a], *nb = &net->nodes[e->b];
+      if (!element_damps(e) || na->reach == nb->reach) continue;
+      na->reach = nb->reach = 1;
+      changed = 1;
+    }
+  }
+  for (i = 0; i < net->nn; i++) {
+    if (!net->nodes[i].reach)
+      return mrc__fail(net->err, MRC_ERR_FLOATING,
+                       "massless node %d is not joined to a mass or fixed node through elements with damping "
+                       "(dashpot c > 0 or MRA), so its velocity is undetermined",
+                       i);
+  }
+  return MRC_OK;
+}
+
+int mrc_net_finalize(mrc_net *net) {
+  int i, rc;
+  size_t idx = 0, nml, nwork;
+  if (net == NULL) return MRC_ERR_NULL;
+  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
+  for (i = 0; i < net->nn; i++)
+    if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
+  if (net->n_mass == 0) {
+    net->n_mass = 0;
+    return mrc__fail(net->err, MRC_ERR_NO_MASS, "the network's %d nodes include no mass node", net->nn);
+  }
+  rc = check_floating(net);
+  if (rc != MRC_OK) {
+    net->n_mass = 0;
+    return rc;
+  }
+  /* State layout: masses (x, v), massless x, element internal states, element energies. */
+  for (i = 0; i < net->nn; i++) {
+    mrc__node *nd = &net->nodes[i];
+    nd->ix = nd->iv = MRC__NONE;
+    nd->ml = -1;
+    if (nd->kind == MRC_NODE_MASS) {
+      nd->ix = idx++;
+      nd->iv = idx++;
+    }
+  }
+  net->n_ml = 0;
+  for (i = 0; i < net->nn; i++) {
+    mrc__node *nd = &net->nodes[i];
+    if (nd->kind == MRC_NODE_MASSLESS) {
+      nd->ix = idx++;
+      nd->ml = net->n_ml++;
+    }
+  }
+  for (i = 0; i < net->ne; i++) {
+    mrc__element *e = &net->els[i];
+    e->is = MRC__NONE;
+    if (e->kind == MRC_ELEMENT_MRA) {
+      e->is = idx;
+      idx += MRC_MRA_STATE_COUNT;
+    }
+    if (e->vmode == MRC__VOLT_CTRL) net->has_ctrl = 1;
+  }
+  for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
+  net->n_state = idx;
+
+  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts; Cholesky C, r. */
+  nml = (size_t)net->n_ml;
+  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + nml * nml + nml;
+  net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
+  if (net->work == NULL) {
+    net->n_mass = 0;
+    return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
+  }
+  net->wx = net->work;
+  net->wv = net->wx + net->nn;
+  net->wfs = net->wv + net->nn;
+  net->wd = net->wfs + net->nn;
+  net->wdd = net->wd + net->ne;
+  net->wf0 = net->wdd + net->ne;
+  net->wc = net->wf0 + net->ne;
+  net->wf = net->wc + net->ne;
+  net->wvolt = net->wf + net->ne;
+  net->wz = net->wvolt + net->ne;
+  net->wC = net->wz + net->ne;
+  net->wr = net->wC + nml * nml;
+  net->finalized = 1;
+  net->err[0] = '\0';
+  return MRC_OK;
+}
+
+/* ---- queries and setters ------------------------------------------------------------------- */
+
+#define NET_CHECK(net)                                                                             \
+  do {                                                                                             \
+    if ((net) == NULL) return MRC_ERR_NULL;                                                        \
+  } while (0)
+
+static int bad_node(const mrc_net *net, int node) { return node < 0 || node >= net->nn; }
+static int bad_elem(const mrc_net *net, int elem) { return elem < 0 || elem >= net->ne; }
+
+static int node_error(mrc_net *net, int node) {
+  return mrc__fail(net->err, MRC_ERR_NODE, "node %d does not exist (the network has %d nodes)", node, net->nn);
+}
+
+static int elem_error(mrc_net *net, int elem) {
+  return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d does not exist (the network has %d elements)", elem,
+                   net->ne);
+}
+
+static int mra_elem(mrc_net *net, int elem) {
+  if (bad_elem(net, elem)) return elem_error(net, elem);
+  if (net->els[elem].kind != MRC_ELEMENT_MRA)
+    return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is a %s, not an MRA", elem, kind_name[net->els[elem].kind]);
+  return MRC_OK;
+}
+
+int mrc_net_node_count(const mrc_net *net, int *count) {
+  NET_CHECK(net);
+  if (count == NULL) return MRC_ERR_NULL;
+  *count = net->nn;
+  return MRC_OK;
+}
+
+int mrc_net_element_count(const mrc_net *net, int *count) {
+  NET_CHECK(net);
+  if (count == NULL) return MRC_ERR_NULL;
+  *count = net->ne;
+  return MRC_OK;
+}
+
+int mrc_net_node_kind(const mrc_net *net, int node, int *kind) {
+  NET_CHECK(net);
+  if (kind == NULL) return MRC_ERR_NULL;
+  if (bad_node(net, node)) return MRC_ERR_NODE;
+  *kind = net->nodes[node].kind;
+  return MRC_OK;
+}
+
+int mrc_net_element_kind(const mrc_net *net, int elem, int *kind) {
+  NET_CHECK(net);
+  if (kind == NULL) return MRC_ERR_NULL;
+  if (bad_elem(net, elem)) return MRC_ERR_ELEMENT;
+  *kind = net->els[elem].kind;
+  return MRC_OK;
+}
+
+int mrc_net_element_nodes(const mrc_net *net, int elem, int *a, int *b) {
+  NET_CHECK(net);
+  if (bad_elem(net, elem)) return MRC_ERR_ELEMENT;
+  if (a != NULL) *a = net->els[elem].a;
+  if (b != NULL) *b = net->els[elem].b;
+  return MRC_OK;
+}
+
+int mrc_net_mra_count(const mrc_net *net, int elem, int *count) {
+  NET_CHECK(net);
+  if (count == NULL) return MRC_ERR_NULL;
+  if (bad_elem(net, elem) || net->els[elem].kind != MRC_ELEMENT_MRA) return MRC_ERR_ELEMENT;
+  *count = net->els[elem].count;
+  return MRC_OK;
+}
+
+int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
+  mrc__node *nd;
+  NET_CHECK(net);
+  if (bad_node(net, node)) return node_error(net, node);
+  if (!mrc__finite(x0) || !mrc__finite(v0))
+    return mrc__fail(net->err, MRC_ERR_VALUE, "node %d: initial x0 = %g, v0 = %g must be finite", node, x0, v0);
+  nd = &net->nodes[node];
+  if (nd->kind != MRC_NODE_MASS && v0 != 0.0)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "node %d is %s: its velocity is not a state, v0 must be 0", node,
+                     node_kind_name[nd->kind]);
+  nd->x0 = x0;
+  nd->v0 = v0;
+  return MRC_OK;
+}
+
+int mrc_net_set_mass(mrc_net *net, int node, double m) {
+  NET_CHECK(net);
+  if (bad_node(net, node)) return node_error(net, node);
+  if (net->nodes[node].kind != MRC_NODE_MASS)
+    return mrc__fail(net->err, MRC_ERR_NODE, "node %d is %s, not a mass", node, node_kind_name[net->nodes[node].kind]);
+  if (!(mrc__finite(m) && m > 0.0)) return mrc__fail(net->err, MRC_ERR_MASS, "node %d: mass %g kg", node, m);
+  net->nodes[node].m = m;
+  return MRC_OK;
+}
+
+/* After finalisation a coefficient change must not leave a massless node floating. */
+static int recheck(mrc_net *net) { return net->finalized ? check_floating(net) : MRC_OK; }
+
+int mrc_net_set_coef(mrc_net *net, int elem, double value) {
+  mrc__element *e;
+  double old;
+  int rc;
+  NET_CHECK(net);
+  if (bad_elem(net, elem)) return elem_error(net, elem);
+  e = &net->els[elem];
+  if (e->kind == MRC_ELEMENT_MRA)
+    return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is an MRA: use mrc_net_set_mra_param", elem);
+  if (!(mrc__finite(value) && value >= 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "%s element %d: coefficient %g", kind_name[e->kind], elem, value);
+  if (e->kind == MRC_ELEMENT_SPRING) {
+    e->k = value;
+    return MRC_OK;
+  }
+  old = e->c;
+  e->c = value;
+  rc = recheck(net);
+  if (rc != MRC_OK) e->c = old;
+  return rc;
+}
+
+int mrc_net_set_mra_param(mrc_net *net, int elem, int key, double value) {
+  int rc;
+  double old;
+  NET_CHECK(net);
+  rc = mra_elem(net, elem);
+  if (rc != MRC_OK) return rc;
+  if (key < 0 || key >= MRC_MRA_PARAM_COUNT)
+    return mrc__fail(net->err, MRC_ERR_KEY, "MRA parameter key %d (valid 0..%d)", key, MRC_MRA_PARAM_COUNT - 1);
+  rc = mrc__mra_check_param(net->els[elem].p, key, value, net->err);
+  if (rc != MRC_OK) return rc;
+  old = net->els[elem].p[key];
+  net->els[elem].p[key] = value;
+  rc = recheck(net);
+  if (rc != MRC_OK) net->els[elem].p[key] = old;
+  return rc;
+}
+
+int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value) {
+  NET_CHECK(net);
+  if (value == NULL) return MRC_ERR_NULL;
+  if (bad_elem(net, elem) || net->els[elem].kind != MRC_ELEMENT_MRA) return MRC_ERR_ELEMENT;
+  if (key < 0 || key >= MRC_MRA_PARAM_COUNT) return MRC_ERR_KEY;
+  *value = net->els[elem].p[key];
+  return MRC_OK;
+}
+
+int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state) {
+  int rc, i;
+  NET_CHECK(net);
+  if (state == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "state");
+  rc = mra_elem(net, elem);
+  if (rc != MRC_OK) return rc;
+  for (i = 0; i < MRC_MRA_STATE_COUNT; i++)
+    if (!mrc__finite(state[i]))
+      return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: state component %d = %g is not finite", elem, i,
+                       state[i]);
+  if (state[MRC_MRA_STATE_U] < 0.0)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: filtered voltage u = %g V must be >= 0", elem,
+                     state[MRC_MRA_STATE_U]);
+  memcpy(net->els[elem].s0, state, sizeof net->els[elem].s0);
+  return MRC_OK;
+}
+
+static void clear_schedule(mrc_net *net, mrc__element *e) {
+  mrc__free(&net->alloc, e->sched_t);
+  e->sched_t = e->sched_v = NULL;
+  e->sched_n = 0;
+}
+
+int mrc_net_set_voltage(mrc_net *net, int elem, double volts) {
+  int rc;
+  NET_CHECK(net);
+  rc = mra_elem(net, elem);
+  if (rc != MRC_OK) return rc;
+  if (!(mrc__finite(volts) && volts >= 0.0))
+    return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: voltage %g V must be finite and >= 0", elem, volts);
+  clear_schedule(net, &net->els[elem]);
+  net->els[elem].vmode = MRC__VOLT_CONST;
+  net->els[elem].volts = volts;
+  return MRC_OK;
+}
+
+int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const double *v, size_t n) {
+  int rc;
+  size_t i;
+  double *buf;
+  mrc__element *e;
+  NET_CHECK(net);
+  if (t == NULL || v == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "schedule arrays");
+  rc = mra_elem(net, elem);
+  if (rc != MRC_OK) return rc;
+  if (n == 0) return mrc__fail(net->err, MRC_ERR_RANGE, "MRA element %d: a schedule needs at least one point", elem);
+  for (i = 0; i < n; i++) {
+    if (!mrc__finite(t[i]) || !mrc__finite(v[i]) || v[i] < 0.0)
+      return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: schedule point %zu (t = %g s, v = %g V)", elem, i,
+                       t[i], v[i]);
+    if (i > 0 && !(t[i] > t[i - 1]))
+      return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: schedule times must increase (t[%zu] = %g after %g)",
+                       elem, i, t[i], t[i - 1]);
+  }
+  buf = (double *)mrc__calloc(&net->alloc, 2 * n, sizeof(double));
+  if (buf == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "voltage schedule of %zu points", n);
+  memcpy(buf, t, n * sizeof(double));
+  memcpy(buf + n, v, n * sizeof(double));
+  e = &net->els[elem];
+  clear_schedule(net, e);
+  e->sched_t = buf;
+  e->sched_v = buf + n;
+  e->sched_n = n;
+  e->vmode = MRC__VOLT_SCHED;
+  return MRC_OK;
+}
+
+int mrc_net_set_voltage_controller(mrc_net *net, int elem, mrc_voltage_fn fn, void *user) {
+  int rc;
+  NET_CHECK(net);
+  if (fn == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "controller function");
+  rc = mra_elem(net, elem);
+  if (rc != MRC_OK) return rc;
+  clear_schedule(net, &net->els[elem]);
+  net->els[elem].vmode = MRC__VOLT_CTRL;
+  net->els[elem].ctrl = fn;
+  net->els[elem].ctrl_user = user;
+  if (net->finalized) net->has_ctrl = 1;
+  return MRC_OK;
+}
+
+int mrc_net_state_size(const mrc_net *net, size_t *n) {
+  NET_CHECK(net);
+  if (n == NULL) return MRC_ERR_NULL;
+  if (!net->finalized) return MRC_ERR_STATE;
+  *n = net->n_state;
+  return MRC_OK;
+}
+
+int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index) {
+  size_t ix = MRC__NONE;
+  NET_CHECK(net);
+  if (index == NULL) return MRC_ERR_NULL;
+  if (!net->finalized) return MRC_ERR_STATE;
+  switch (var) {
+  case MRC_VAR_NODE_X:
+  case MRC_VAR_NODE_V:
+    if (bad_node(net, item)) return MRC_ERR_NODE;
+    ix = var == MRC_VAR_NODE_X ? net->nodes[item].ix : net->nodes[item].iv;
+    if (ix == MRC__NONE) return MRC_ERR_NODE;
+    break;
+  case MRC_VAR_MRA_Y:
+  case MRC_VAR_MRA_Z:
+  case MRC_VAR_MRA_U:
+    if (bad_elem(net, item) || net->els[item].kind != MRC_ELEMENT_MRA) return MRC_ERR_ELEMENT;
+    ix = net->els[item].is + (size_t)(var - MRC_VAR_MRA_Y);
+    break;
+  case MRC_VAR_ENERGY:
+    if (bad_elem(net, item)) return MRC_ERR_ELEMENT;
+    ix = net->els[item].ie;
+    break;
+  default:
+    return MRC_ERR_KEY;
+  }
+  *index = ix;
+  return MRC_OK;
+}
+
+int mrc_net_initial_state(const mrc_net *net, double *y, size_t n) {
+  int i;
+  NET_CHECK(net);
+  if (y == NULL) return MRC_ERR_NULL;
+  if (!net->finalized) return MRC_ERR_STATE;
+  if (n != net->n_state) return MRC_ERR_RANGE;
+  for (i = 0; i < net->nn; i++) {
+    const mrc__node *nd = &net->nodes[i];
+    if (nd->ix != MRC__NONE) y[nd->ix] = nd->x0;
+    if (nd->iv != MRC__NONE) y[nd->iv] = nd->v0;
+  }
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    if (e->is != MRC__NONE) memcpy(y + e->is, e->s0, sizeof e->s0);
+    y[e->ie] = 0.0;
+  }
+  return MRC_OK;
+}
+
+/* ---- the right-hand side ------------------------------------------------------------------- */
+
+/* Commanded voltage of a scheduled element at time t: piecewise linear, held outside. */
+static double schedule_at(const mrc__element *e, double t) {
+  size_t lo = 0, hi = e->sched_n - 1, mid;
+  if (t <= e->sched_t[0]) return e->sched_v[0];
+  if (t >= e->sched_t[hi]) return e->sched_v[hi];
+  while (hi - lo > 1) {
+    mid = (lo + hi) / 2;
+    if (e->sched_t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
+}
+
+/* In-place Cholesky solve of the n x n SPD system C v = r (row-major, lower triangle used). */
+static int cholesky_solve(double *C, double *r, int n) {
+  int i, j, k;
+  for (j = 0; j < n; j++) {
+    double s = C[j * n + j];
+    for (k = 0; k < j; k++) s -= C[j * n + k] * C[j * n + k];
+    if (!(s > 0.0)) return MRC_ERR_SINGULAR;
+    s = sqrt(s);
+    C[j * n + j] = s;
+    for (i = j + 1; i < n; i++) {
+      double t = C[i * n + j];
+      for (k = 0; k < j; k++) t -= C[i * n + k] * C[j * n + k];
+      C[i * n + j] = t / s;
+    }
+  }
+  for (i = 0; i < n; i++) {
+    double t = r[i];
+    for (k = 0; k < i; k++) t -= C[i * n + k] * r[k];
+    r[i] = t / C[i * n + i];
+  }
+  for (i = n - 1; i >= 0; i--) {
+    double t = r[i];
+    for (k = i + 1; k < n; k++) t -= C[k * n + i] * r[k];
+    r[i] = t / C[i * n + i];
+  }
+  return MRC_OK;
+}
+
+/* Positions, velocities (massless ones solved), element compression/rate/force at state y.
+ * Fills the network's work arrays; leaves per-node force sums in wfs. */
+int mrc__net_kinematics(mrc_net *net, const double *y) {
+  const int nn = net->nn, ne = net->ne, nml = net->n_ml;
+  int i;
+  double *x = net->wx, *v = net->wv;
+  for (i = 0; i < nn; i++) {
+    const mrc__node *nd = &net->nodes[i];
+    x[i] = nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
+    v[i] = nd->iv != MRC__NONE ? y[nd->iv] : 0.0;
+  }
+  for (i = 0; i < ne; i++) {
+    const mrc__element *e = &net->els[i];
+    const double d = x[e->a] - x[e->b];
+    double f0, c;
+    switch (e->kind) {
+    case MRC_ELEMENT_SPRING:
+      f0 = e->k * (d - e->d0);
+      c = 0.0;
+      break;
+    case MRC_ELEMENT_DASHPOT:
+      f0 = 0.0;
+      c = e->c;
+      break;
+    default:
+      if (net->hyst) {
+        const double *st = y + e->is;
+        double s3[MRC_MRA_STATE_COUNT];
+        s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
+        s3[MRC_MRA_STATE_Z] = mrc__bw_z(e, d - st[MRC_MRA_STATE_Y]);
+        s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
+        net->wz[i] = s3[MRC_MRA_STATE_Z];
+        mrc__mra_affine(e->p, s3, d, &f0, &c);
+      } else {
+        mrc__mra_affine(e->p, y + e->is, d, &f0, &c);
+      }
+      f0 *= e->count;
+      c *= e->count;
+      break;
+    }
+    net->wd[i] = d;
+    net->wf0[i] = f0;
+    net->wc[i] = c;
+  }
+  if (nml > 0) {
+    /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
+     * sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it is b). */
+    double *C = net->wC, *r = net->wr;
+    memset(C, 0, (size_t)nml * (size_t)nml * sizeof *C);
+    memset(r, 0, (size_t)nml * sizeof *r);
+    for (i = 0; i < ne; i++) {
+      const mrc__element *e = &net->els[i];
+      const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
+      const double c = net->wc[i], f0 = net->wf0[i];
+      if (ja >= 0) {
+        C[ja * nml + ja] += c;
+        r[ja] -= f0;
+        if (jb >= 0)
+          C[ja * nml + jb] -= c;
+        else
+          r[ja] += c * v[e->b];
+      }
+      if (jb >= 0) {
+        C[jb * nml + jb] += c;
+        r[jb] += f0;
+        if (ja >= 0)
+          C[jb * nml + ja] -= c;
+        else
+          r[jb] += c * v[e->a];
+      }
+    }
+    if (cholesky_solve(C, r, nml) != MRC_OK) {
+      mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
+                                            "its damping)");
+      return MRC_ERR_SINGULAR;
+    }
+    for (i = 0; i < nn; i++) {
+      const int j = net->nodes[i].ml;
+      if (j >= 0) v[i] = r[j];
+    }
+  }
+  memset(net->wfs, 0, (size_t)nn * sizeof *net->wfs);
+  for (i = 0; i < ne; i++) {
+    const mrc__element *e = &net->els[i];
+    const double dd = v[e->a] - v[e->b];
+    const double f = net->wf0[i] + net->wc[i] * dd;
+    net->wdd[i] = dd;
+    net->wf[i] = f;
+    net->wfs[e->a] -= f;
+    net->wfs[e->b] += f;
+  }
+  return MRC_OK;
+}
+
+/* Commanded voltages of every MRA element at time t into wvolt (controllers see wx, wv). */
+static int voltages(mrc_net *net, double t) {
+  int i;
+  for (i = 0; i < net->ne; i++) {
+    mrc__element *e = &net->els[i];
+    if (e->kind != MRC_ELEMENT_MRA) continue;
+    switch (e->vmode) {
+    case MRC__VOLT_CONST:
+      net->wvolt[i] = e->volts;
+      break;
+    case MRC__VOLT_SCHED:
+      net->wvolt[i] = schedule_at(e, t);
+      break;
+    default: {
+      double volts = 0.0;
+      const int rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
+      if (rc < 0) {
+        mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s", i, rc,
+                  t);
+        return rc;
+      }
+      if (rc > 0) return rc;
+      if (!(mrc__finite(volts) && volts >= 0.0)) {
+        mrc__fail(net->err, MRC_ERR_CALLBACK,
+                  "voltage controller of MRA element %d commanded %g V at t = %.9g s (must be finite, >= 0)", i, volts,
+                  t);
+        return -1;
+      }
+      net->wvolt[i] = volts;
+      break;
+    }
+    }
+  }
+  return MRC_OK;
+}
+
+int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
+  int i, rc;
+  if (net == NULL || y == NULL || dydt == NULL) return MRC_ERR_NULL;
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = mrc__net_kinematics(net, y);
+  if (rc != MRC_OK) return rc;
+  rc = voltages(net, t);
+  if (rc != MRC_OK) return rc;
+  for (i = 0; i < net->nn; i++) {
+    const mrc__node *nd = &net->nodes[i];
+    if (nd->kind == MRC_NODE_MASS) {
+      dydt[nd->ix] = net->wv[i];
+      dydt[nd->iv] = net->wfs[i] / nd->m;
+    } else if (nd->kind == MRC_NODE_MASSLESS) {
+      dydt[nd->ix] = net->wv[i];
+    }
+  }
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    if (e->is != MRC__NONE) {
+      if (net->hyst) {
+        /* z from the closed form; its derivative (eq 3 there) only carries z along as output */
+        double s3[MRC_MRA_STATE_COUNT];
+        memcpy(s3, y + e->is, sizeof s3);
+        s3[MRC_MRA_STATE_Z] = net->wz[i];
+        mrc__mra_derivs(e->p, s3, net->wd[i], net->wdd[i], net->wvolt[i], dydt + e->is);
+      } else {
+        mrc__mra_derivs(e->p, y + e->is, net->wd[i], net->wdd[i], net->wvolt[i], dydt + e->is);
+      }
+    }
+    dydt[e->ie] = net->wf[i] * net->wdd[i];
+  }
+  return MRC_OK;
+}
+
+int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net) {
+  return mrc_net_rhs((mrc_net *)net, t, y, dydt);
+}
+
+int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a, double *d, double *ddot,
+                 double *f) {
+  int i, rc;
+  (void)t;
+  if (net == NULL || y == NULL) return MRC_ERR_NULL;
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = mrc__net_kinematics(net, y);
+  if (rc != MRC_OK) return rc;
+  for (i = 0; i < net->nn; i++) {
+    if (x != NULL) x[i] = net->wx[i];
+    if (v != NULL) v[i] = net->wv[i];
+    if (a != NULL) a[i] = net->nodes[i].kind == MRC_NODE_MASS ? net->wfs[i] / net->nodes[i].m : 0.0;
+  }
+  for (i = 0; i < net->ne; i++) {
+    if (d != NULL) d[i] = net->wd[i];
+    if (ddot != NULL) ddot[i] = net->wdd[i];
+    if (f != NULL) f[i] = net->wf[i];
+  }
+  return MRC_OK;
+}

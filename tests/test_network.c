@@ -1,0 +1,387 @@
+/* test_network.c -- the network builder and its right-hand side: every builder error with its
+ * code and message, the flat state layout, accelerations of hand-checked configurations, the
+ * massless-node force balance against a hand solution, and voltage schedules and controllers. */
+#include "mrc_test.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static void assert_msg_contains(const mrc_net *net, const char *needle) {
+  const char *msg = mrc_net_errmsg(net);
+  if (strstr(msg, needle) == NULL) {
+    print_error("errmsg \"%s\" lacks \"%s\"\n", msg, needle);
+    fail();
+  }
+}
+
+static void test_builder_errors(void **state) {
+  mrc_net *net = NULL;
+  mrc_mra *mra = NULL;
+  int m, f, s, id = -7;
+  (void)state;
+  assert_status(mrc_net_create(NULL, NULL), MRC_ERR_NULL);
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_status(mrc_net_add_mass(NULL, 1.0, 0.0, 0.0, &m), MRC_ERR_NULL);
+  assert_status(mrc_net_add_mass(net, 0.0, 0.0, 0.0, &id), MRC_ERR_MASS);
+  assert_msg_contains(net, "mass 0 kg");
+  assert_int_equal(id, -7);
+  assert_status(mrc_net_add_mass(net, -1.0, 0.0, 0.0, NULL), MRC_ERR_MASS);
+  assert_status(mrc_net_add_mass(net, NAN, 0.0, 0.0, NULL), MRC_ERR_MASS);
+  assert_status(mrc_net_add_mass(net, 1.0, INFINITY, 0.0, NULL), MRC_ERR_VALUE);
+  assert_ok(mrc_net_add_mass(net, 2.0, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &f));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s));
+  assert_int_equal(m, 0);
+  assert_int_equal(f, 1);
+  assert_int_equal(s, 2);
+
+  assert_status(mrc_net_add_spring(net, m, 9, 1.0, 0.0, NULL), MRC_ERR_NODE);
+  assert_msg_contains(net, "node b = 9 does not exist");
+  assert_status(mrc_net_add_spring(net, -1, f, 1.0, 0.0, NULL), MRC_ERR_NODE);
+  assert_msg_contains(net, "node a = -1");
+  assert_status(mrc_net_add_dashpot(net, m, m, 1.0, NULL), MRC_ERR_SELF_LOOP);
+  assert_msg_contains(net, "joins node 0 to itself");
+  assert_status(mrc_net_add_spring(net, m, f, -1.0, 0.0, NULL), MRC_ERR_COEF);
+  assert_msg_contains(net, "k = -1");
+  assert_status(mrc_net_add_spring(net, m, f, 1.0, NAN, NULL), MRC_ERR_COEF);
+  assert_status(mrc_net_add_dashpot(net, m, f, INFINITY, NULL), MRC_ERR_COEF);
+  assert_status(mrc_net_add_mra(net, m, f, mra, 0, NULL), MRC_ERR_VALUE);
+  assert_msg_contains(net, "device count 0");
+  assert_status(mrc_net_add_mra(net, m, f, NULL, 1, NULL), MRC_ERR_NULL);
+
+  /* A massless node held only by springs is floating. */
+  assert_ok(mrc_net_add_spring(net, m, s, 10.0, 0.0, NULL));
+  assert_ok(mrc_net_add_spring(net, s, f, 10.0, 0.0, NULL));
+  assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
+  assert_msg_contains(net, "massless node 2");
+  /* A damping path heals it; the network is still buildable after the failed finalisation. */
+  assert_ok(mrc_net_add_dashpot(net, s, f, 3.0, &id));
+  assert_ok(mrc_net_finalize(net));
+  assert_status(mrc_net_finalize(net), MRC_ERR_STATE);
+  assert_status(mrc_net_add_mass(net, 1.0, 0.0, 0.0, NULL), MRC_ERR_STATE);
+  assert_status(mrc_net_add_spring(net, m, f, 1.0, 0.0, NULL), MRC_ERR_STATE);
+  /* Removing the only damping of the massless node after finalisation is refused. */
+  assert_status(mrc_net_set_coef(net, id, 0.0), MRC_ERR_FLOATING);
+  assert_ok(mrc_net_set_coef(net, id, 4.0));
+  assert_status(mrc_net_set_coef(net, 99, 4.0), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_set_mass(net, f, 1.0), MRC_ERR_NODE);
+  assert_status(mrc_net_set_mass(net, m, 0.0), MRC_ERR_MASS);
+  assert_status(mrc_net_set_initial(net, s, 0.0, 1.0), MRC_ERR_VALUE);
+  assert_status(mrc_net_set_initial(net, 17, 0.0, 1.0), MRC_ERR_NODE);
+  assert_status(mrc_net_set_voltage(net, id, 1.0), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "not an MRA");
+  mrc_net_free(net);
+
+  /* No mass at all. */
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &f));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s));
+  assert_ok(mrc_net_add_dashpot(net, s, f, 1.0, NULL));
+  assert_status(mrc_net_finalize(net), MRC_ERR_NO_MASS);
+  assert_msg_contains(net, "no mass node");
+  {
+    size_t n;
+    assert_status(mrc_net_state_size(net, &n), MRC_ERR_STATE);
+  }
+  mrc_net_free(net);
+  mrc_net_free(NULL);
+  mrc_mra_free(mra);
+}
+
+/* Layout: mass (x, v) pairs, massless x, MRA (y, z, u), energies. */
+static void test_state_layout(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m1, m2, s, b, e_mra, e_k;
+  size_t n, ix;
+  double y[32];
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.1, 2.0, &m1));
+  assert_ok(mrc_net_add_massless(net, 0.3, &s));
+  assert_ok(mrc_net_add_mass(net, 2.0, 0.2, 3.0, &m2));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &b));
+  assert_ok(mrc_net_add_spring(net, m2, m1, 5.0, 0.0, &e_k));
+  assert_ok(mrc_net_add_mra(net, m1, s, mra, 2, &e_mra));
+  assert_ok(mrc_net_add_dashpot(net, s, b, 1.0, NULL));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_int_equal(n, 2 + 2 + 1 + 3 + 3);
+  assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, m2, &ix));
+  assert_int_equal(ix, 2);
+  assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_V, m2, &ix));
+  assert_int_equal(ix, 3);
+  assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, s, &ix));
+  assert_int_equal(ix, 4);
+  assert_status(mrc_net_state_index(net, MRC_VAR_NODE_V, s, &ix), MRC_ERR_NODE);
+  assert_status(mrc_net_state_index(net, MRC_VAR_NODE_X, b, &ix), MRC_ERR_NODE);
+  assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_Z, e_mra, &ix));
+  assert_int_equal(ix, 6);
+  assert_status(mrc_net_state_index(net, MRC_VAR_MRA_Z, e_k, &ix), MRC_ERR_ELEMENT);
+  assert_ok(mrc_net_state_index(net, MRC_VAR_ENERGY, 2, &ix));
+  assert_int_equal(ix, 10);
+  assert_status(mrc_net_state_index(net, 42, 0, &ix), MRC_ERR_KEY);
+  assert_status(mrc_net_initial_state(net, y, n - 1), MRC_ERR_RANGE);
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_close(y[0], 0.1, 0, 0);
+  assert_close(y[1], 2.0, 0, 0);
+  assert_close(y[4], 0.3, 0, 0);
+  assert_close(y[10], 0.0, 0, 0);
+  {
+    int count = 0, kind = -1, a = -1, bb = -1;
+    assert_ok(mrc_net_mra_count(net, e_mra, &count));
+    assert_int_equal(count, 2);
+    assert_ok(mrc_net_element_kind(net, e_mra, &kind));
+    assert_int_equal(kind, MRC_ELEMENT_MRA);
+    assert_ok(mrc_net_node_kind(net, s, &kind));
+    assert_int_equal(kind, MRC_NODE_MASSLESS);
+    assert_ok(mrc_net_element_nodes(net, e_mra, &a, &bb));
+    assert_int_equal(a, m1);
+    assert_int_equal(bb, s);
+  }
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* Two masses, a spring and dashpot between them and to the wall: accelerations by hand. */
+static void test_rhs_by_hand(void **state) {
+  mrc_net *net;
+  int m1, m2, w;
+  double y[8], dy[8];
+  size_t n;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 2.0, 0.3, 1.5, &m1));
+  assert_ok(mrc_net_add_mass(net, 5.0, 0.1, -0.5, &m2));
+  assert_ok(mrc_net_add_fixed(net, 1.0, &w));
+  assert_ok(mrc_net_add_spring(net, m1, w, 100.0, -0.5, NULL)); /* d = x1 - 1 */
+  assert_ok(mrc_net_add_dashpot(net, m2, m1, 7.0, NULL));       /* d = x2 - x1 */
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_int_equal(n, 6);
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  {
+    const double fs = 100.0 * ((0.3 - 1.0) - (-0.5)); /* spring force, compression positive */
+    const double fd = 7.0 * (-0.5 - 1.5);             /* dashpot on (m2, m1) */
+    assert_close(dy[0], 1.5, 1e-15, 0);
+    assert_close(dy[1], (-fs + fd) / 2.0, 1e-14, 1e-14);
+    assert_close(dy[3], -fd / 5.0, 1e-14, 1e-14);
+    assert_close(dy[4], fs * 1.5, 1e-14, 1e-14); /* spring power f * ddot */
+    assert_close(dy[5], fd * (-2.0), 1e-14, 1e-14);
+  }
+  assert_status(mrc_net_rhs(NULL, 0.0, y, dy), MRC_ERR_NULL);
+  assert_ok(mrc_net_rhs_callback(0.0, y, dy, net));
+  mrc_net_free(net);
+}
+
+/* Chain mass -[c1]- s1 -[k2 | c2]- s2 -[c3]- wall: two massless nodes, velocities by hand. */
+static void test_massless_balance(void **state) {
+  mrc_net *net;
+  int m, s1, s2, w;
+  double y[8], dy[8], x[4], v[4], f[4];
+  const double c1 = 3.0, c2 = 5.0, k2 = 40.0, c3 = 2.0, vm = 1.2;
+  size_t n;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.0, vm, &m));
+  assert_ok(mrc_net_add_massless(net, 0.05, &s1));
+  assert_ok(mrc_net_add_massless(net, -0.02, &s2));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_dashpot(net, m, s1, c1, NULL));
+  assert_ok(mrc_net_add_spring(net, s1, s2, k2, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(net, s1, s2, c2, NULL));
+  assert_ok(mrc_net_add_dashpot(net, s2, w, c3, NULL));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_ok(mrc_net_eval(net, 0.0, y, x, v, NULL, NULL, NULL, f));
+  {
+    /* Balance: c1 (vm - v1) = k2 (x1 - x2) + c2 (v1 - v2) = c3 v2. Solve the 2x2 by Cramer. */
+    const double fk = k2 * (0.05 + 0.02);
+    const double a11 = c1 + c2, a12 = -c2, b1 = c1 * vm - fk;
+    const double a21 = -c2, a22 = c2 + c3, b2 = fk;
+    const double det = a11 * a22 - a12 * a21;
+    const double v1 = (b1 * a22 - a12 * b2) / det, v2 = (a11 * b2 - a21 * b1) / det;
+    assert_close(v[s1], v1, 1e-14, 1e-15);
+    assert_close(v[s2], v2, 1e-14, 1e-15);
+    assert_close(dy[2], v1, 1e-14, 1e-15);
+    assert_close(dy[3], v2, 1e-14, 1e-15);
+    assert_close(f[0], c1 * (vm - v1), 1e-13, 1e-14);
+    assert_close(f[3], c3 * v2, 1e-13, 1e-14);
+    assert_close(dy[1], -c1 * (vm - v1), 1e-13, 1e-14);
+  }
+  mrc_net_free(net);
+}
+
+static int ctrl_calls;
+static int ctrl_half_speed(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  (void)t;
+  (void)x;
+  assert_int_equal(n, 2);
+  ctrl_calls++;
+  *volts = *(const double *)user * fabs(v[0]);
+  return 0;
+}
+static int ctrl_abort(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  (void)t, (void)n, (void)x, (void)v, (void)user;
+  *volts = 0.0;
+  return -3;
+}
+static int ctrl_nan(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  (void)t, (void)n, (void)x, (void)v, (void)user;
+  *volts = NAN;
+  return 0;
+}
+
+/* The filter equation sees the commanded voltage: udot = -eta (u - v(t)). */
+static void test_voltage_modes(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, w, e;
+  double y[16], dy[16], eta, gain = 0.5;
+  size_t n, iu;
+  const double ts[3] = {0.0, 0.1, 0.2}, vs[3] = {0.0, 2.0, 1.0};
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set_voltage(mra, 1.5));
+  assert_ok(mrc_mra_reset(mra));
+  assert_ok(mrc_mra_get(mra, MRC_MRA_ETA, &eta));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 10.0, 0.0, 4.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 2, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_U, e, &iu));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_close(y[iu], 1.5, 0, 0); /* reset device: u starts at its commanded voltage */
+  y[iu] = 0.25;
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 1.5), 1e-15, 0);
+  assert_ok(mrc_net_set_voltage_schedule(net, e, ts, vs, 3));
+  assert_ok(mrc_net_rhs(net, 0.05, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 1.0), 1e-14, 0);
+  assert_ok(mrc_net_rhs(net, 0.15, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 1.5), 1e-14, 0);
+  assert_ok(mrc_net_rhs(net, 9.0, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 1.0), 1e-14, 0);
+  assert_ok(mrc_net_rhs(net, -1.0, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 0.0), 1e-14, 0);
+  {
+    const double bad_t[2] = {0.1, 0.1}, bad_v[2] = {1.0, -1.0};
+    assert_status(mrc_net_set_voltage_schedule(net, e, bad_t, vs, 2), MRC_ERR_VALUE);
+    assert_status(mrc_net_set_voltage_schedule(net, e, ts, bad_v, 2), MRC_ERR_VALUE);
+    assert_status(mrc_net_set_voltage_schedule(net, e, ts, vs, 0), MRC_ERR_RANGE);
+  }
+  assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_half_speed, &gain));
+  ctrl_calls = 0;
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_int_equal(ctrl_calls, 1);
+  assert_close(dy[iu], -eta * (0.25 - 0.5 * 4.0), 1e-14, 0);
+  assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), -3);
+  assert_msg_contains(net, "returned -3");
+  assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_nan, NULL));
+  assert_true(mrc_net_rhs(net, 0.0, y, dy) < 0);
+  assert_msg_contains(net, "commanded nan V");
+  assert_status(mrc_net_set_voltage(net, e, -1.0), MRC_ERR_VALUE);
+  assert_ok(mrc_net_set_voltage(net, e, 0.75));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_close(dy[iu], -eta * (0.25 - 0.75), 1e-14, 0);
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* The element force is count x the device force from the model-exchange call. */
+static void test_mra_element_force(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, w, e;
+  double y[16], dy[16], f[2], fdev, sdev[3], ddev[3];
+  size_t n, is;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set_voltage(mra, 2.25));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 873.0, 0.12, 7.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 3, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_Y, e, &is));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  y[is] = 0.01;
+  y[is + 1] = 0.004;
+  y[is + 2] = 1.1;
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_ok(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f));
+  memcpy(sdev, y + is, sizeof sdev);
+  assert_ok(mrc_mra_force(mra, sdev, 0.12, 7.0, &fdev));
+  assert_ok(mrc_mra_derivs(mra, sdev, 0.12, 7.0, ddev));
+  assert_close(f[e], 3.0 * fdev, 1e-14, 0);
+  assert_close(dy[1], -3.0 * fdev / 873.0, 1e-14, 0);
+  assert_close(dy[is], ddev[0], 1e-14, 0);
+  assert_close(dy[is + 1], ddev[1], 1e-14, 0);
+  assert_close(dy[is + 2], ddev[2], 1e-14, 0);
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* Counting allocator: all memory goes through it, and the RHS allocates nothing. */
+typedef struct counter {
+  int allocs, frees;
+} counter;
+static void *count_alloc(void *ctx, size_t size) {
+  ((counter *)ctx)->allocs++;
+  return malloc(size);
+}
+static void count_free(void *ctx, void *p) {
+  if (p != NULL) ((counter *)ctx)->frees++;
+  free(p);
+}
+
+static void test_allocator(void **state) {
+  counter c = {0, 0};
+  mrc_allocator a;
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, s, w, i, before;
+  double y[16], dy[16];
+  size_t n;
+  (void)state;
+  a.alloc = count_alloc;
+  a.free = count_free;
+  a.ctx = &c;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_net_create(&net, &a));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, s, mra, 2, NULL));
+  assert_ok(mrc_net_add_dashpot(net, s, w, 10.0, NULL));
+  assert_ok(mrc_net_add_spring(net, s, w, 10.0, 0.0, NULL));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  before = c.allocs;
+  for (i = 0; i < 1000; i++) assert_ok(mrc_net_rhs(net, 1e-4 * i, y, dy));
+  assert_int_equal(c.allocs, before);
+  assert_true(c.allocs > 0);
+  mrc_net_free(net);
+  assert_int_equal(c.allocs, c.frees);
+  mrc_mra_free(mra);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_builder_errors),   cmocka_unit_test(test_state_layout),
+      cmocka_unit_test(test_rhs_by_hand),      cmocka_unit_test(test_massless_balance),
+      cmocka_unit_test(test_voltage_modes),    cmocka_unit_test(test_mra_element_force),
+      cmocka_unit_test(test_allocator),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,610 @@
+/* test_sim.c -- crash runs against independent truth: the 1-DoF Kelvin-Voigt crash against its
+ * closed form (trajectory, peak crush and peak deceleration with their times; the paper's 0.4407 m
+ * at 35 km/h), RK4's fourth-order convergence and RK45's tolerance proportionality, a 2-DoF chain
+ * with stiffness-proportional damping against its modal closed form, series arrangements through
+ * massless nodes against their equivalent single elements, the work-energy balance on every
+ * network here (MRA networks included), an MRA element against the standalone device driven
+ * along the same stroke, and every run error with its code and message. */
+#include "mrc_test.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define V35 (35.0 / 3.6)
+
+/* ---- helpers ------------------------------------------------------------------------------- */
+
+static mrc_result *run_net(mrc_net *net, int method, double rtol, double h, double t_end, double dt) {
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = method;
+  o.ode.rtol = rtol;
+  o.ode.atol = rtol * 1e-3;
+  o.ode.h = h;
+  o.t_end = t_end;
+  o.sample_dt = dt;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  assert_non_null(r);
+  return r;
+}
+
+static double *series(const mrc_result *r, int s, int item, size_t *n) {
+  double *out;
+  assert_ok(mrc_result_sample_count(r, n));
+  out = (double *)malloc((*n ? *n : 1) * sizeof(double));
+  assert_non_null(out);
+  assert_ok(mrc_result_series(r, s, item, out, *n));
+  return out;
+}
+
+/* Masses are kept beside each test network, since the energy balance needs them. */
+typedef struct massbook {
+  int n;
+  int node[8];
+  double m[8];
+} massbook;
+
+static int add_mass(mrc_net *net, massbook *b, double m, double v0) {
+  int id;
+  assert_ok(mrc_net_add_mass(net, m, 0.0, v0, &id));
+  b->node[b->n] = id;
+  b->m[b->n] = m;
+  b->n++;
+  return id;
+}
+
+/* Kinetic energy plus absorbed energies stays at its initial value: the worst relative deviation
+ * over the samples. */
+static double balance(const mrc_net *net, const mrc_result *r, const massbook *b) {
+  int ne, i, e;
+  size_t n, j;
+  double worst = 0.0, ke0 = 0.0;
+  double *ke, *sum;
+  assert_ok(mrc_net_element_count(net, &ne));
+  assert_ok(mrc_result_sample_count(r, &n));
+  ke = (double *)calloc(n, sizeof(double));
+  sum = (double *)calloc(n, sizeof(double));
+  assert_true(ke != NULL && sum != NULL);
+  for (i = 0; i < b->n; i++) {
+    size_t m;
+    double *v = series(r, MRC_SERIES_NODE_V, b->node[i], &m);
+    for (j = 0; j < n; j++) ke[j] += 0.5 * b->m[i] * v[j] * v[j];
+    free(v);
+  }
+  for (e = 0; e < ne; e++) {
+    size_t m;
+    double *E = series(r, MRC_SERIES_ELEM_ENERGY, e, &m);
+    for (j = 0; j < n; j++) sum[j] += E[j];
+    free(E);
+  }
+  ke0 = ke[0];
+  for (j = 0; j < n; j++) {
+    const double dev = fabs(ke[j] + sum[j] - ke0) / ke0;
+    if (dev > worst) worst = dev;
+  }
+  free(ke);
+  free(sum);
+  return worst;
+}
+
+/* ---- 1-DoF Kelvin-Voigt: m x'' + c x' + k x = 0, x(0) = 0, x'(0) = v0 ------------------------ */
+
+typedef struct kv {
+  double m, k, c, v0, s, wd;
+} kv;
+
+static kv kv_paper(void) {
+  kv p;
+  p.m = 873.0;
+  p.k = 344150.0;
+  p.c = 2427.0;
+  p.v0 = V35;
+  p.s = p.c / (2.0 * p.m);
+  p.wd = sqrt(p.k / p.m - p.s * p.s);
+  return p;
+}
+static double kv_x(const kv *p, double t) { return p->v0 / p->wd * exp(-p->s * t) * sin(p->wd * t); }
+static double kv_v(const kv *p, double t) {
+  return p->v0 / p->wd * exp(-p->s * t) * (p->wd * cos(p->wd * t) - p->s * sin(p->wd * t));
+}
+static double kv_a(const kv *p, double t) { return -(p->c * kv_v(p, t) + p->k * kv_x(p, t)) / p->m; }
+static double kv_jerk(const kv *p, double t) { return -(p->c * kv_a(p, t) + p->k * kv_v(p, t)) / p->m; }
+
+/* Root of g on [a, b] by bisection (g changes sign). */
+static double bisect(const kv *p, double (*g)(const kv *, double), double a, double b) {
+  int i;
+  double ga = g(p, a);
+  for (i = 0; i < 200; i++) {
+    const double mid = 0.5 * (a + b), gm = g(p, mid);
+    if ((gm < 0) == (ga < 0)) {
+      a = mid;
+      ga = gm;
+    } else {
+      b = mid;
+    }
+  }
+  return 0.5 * (a + b);
+}
+
+static mrc_net *kv_net(const kv *p, int *mass, massbook *b) {
+  mrc_net *net;
+  int w;
+  assert_ok(mrc_net_create(&net, NULL));
+  *mass = add_mass(net, b, p->m, p->v0);
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_spring(net, *mass, w, p->k, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(net, *mass, w, p->c, NULL));
+  assert_ok(mrc_net_finalize(net));
+  return net;
+}
+
+static void test_kv_closed_form(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  int m;
+  mrc_net *net = kv_net(&p, &m, &b);
+  mrc_result *r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.5, 1e-3);
+  size_t n, j;
+  double *t = series(r, MRC_SERIES_TIME, 0, &n), *x = series(r, MRC_SERIES_NODE_X, m, &n);
+  double *a = series(r, MRC_SERIES_NODE_A, m, &n);
+  double xmax, tx, amax, ta;
+  (void)state;
+  assert_int_equal(n, 501);
+  assert_close(t[n - 1], 0.5, 0, 0);
+  for (j = 0; j < n; j++) {
+    assert_close(x[j], kv_x(&p, t[j]), 0, 1e-9);
+    assert_close(a[j], kv_a(&p, t[j]), 0, 1e-6);
+  }
+  /* Peak crush where v = 0: t* = atan(wd / s) / wd. */
+  {
+    const double ts = atan(p.wd / p.s) / p.wd;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &xmax, &tx));
+    assert_close(xmax, kv_x(&p, ts), 1e-10, 0);
+    assert_close(tx, ts, 0, 1e-7);
+    /* the paper's Table 7 base value, and its text's 0.075 s */
+    assert_close(xmax, 0.4407, 0, 5e-5);
+    assert_close(tx, 0.0758, 0, 5e-4);
+  }
+  /* Peak deceleration where the jerk vanishes near the peak crush (|a| is largest there). */
+  {
+    const double tj = bisect(&p, kv_jerk, 0.05, 0.1);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, m, &amax, &ta));
+    assert_close(amax, fabs(kv_a(&p, tj)), 1e-10, 0);
+    assert_close(ta, tj, 0, 1e-6);
+    /* Table 7 base: 17.8851 g with g = 9.81 */
+    assert_close(amax / 9.81, 17.8851, 0, 5e-4);
+  }
+  /* Peak |velocity| is the initial one (the motion decays), on the boundary of the run. */
+  {
+    double vmax, tv;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_V, m, &vmax, &tv));
+    assert_close(vmax, p.v0, 1e-14, 0);
+    assert_close(tv, 0.0, 0, 0);
+  }
+  assert_true(balance(net, r, &b) < 1e-8);
+  free(t);
+  free(x);
+  free(a);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+static double kv_final_error(const kv *p, int method, double rtol, double h, int64_t *steps) {
+  massbook b = {0, {0}, {0}};
+  int m;
+  mrc_net *net = kv_net(p, &m, &b);
+  mrc_result *r = run_net(net, method, rtol, h, 0.2, 0.0);
+  double y[4];
+  assert_ok(mrc_result_final_state(r, y, 4));
+  if (steps != NULL) assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, steps));
+  mrc_result_free(r);
+  mrc_net_free(net);
+  return fabs(y[0] - kv_x(p, 0.2)) + fabs(y[1] - kv_v(p, 0.2)) / p->wd;
+}
+
+static void test_rk4_order(void **state) {
+  const kv p = kv_paper();
+  const double e1 = kv_final_error(&p, MRC_METHOD_RK4, 0, 2e-3, NULL);
+  const double e2 = kv_final_error(&p, MRC_METHOD_RK4, 0, 1e-3, NULL);
+  const double e3 = kv_final_error(&p, MRC_METHOD_RK4, 0, 5e-4, NULL);
+  (void)state;
+  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
+  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+}
+
+static void test_rk45_tolerance(void **state) {
+  const kv p = kv_paper();
+  int64_t s5, s7, s9;
+  const double e5 = kv_final_error(&p, MRC_METHOD_RK45, 1e-5, 0, &s5);
+  const double e7 = kv_final_error(&p, MRC_METHOD_RK45, 1e-7, 0, &s7);
+  const double e9 = kv_final_error(&p, MRC_METHOD_RK45, 1e-9, 0, &s9);
+  (void)state;
+  /* errors fall with the tolerance, stay within a modest factor of it, and cost more steps */
+  assert_true(e5 > 10.0 * e7 && e7 > 10.0 * e9);
+  assert_true(e5 < 100.0 * 1e-5 * 0.5 && e9 < 100.0 * 1e-9 * 0.5);
+  assert_true(s9 > s7 && s7 > s5);
+}
+
+/* Peaks found with RK4 on its cubic Hermite dense output converge too. */
+static void test_rk4_peaks(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  int m;
+  mrc_net *net = kv_net(&p, &m, &b);
+  mrc_result *r = run_net(net, MRC_METHOD_RK4, 0, 1e-4, 0.3, 0.0);
+  double xmax, tx;
+  const double ts = atan(p.wd / p.s) / p.wd;
+  (void)state;
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &xmax, &tx));
+  assert_close(xmax, kv_x(&p, ts), 1e-9, 0);
+  assert_close(tx, ts, 0, 1e-5);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* ---- 2-DoF chain, C = beta K: modes decouple into damped oscillators ------------------------ */
+
+static void test_two_dof_modal(void **state) {
+  const double m1 = 582.0, m2 = 291.0, k3 = 74681.0, k4 = 45821.0, beta = 0.004, v0 = V35;
+  massbook b = {0, {0}, {0}};
+  mrc_net *net;
+  mrc_result *r;
+  int n1, n2, w;
+  size_t n, j;
+  double *t, *x1, *x2;
+  double lam[2], phi[2][2], q0dot[2];
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  n2 = add_mass(net, &b, m2, v0);
+  n1 = add_mass(net, &b, m1, v0);
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_spring(net, n2, n1, k4, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(net, n2, n1, beta * k4, NULL));
+  assert_ok(mrc_net_add_spring(net, n1, w, k3, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(net, n1, w, beta * k3, NULL));
+  assert_ok(mrc_net_finalize(net));
+  /* K = [[k3 + k4, -k4], [-k4, k4]] on (x1, x2), M = diag(m1, m2). Mass-normalised modes of
+   * A = M^-1/2 K M^-1/2 by the 2x2 symmetric eigen-decomposition. */
+  {
+    const double a11 = (k3 + k4) / m1, a22 = k4 / m2, a12 = -k4 / sqrt(m1 * m2);
+    const double tr = a11 + a22, disc = sqrt(0.25 * (a11 - a22) * (a11 - a22) + a12 * a12);
+    int i;
+    lam[0] = 0.5 * tr - disc;
+    lam[1] = 0.5 * tr + disc;
+    for (i = 0; i < 2; i++) {
+      double u1 = a12, u2 = lam[i] - a11, nrm = sqrt(u1 * u1 + u2 * u2);
+      u1 /= nrm;
+      u2 /= nrm;
+      phi[i][0] = u1 / sqrt(m1); /* x = sum_i phi_i q_i, phi_i^T M phi_i = 1 */
+      phi[i][1] = u2 / sqrt(m2);
+      q0dot[i] = phi[i][0] * m1 * v0 + phi[i][1] * m2 * v0;
+    }
+  }
+  r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.4, 2e-3);
+  t = series(r, MRC_SERIES_TIME, 0, &n);
+  x1 = series(r, MRC_SERIES_NODE_X, n1, &n);
+  x2 = series(r, MRC_SERIES_NODE_X, n2, &n);
+  for (j = 0; j < n; j++) {
+    double e1 = 0.0, e2 = 0.0;
+    int i;
+    for (i = 0; i < 2; i++) {
+      const double w0 = sqrt(lam[i]), z = 0.5 * beta * w0, wd = w0 * sqrt(1.0 - z * z);
+      const double q = q0dot[i] / wd * exp(-z * w0 * t[j]) * sin(wd * t[j]);
+      e1 += phi[i][0] * q;
+      e2 += phi[i][1] * q;
+    }
+    assert_close(x1[j], e1, 0, 1e-9);
+    assert_close(x2[j], e2, 0, 1e-9);
+  }
+  assert_true(balance(net, r, &b) < 1e-8);
+  free(t);
+  free(x1);
+  free(x2);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* ---- series through massless nodes ----------------------------------------------------------- */
+
+/* (k1 | c1) - s - (k2 | c2) with equal time constants c/k is exactly one Kelvin-Voigt element
+ * (k1 k2/(k1+k2) | c1 c2/(c1+c2)); and c1 - s - c2 is the dashpot c1 c2/(c1+c2). */
+static void test_series_equivalence(void **state) {
+  const double m = 50.0, v0 = 3.0, k1 = 2.0e4, k2 = 5.0e4, tau = 0.01, ca = 300.0, cb = 700.0, ks = 9000.0;
+  massbook b1 = {0, {0}, {0}}, b2 = {0, {0}, {0}};
+  mrc_net *ser, *eq;
+  mrc_result *rs, *re;
+  int ms, me, s1, s2, w;
+  size_t n, j;
+  double *xs, *xe;
+  (void)state;
+  assert_ok(mrc_net_create(&ser, NULL));
+  ms = add_mass(ser, &b1, m, v0);
+  assert_ok(mrc_net_add_massless(ser, 0.0, &s1));
+  assert_ok(mrc_net_add_massless(ser, 0.0, &s2));
+  assert_ok(mrc_net_add_fixed(ser, 0.0, &w));
+  assert_ok(mrc_net_add_spring(ser, ms, s1, k1, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(ser, ms, s1, tau * k1, NULL));
+  assert_ok(mrc_net_add_spring(ser, s1, w, k2, 0.0, NULL));
+  assert_ok(mrc_net_add_dashpot(ser, s1, w, tau * k2, NULL));
+  assert_ok(mrc_net_add_dashpot(ser, ms, s2, ca, NULL));
+  assert_ok(mrc_net_add_dashpot(ser, s2, w, cb, NULL));
+  assert_ok(mrc_net_add_spring(ser, ms, w, ks, 0.0, NULL));
+  assert_ok(mrc_net_finalize(ser));
+
+  assert_ok(mrc_net_create(&eq, NULL));
+  me = add_mass(eq, &b2, m, v0);
+  assert_ok(mrc_net_add_fixed(eq, 0.0, &w));
+  {
+    const double keq = k1 * k2 / (k1 + k2);
+    assert_ok(mrc_net_add_spring(eq, me, w, keq + ks, 0.0, NULL));
+    assert_ok(mrc_net_add_dashpot(eq, me, w, tau * keq + ca * cb / (ca + cb), NULL));
+  }
+  assert_ok(mrc_net_finalize(eq));
+  rs = run_net(ser, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
+  re = run_net(eq, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
+  xs = series(rs, MRC_SERIES_NODE_X, ms, &n);
+  xe = series(re, MRC_SERIES_NODE_X, me, &n);
+  for (j = 0; j < n; j++) assert_close(xs[j], xe[j], 0, 1e-10);
+  {
+    double ps, pe;
+    assert_ok(mrc_result_peak(rs, MRC_PEAK_NODE_MAX_X, ms, &ps, NULL));
+    assert_ok(mrc_result_peak(re, MRC_PEAK_NODE_MAX_X, me, &pe, NULL));
+    assert_close(ps, pe, 1e-9, 0);
+  }
+  assert_true(balance(ser, rs, &b1) < 1e-8);
+  free(xs);
+  free(xe);
+  mrc_result_free(rs);
+  mrc_result_free(re);
+  mrc_net_free(ser);
+  mrc_net_free(eq);
+}
+
+/* ---- MRA networks ---------------------------------------------------------------------------- */
+
+static mrc_mra *device(double volts) {
+  mrc_mra *d;
+  const double s0[3] = {0.0, 0.0, 0.0};
+  assert_ok(mrc_mra_create(&d, NULL));
+  assert_ok(mrc_mra_set_voltage(d, volts));
+  assert_ok(mrc_mra_set_state(d, s0));
+  return d;
+}
+
+/* M -[k2 | c2 | 2 MRA]- barrier and M -[2 MRA]- s -[k2 | c2]- barrier: energy is conserved. */
+static void test_mra_energy_balance(void **state) {
+  mrc_mra *d = device(2.25);
+  int variant;
+  (void)state;
+  for (variant = 0; variant < 2; variant++) {
+    massbook b = {0, {0}, {0}};
+    mrc_net *net;
+    mrc_result *r;
+    int m, w, s;
+    double dev;
+    assert_ok(mrc_net_create(&net, NULL));
+    m = add_mass(net, &b, 873.0, V35);
+    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+    if (variant == 0) {
+      assert_ok(mrc_net_add_spring(net, m, w, 344150.0, 0.0, NULL));
+      assert_ok(mrc_net_add_dashpot(net, m, w, 2427.0, NULL));
+      assert_ok(mrc_net_add_mra(net, m, w, d, 2, NULL));
+    } else {
+      assert_ok(mrc_net_add_massless(net, 0.0, &s));
+      assert_ok(mrc_net_add_mra(net, m, s, d, 2, NULL));
+      assert_ok(mrc_net_add_spring(net, s, w, 344150.0, 0.0, NULL));
+      assert_ok(mrc_net_add_dashpot(net, s, w, 2427.0, NULL));
+    }
+    assert_ok(mrc_net_finalize(net));
+    r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
+    dev = balance(net, r, &b);
+    if (!(dev < 1e-8)) {
+      print_error("variant %d: energy balance off by %g relative\n", variant, dev);
+      fail();
+    }
+    mrc_result_free(r);
+    mrc_net_free(net);
+  }
+  mrc_mra_free(d);
+}
+
+/* A nearly immovable mass drives an MRA element; the standalone device co-simulated along the
+ * network's own stroke gives the same force history. */
+static void test_mra_element_matches_device(void **state) {
+  mrc_mra *d = device(1.5);
+  massbook b = {0, {0}, {0}};
+  mrc_net *net;
+  mrc_result *r;
+  int m, w, e;
+  size_t n, j;
+  double *t, *dd, *rate, *f, fmax = 0.0;
+  const double v0 = 2.0;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  m = add_mass(net, &b, 1e9, v0);
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, d, 1, &e));
+  assert_ok(mrc_net_finalize(net));
+  r = run_net(net, MRC_METHOD_RK45, 1e-11, 0.0, 0.05, 1e-4);
+  t = series(r, MRC_SERIES_TIME, 0, &n);
+  dd = series(r, MRC_SERIES_ELEM_D, e, &n);
+  rate = series(r, MRC_SERIES_ELEM_DDOT, e, &n);
+  f = series(r, MRC_SERIES_ELEM_FORCE, e, &n);
+  for (j = 0; j < n; j++)
+    if (fabs(f[j]) > fmax) fmax = fabs(f[j]);
+  assert_ok(mrc_mra_set_stroke(d, dd[0], rate[0]));
+  for (j = 1; j < n; j++) {
+    double fd;
+    assert_ok(mrc_mra_advance(d, t[j] - t[j - 1], dd[j], rate[j], &fd));
+    assert_close(fd, f[j], 0, 1e-6 * fmax);
+  }
+  {
+    double E, *En = series(r, MRC_SERIES_ELEM_ENERGY, e, &n);
+    assert_ok(mrc_mra_energy(d, &E));
+    assert_close(E, En[n - 1], 1e-6, 0);
+    free(En);
+  }
+  free(t);
+  free(dd);
+  free(rate);
+  free(f);
+  mrc_result_free(r);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
+/* ---- run errors ------------------------------------------------------------------------------ */
+
+static int ctrl_abort(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  (void)n, (void)x, (void)v, (void)user;
+  *volts = 1.0;
+  return t > 0.01 ? -1 : 0;
+}
+
+static void assert_msg(const mrc_net *net, const char *needle) {
+  if (strstr(mrc_net_errmsg(net), needle) == NULL) {
+    print_error("errmsg \"%s\" lacks \"%s\"\n", mrc_net_errmsg(net), needle);
+    fail();
+  }
+}
+
+static void test_run_errors(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  mrc_sim_options o;
+  mrc_result *r = (mrc_result *)&o;
+  mrc_net *net, *open;
+  int m, w, e;
+  (void)state;
+  assert_ok(mrc_net_create(&open, NULL));
+  assert_ok(mrc_net_add_mass(open, 1.0, 0.0, 1.0, NULL));
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  assert_status(mrc_sim_run(open, &o, &r), MRC_ERR_STATE);
+  assert_null(r);
+  assert_msg(open, "finalised");
+  mrc_net_free(open);
+  assert_status(mrc_sim_options_init(&o, 3), MRC_ERR_SIZE);
+
+  net = kv_net(&p, &m, &b);
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  assert_status(mrc_sim_run(net, NULL, &r), MRC_ERR_NULL);
+  assert_status(mrc_sim_run(NULL, &o, &r), MRC_ERR_NULL);
+  o.t_end = -1.0;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
+  assert_msg(net, "t_end");
+  o.t_end = 0.1;
+  o.sample_dt = NAN;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
+  o.sample_dt = 0.0;
+  o.size = 8;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_SIZE);
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = 99;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_METHOD);
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.max_steps = 10;
+  o.sample_dt = 0.0;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_MAX_STEPS);
+  assert_msg(net, "t = ");
+  assert_null(r);
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK4;
+  o.ode.h = 0.0;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
+  mrc_net_free(net);
+
+  /* Overflowing forces: a non-finite state. */
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1e-300, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_spring(net, m, w, 1e300, 0.0, NULL));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK4;
+  o.ode.h = 1e-3;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_NONFINITE);
+  assert_msg(net, "run stopped at t = ");
+  mrc_net_free(net);
+
+  /* The stiff MRA crash cannot be integrated explicitly with a large minimum step. */
+  {
+    mrc_mra *d = device(2.25);
+    assert_ok(mrc_net_create(&net, NULL));
+    assert_ok(mrc_net_add_mass(net, 873.0, 0.0, V35, &m));
+    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+    assert_ok(mrc_net_add_mra(net, m, w, d, 2, &e));
+    assert_ok(mrc_net_add_spring(net, m, w, 344150.0, 0.0, NULL));
+    assert_ok(mrc_net_finalize(net));
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    o.ode.hmin = 1e-3;
+    o.ode.rtol = 1e-8;
+    assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_STEP_UNDERFLOW);
+    assert_msg(net, "run stopped at t = ");
+    /* A controller that aborts mid-run. */
+    assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_CALLBACK);
+    assert_msg(net, "t = 0.01");
+    mrc_net_free(net);
+    mrc_mra_free(d);
+  }
+}
+
+static void test_result_accessors(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  int m, nn, ne;
+  mrc_net *net = kv_net(&p, &m, &b);
+  mrc_result *r = run_net(net, MRC_METHOD_RK45, 1e-8, 0.0, 0.1, 0.03);
+  double buf[8];
+  size_t n;
+  int64_t s[MRC_STAT_COUNT];
+  int i;
+  (void)state;
+  assert_ok(mrc_result_sample_count(r, &n));
+  assert_int_equal(n, 5); /* 0, 0.03, 0.06, 0.09 and the end 0.1 */
+  assert_ok(mrc_result_series(r, MRC_SERIES_TIME, 0, buf, n));
+  assert_close(buf[3], 0.09, 1e-15, 0);
+  assert_close(buf[4], 0.1, 0, 0);
+  assert_status(mrc_result_series(r, MRC_SERIES_TIME, 0, buf, n - 1), MRC_ERR_RANGE);
+  assert_status(mrc_result_series(r, MRC_SERIES_NODE_X, 5, buf, n), MRC_ERR_NODE);
+  assert_status(mrc_result_series(r, MRC_SERIES_ELEM_FORCE, 5, buf, n), MRC_ERR_ELEMENT);
+  assert_status(mrc_result_series(r, 77, 0, buf, n), MRC_ERR_KEY);
+  assert_status(mrc_result_peak(r, 77, 0, NULL, NULL), MRC_ERR_KEY);
+  assert_status(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, 9, NULL, NULL), MRC_ERR_NODE);
+  assert_status(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, 9, NULL, NULL), MRC_ERR_ELEMENT);
+  assert_status(mrc_result_final_state(r, buf, 3), MRC_ERR_RANGE);
+  assert_ok(mrc_result_node_count(r, &nn));
+  assert_ok(mrc_result_element_count(r, &ne));
+  assert_int_equal(nn, 2);
+  assert_int_equal(ne, 2);
+  for (i = 0; i < MRC_STAT_COUNT; i++) assert_ok(mrc_result_stat(r, i, &s[i]));
+  assert_int_equal(s[MRC_STAT_STEPS], s[MRC_STAT_ACCEPTED] + s[MRC_STAT_REJECTED]);
+  assert_true(s[MRC_STAT_RHS_CALLS] >= 6 * s[MRC_STAT_ACCEPTED]);
+  assert_status(mrc_result_stat(r, MRC_STAT_COUNT, &s[0]), MRC_ERR_KEY);
+  /* Spring force peak = k * peak crush at the same time; f*d peak for the spring is k x^2. */
+  {
+    double fk, tf, xm, tx, fd;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &xm, &tx));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_D, 0, &fk, &tf));
+    assert_close(fk, xm, 1e-12, 0);
+    assert_close(tf, tx, 0, 1e-6);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_FD, 0, &fd, NULL));
+    assert_close(fd, p.k * xm * xm, 1e-9, 0);
+  }
+  mrc_result_free(r);
+  mrc_result_free(NULL);
+  mrc_net_free(net);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
+      cmocka_unit_test(test_rk45_tolerance),     cmocka_unit_test(test_rk4_peaks),
+      cmocka_unit_test(test_two_dof_modal),      cmocka_unit_test(test_series_equivalence),
+      cmocka_unit_test(test_mra_energy_balance), cmocka_unit_test(test_mra_element_matches_device),
+      cmocka_unit_test(test_run_errors),         cmocka_unit_test(test_result_accessors),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
