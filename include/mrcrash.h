@@ -193,7 +193,8 @@ MRC_API int mrc_mra_force(const mrc_mra *m, const double *state, double d, doubl
 MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate);
 
 /* Co-simulation: the device keeps its own time, state, stroke and absorbed energy. */
-/*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp). */
+/*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp).
+ *  Errors: MRC_ERR_NULL, MRC_ERR_KEY (not an mrc_mra_interp value). */
 MRC_API int mrc_mra_set_interp(mrc_mra *m, int interp);
 /*! mrc_mra_set_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time, the start
  *  of the next host step (after reset both are 0). Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
@@ -210,6 +211,10 @@ MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
 MRC_API int mrc_mra_energy(const mrc_mra *m, double *joules);
 /*! mrc_mra_get_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time. */
 MRC_API int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot);
+/*! mrc_mra_stat() : counters of the integrator inside mrc_mra_advance since creation, by mrc_stat
+ *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS; defined with the integrators below).
+ *  Errors: MRC_ERR_NULL, MRC_ERR_KEY. */
+MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
 
 /* ------------------------------------------------------------------------------------------------
  * Networks of primitive elements. Nodes: fixed (prescribed position), mass (m, x, v) and

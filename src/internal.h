@@ -43,6 +43,10 @@ struct mrc_mra {
   double energy;                 /* absorbed energy since reset, J */
   int interp;                    /* mrc_mra_interp */
   char err[MRC_ERRMSG_CAP];
+  /* co-simulation integrator (mra.c): step size carried across host steps (0 = choose anew) and
+   * counters since creation */
+  double h_next;
+  int64_t n_steps, n_rejected, n_rhs;
 };
 
 /* Table 2 defaults, by key. */
