@@ -229,12 +229,13 @@ static double monitor_at(run *R, size_t k, double t) {
 }
 
 /* Brent's method (golden section with parabolic steps) for the maximum of monitor k on [a, b],
- * starting from the best known point (x0, g0) inside it. A relative tolerance of 3e-8 in time
- * leaves an error of order 1e-15 in the value, since the value is flat at its maximum. The
- * bracket's ends are candidates too: a maximum may sit on the boundary of the run. */
+ * starting from the best known point (x0, g0) inside it. The value is flat at its maximum: a
+ * time tolerance of 1e-7 of the bracket leaves an error of order 1e-14 of the value's variation
+ * across the bracket. The bracket's ends are candidates too: a maximum may sit on the boundary
+ * of the run. */
 static double refine_max(run *R, size_t k, double a, double b, double x0, double g0, double *tx) {
   const double cgold = 0.3819660112501051;
-  const double tol = 3e-8 * (b - a) + 1e-15 * fabs(b);
+  const double tol = 1e-7 * (b - a) + 1e-15 * fabs(b);
   double x = x0, w = x0, v = x0, fx = -g0, fw = -g0, fv = -g0;
   double d = 0.0, e = 0.0;
   const double lo = a, hi = b;
@@ -266,9 +267,9 @@ static double refine_max(run *R, size_t k, double a, double b, double x0, double
     fu = -monitor_at(R, k, u);
     if (fu <= fx) {
       if (u >= x)
-        a = u;
+        a = x;
       else
-        b = u;
+        b = x;
       v = w;
       fv = fw;
       w = x;
@@ -534,6 +535,12 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
     R.best[k] = R.g[k];
     R.best_t[k] = 0.0;
     R.pending[k] = 1;
+  }
+  for (i = 0; i < net->nn; i++) {
+    /* constant monitors need no watching: a fixed node's x, v, a; a massless node's a (0) */
+    const int kind = net->nodes[i].kind;
+    if (kind == MRC_NODE_FIXED) R.pending[MON_NODE * i] = R.pending[MON_NODE * i + 2] = 0;
+    if (kind != MRC_NODE_MASS) R.pending[MON_NODE * i + 1] = 0;
   }
   if (ns > 0) {
     rc = store_sample(&R, res, 0, 0.0, R.y);

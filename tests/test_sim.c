@@ -14,6 +14,13 @@
 
 /* ---- helpers ------------------------------------------------------------------------------- */
 
+static void assert_msg(const mrc_net *net, const char *needle) {
+  if (strstr(mrc_net_errmsg(net), needle) == NULL) {
+    print_error("errmsg \"%s\" lacks \"%s\"\n", mrc_net_errmsg(net), needle);
+    fail();
+  }
+}
+
 static mrc_result *run_net(mrc_net *net, int method, double rtol, double h, double t_end, double dt) {
   mrc_sim_options o;
   mrc_result *r = NULL;
@@ -454,6 +461,97 @@ static void test_mra_element_matches_device(void **state) {
   mrc_mra_free(d);
 }
 
+/* The hysteresis-exact method against RK45 at a tight tolerance on the 1-DoF integrated and
+ * extended MRA crashes: same peaks, same energy balance, a small fraction of the steps. */
+static void test_hysteresis_exact(void **state) {
+  mrc_mra *d = device(2.25);
+  int variant;
+  (void)state;
+  for (variant = 0; variant < 2; variant++) {
+    massbook b = {0, {0}, {0}};
+    mrc_net *net;
+    mrc_result *ref, *r;
+    int m, w, s, e, q;
+    int64_t steps_ref, steps;
+    assert_ok(mrc_net_create(&net, NULL));
+    m = add_mass(net, &b, 873.0, V35);
+    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+    if (variant == 0) {
+      assert_ok(mrc_net_add_spring(net, m, w, 344150.0, 0.0, NULL));
+      assert_ok(mrc_net_add_dashpot(net, m, w, 2427.0, NULL));
+      assert_ok(mrc_net_add_mra(net, m, w, d, 2, &e));
+    } else {
+      assert_ok(mrc_net_add_massless(net, 0.0, &s));
+      assert_ok(mrc_net_add_mra(net, m, s, d, 2, &e));
+      assert_ok(mrc_net_add_spring(net, s, w, 344150.0, 0.0, NULL));
+      assert_ok(mrc_net_add_dashpot(net, s, w, 2427.0, NULL));
+    }
+    assert_ok(mrc_net_finalize(net));
+    ref = run_net(net, MRC_METHOD_RK45, 1e-11, 0.0, 0.4, 1e-3);
+    r = run_net(net, MRC_METHOD_RK45_HYST, 1e-9, 0.0, 0.4, 1e-3);
+    for (q = 0; q < 3; q++) {
+      static const int peaks[3] = {MRC_PEAK_NODE_MAX_X, MRC_PEAK_NODE_MAX_ABS_A, MRC_PEAK_ELEM_MAX_ABS_F};
+      const int item = q < 2 ? m : e;
+      double v_ref, t_ref, v, t;
+      assert_ok(mrc_result_peak(ref, peaks[q], item, &v_ref, &t_ref));
+      assert_ok(mrc_result_peak(r, peaks[q], item, &v, &t));
+      assert_close(v, v_ref, 1e-8, 0);
+      assert_close(t, t_ref, 0, 1e-6);
+    }
+    {
+      size_t n, j;
+      double *fr = series(ref, MRC_SERIES_ELEM_FORCE, e, &n), *f = series(r, MRC_SERIES_ELEM_FORCE, e, &n), fmax;
+      assert_ok(mrc_result_peak(ref, MRC_PEAK_ELEM_MAX_ABS_F, e, &fmax, NULL));
+      for (j = 0; j < n; j++) assert_close(f[j], fr[j], 0, 1e-7 * fmax);
+      free(fr);
+      free(f);
+    }
+    assert_true(balance(net, r, &b) < 1e-8);
+    assert_ok(mrc_result_stat(ref, MRC_STAT_ACCEPTED, &steps_ref));
+    assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &steps));
+    assert_true(20 * steps < steps_ref); /* at rtol 1e-9; about 1/250 at rtol 1e-6 */
+    mrc_result_free(ref);
+    mrc_result_free(r);
+    mrc_net_free(net);
+  }
+  mrc_mra_free(d);
+}
+
+/* The hysteresis-exact method needs the closed form: n = 2, and a network to run on. */
+static void test_hysteresis_exact_limits(void **state) {
+  mrc_mra *d = device(1.0);
+  mrc_net *net;
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  mrc_ode *ode = NULL;
+  mrc_ode_options oo;
+  int m, w, e;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 100.0, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, d, 1, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_N, 1.5));
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK45_HYST;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_METHOD);
+  assert_msg(net, "n = 2");
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_N, 2.0));
+  {
+    const double s_out[3] = {0.0, 0.5, 0.0}; /* z far beyond sqrt(A/(gamma+beta)) */
+    assert_ok(mrc_net_set_mra_state(net, e, s_out));
+    assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
+    assert_msg(net, "outside the Bouc-Wen bounds");
+  }
+  assert_ok(mrc_ode_options_init(&oo, sizeof oo));
+  oo.method = MRC_METHOD_RK45_HYST;
+  assert_status(mrc_ode_create(&ode, 4, &oo, NULL), MRC_ERR_METHOD);
+  assert_null(ode);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
 /* ---- run errors ------------------------------------------------------------------------------ */
 
 static int ctrl_abort(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
@@ -462,12 +560,6 @@ static int ctrl_abort(double t, size_t n, const double *x, const double *v, doub
   return t > 0.01 ? -1 : 0;
 }
 
-static void assert_msg(const mrc_net *net, const char *needle) {
-  if (strstr(mrc_net_errmsg(net), needle) == NULL) {
-    print_error("errmsg \"%s\" lacks \"%s\"\n", mrc_net_errmsg(net), needle);
-    fail();
-  }
-}
 
 static void test_run_errors(void **state) {
   const kv p = kv_paper();
@@ -545,7 +637,7 @@ static void test_run_errors(void **state) {
     assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
     assert_ok(mrc_sim_options_init(&o, sizeof o));
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_CALLBACK);
-    assert_msg(net, "t = 0.01");
+    assert_msg(net, "returned -1");
     mrc_net_free(net);
     mrc_mra_free(d);
   }
@@ -604,6 +696,7 @@ int main(void) {
       cmocka_unit_test(test_rk45_tolerance),     cmocka_unit_test(test_rk4_peaks),
       cmocka_unit_test(test_two_dof_modal),      cmocka_unit_test(test_series_equivalence),
       cmocka_unit_test(test_mra_energy_balance), cmocka_unit_test(test_mra_element_matches_device),
+      cmocka_unit_test(test_hysteresis_exact),   cmocka_unit_test(test_hysteresis_exact_limits),
       cmocka_unit_test(test_run_errors),         cmocka_unit_test(test_result_accessors),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
