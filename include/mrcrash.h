@@ -212,8 +212,9 @@ MRC_API int mrc_mra_energy(const mrc_mra *m, double *joules);
 /*! mrc_mra_get_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time. */
 MRC_API int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot);
 /*! mrc_mra_stat() : counters of the integrator inside mrc_mra_advance since creation, by mrc_stat
- *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS; defined with the integrators below).
- *  Errors: MRC_ERR_NULL, MRC_ERR_KEY. */
+ *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS; defined with the integrators below),
+ *  including the work of calls that failed; reset does not clear them. Errors: MRC_ERR_NULL,
+ *  MRC_ERR_KEY. */
 MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
 
 /* ------------------------------------------------------------------------------------------------

@@ -23,10 +23,12 @@
  * ends, or linear), so the explicit time dependence enters exactly through the df/dt term of the
  * non-autonomous Rosenbrock formulation, computed analytically from the stroke's acceleration.
  * Error control: the difference of the order-4 and order-3 solutions (the last stage) is measured
- * in the max norm, component i weighted by atol_i + rtol*|Y_i|, with rtol = MRC__MRA_TOL and
+ * in the max norm, component i weighted by atol_i + rtol*|Y_i| (for E, |Y_i| is the total absorbed
+ * energy), with rtol = MRC__MRA_TOL and
  * atol_i = MRC__MRA_TOL times a physical scale: the saturation amplitude
  * z_max = (A/(beta+gamma))^(1/n) for y and z, 1 V for u, and F_s*z_max for E, with
- * F_s = alpha(u)*z_max the hysteretic force scale. The step size follows the standard
+ * F_s = (alpha(u) + k0 + k1)*z_max the force scale of the hysteresis and the springs (u the larger
+ * of the filtered and commanded voltage). The step size follows the standard
  * controller h_new = h * clamp(0.9*err^(-1/4), 0.2, 5) (no growth right after a rejection), is
  * never taken across the end of the host step, and the controller's proposal is carried from one
  * host step to the next. Where the relative rate w = xdot - ydot changes sign, the right-hand side
@@ -42,8 +44,9 @@
 #include <string.h>
 
 /* Relative tolerance of the internal integration (and absolute, in units of each component's
- * physical scale). Measured force and energy errors against a fixed-step reference are reported
- * in docs/mra.md; they stay below 1e-8 of the peak force. */
+ * physical scale). The embedded order-3 estimate overstates the order-4 error by two orders of
+ * magnitude here; measured against a fixed-step reference (docs/mra.md) the force stays within
+ * 1e-9 of its peak and the energy within 1e-11 at host steps from 1e-6 to 1e-2 s. */
 #define MRC__MRA_TOL 1e-10
 /* Internal steps allowed in one host step before the call fails. */
 #define MRC__MRA_MAX_STEPS 1000000
@@ -522,7 +525,7 @@ static double mrc__err_norm(const double *Y0, const double *Y1, const double *e,
     }
     sc = atol[i] + MRC__MRA_TOL * (a0 > a1 ? a0 : a1);
     r = fabs(e[i]) / sc;
-    if (!mrc__finite(Y1[i]) || !(r == r)) return INFINITY;
+    if (!mrc__finite(Y1[i]) || !mrc__finite(r)) return INFINITY;
     if (r > err) err = r;
   }
   return err;
@@ -605,7 +608,7 @@ int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force)
   while (tau < dt) {
     const double remaining = dt - tau;
     const int truncated = h >= remaining * (1.0 - 1e-12);
-    double h_try = truncated ? remaining : h;
+    const double h_try = truncated ? remaining : h;
     double err, fac;
     if (++steps > MRC__MRA_MAX_STEPS) {
       m->n_steps += steps;

@@ -428,6 +428,8 @@ static void test_cosim_sine_matches_reference(void **st) {
   (void)st;
   for (i = 0; i < 4; ++i) {
     const cosim_cmp r = cosim_vs_reference(stroke_sine, 2.25, MRC_INTERP_HERMITE, host[i], 0.4, 2e-6);
+    print_message("sine, host step %g s: max |F - F_ref| = %.2e of the peak, |E - E_ref| = %.2e of E\n", host[i],
+                  r.max_dF / r.peak_F, r.max_dE / r.E_ref);
     assert_true(r.peak_F > 1000.0);
     assert_close(r.max_dF, 0.0, 0.0, 1e-6 * r.peak_F);
     assert_true(r.E_ref > 10.0);
@@ -441,6 +443,8 @@ static void test_cosim_linear_interp_matches_reference(void **st) {
   (void)st;
   for (i = 0; i < 2; ++i) {
     const cosim_cmp r = cosim_vs_reference(stroke_sine, 0.75, MRC_INTERP_LINEAR, host[i], 0.4, 2e-6);
+    print_message("sine, linear stroke, host step %g s: max |F - F_ref| = %.2e of the peak, |E - E_ref| = %.2e of E\n",
+                  host[i], r.max_dF / r.peak_F, r.max_dE / r.E_ref);
     assert_close(r.max_dF, 0.0, 0.0, 1e-6 * r.peak_F);
     assert_close(r.max_dE, 0.0, 0.0, 1e-6 * r.E_ref);
   }
@@ -493,6 +497,8 @@ static void test_cosim_crash_matches_reference(void **st) {
       if (fabs(F - F_ref[i]) > max_dF) max_dF = fabs(F - F_ref[i]);
       if (fabs(E - E_ref[i]) > max_dE) max_dE = fabs(E - E_ref[i]);
     }
+    print_message("crash, host step %g s: max |F - F_ref| = %.2e of the peak, |E - E_ref| = %.2e of E\n", host[h],
+                  max_dF / peak, max_dE / E_ref[n_us]);
     assert_close(max_dF, 0.0, 0.0, 1e-6 * peak);
     assert_close(max_dE, 0.0, 0.0, 1e-6 * E_ref[n_us]);
   }
