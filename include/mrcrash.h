@@ -203,7 +203,9 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  stroke moves from its value at the current time to (d, ddot) at the step's end. The stiff
  *  Bouc-Wen law is integrated inside with error control, accurately and stably for any dt. On
  *  success *force is F at the end of the step (may be NULL) and the absorbed energy has grown by
- *  the integral of F d(stroke) over the step. On failure the device is unchanged.
+ *  the integral of F d(stroke) over the step. With MRC_INTERP_LINEAR the step uses the constant
+ *  rate (d - d_start)/dt, also for *force; ddot is only stored. On failure the device is unchanged.
+ *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md).
  *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt <= 0 or not finite), MRC_ERR_VALUE, MRC_ERR_CONVERGENCE. */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
