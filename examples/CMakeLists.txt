@@ -1,8 +1,13 @@
-# Example programs: every examples/*.c is one program linked against the shared library. The
-# `paper` target builds and runs the programs that reproduce the paper's tables.
+# Example programs: every examples/*.c is one program linked against the shared library, except
+# that a program with a cmake file of its own name (bench_solvers.c and bench_solvers.cmake) is
+# left to that file, which may need optional dependencies. The `paper` target builds and runs the
+# programs that reproduce the paper's tables.
 file(GLOB MRC_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.c")
 foreach(src ${MRC_EXAMPLE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${name}.cmake")
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mrcrash ${MRC_LIBM})
   target_compile_options(${name} PRIVATE ${MRC_WARNINGS})
