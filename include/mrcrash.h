@@ -344,40 +344,47 @@ typedef struct mrc_ode_options {
   double h;          /* RK4: the fixed step (required, > 0); adaptive: first step (0 = automatic) */
   double hmin;       /* smallest allowed step, default 0 (= 1e-14 relative to t) */
   double hmax;       /* largest allowed step, default 0 (= unlimited) */
-  int64_t max_steps; /* per mrc_ode_evolve call and per run, default 10,000,000 */
+  int64_t max_steps; /* step attempts per run (counted from mrc_ode_init), default 10,000,000 */
 } mrc_ode_options;
 
 /*! mrc_ode_options_init() : defaults into *o; size = sizeof *o as the caller compiled it. */
 MRC_API int mrc_ode_options_init(mrc_ode_options *o, size_t size);
 
 typedef struct mrc_ode mrc_ode;
-/*! mrc_ode_create() : integrator for n >= 1 components. Errors: MRC_ERR_NULL, MRC_ERR_SIZE,
- *  MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance or step), MRC_ERR_NOMEM. */
+/*! mrc_ode_create() : integrator for n >= 1 components; opt NULL = the defaults. Errors:
+ *  MRC_ERR_NULL, MRC_ERR_ARG (n = 0), MRC_ERR_SIZE, MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance
+ *  or step), MRC_ERR_NOMEM. */
 MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc);
 MRC_API void mrc_ode_free(mrc_ode *ode);
 MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
-/*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. */
+/*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. Evaluates
+ *  f(t0, y0) (one RHS call) and, for RK45 with h = 0, one more for the starting step.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_VALUE (t0 or y0 not finite), MRC_ERR_CALLBACK, MRC_ERR_NONFINITE. */
 MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
-/*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time). On failure the
- *  time and state stay at the last accepted step: the time at which the failure happened.
- *  Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW, MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK. */
+/*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time; +inf = no
+ *  limit). On failure the time, state and dense output stay at the last accepted step: the time at
+ *  which the failure happened. Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW,
+ *  MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK, MRC_ERR_ARG (t_stop), MRC_ERR_STATE (not initialised). */
 MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
-/*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out). */
+/*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out).
+ *  Errors: those of mrc_ode_step; MRC_ERR_ARG (t_out not finite or before the current time). */
 MRC_API int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y);
 /*! mrc_ode_dense() : y(t) from the continuous extension of the last accepted step,
- *  t in [t_prev, t]. Errors: MRC_ERR_STATE (no step yet), MRC_ERR_RANGE. */
+ *  t in [t_prev, t] (a few ulps outside are clamped). Errors: MRC_ERR_STATE (no step yet),
+ *  MRC_ERR_RANGE. */
 MRC_API int mrc_ode_dense(const mrc_ode *ode, double t, double *y);
 /*! mrc_ode_time(), mrc_ode_state() : current time and state (n values). */
 MRC_API int mrc_ode_time(const mrc_ode *ode, double *t);
 MRC_API int mrc_ode_state(const mrc_ode *ode, double *y);
-/*! mrc_ode_last_step() : bounds of the last accepted step [t_prev, t] and the next step size. */
+/*! mrc_ode_last_step() : bounds of the last accepted step [t_prev, t] and the next step size
+ *  (t_prev = t before the first step); each output may be NULL. */
 MRC_API int mrc_ode_last_step(const mrc_ode *ode, double *t_prev, double *t, double *h_next);
 
 /* Statistics keys (pinned). */
 typedef enum mrc_stat {
   MRC_STAT_STEPS = 0,     /* steps attempted */
   MRC_STAT_ACCEPTED = 1,  /* steps accepted */
-  MRC_STAT_REJECTED = 2,  /* steps rejected (error test or callback > 0) */
+  MRC_STAT_REJECTED = 2,  /* steps not accepted (error test, callback > 0, non-finite, failure) */
   MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations */
   MRC_STAT_COUNT = 4
 } mrc_stat;
