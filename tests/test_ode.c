@@ -1,0 +1,1077 @@
+/* test_ode.c -- the generic integrators against independent truth: closed-form solutions of
+ * y' = lambda y, the harmonic oscillator and the logistic equation; RK4's exact amplification
+ * polynomial and its fourth-order convergence of both the solution and the Hermite dense output;
+ * RK45's global error tracking its tolerance and its continuous extension between steps; the
+ * right-hand side call pattern of FSAL; the statistics; every failure path with its status code,
+ * the time it reports and the state it leaves; option validation and versioning; exact landing on
+ * output times; no allocation after creation; and the private dense save/eval functions used by
+ * the crash-run layer. */
+#include "mrc_test.h"
+
+#include "ode_impl.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static const double PI = 3.14159265358979323846;
+
+/* ---- right-hand sides ---------------------------------------------------------------------- */
+/* y_i' = lambda_i y_i: y_i(t) = y_i(0) exp(lambda_i t); the lambda list ends with a 0 */
+typedef struct {
+  const double *lambda;
+  long calls;
+} linear_ctx;
+
+static int rhs_linear(double t, const double *y, double *dydt, void *user) {
+  linear_ctx *c = (linear_ctx *)user;
+  size_t i;
+  (void)t;
+  c->calls++;
+  for (i = 0; c->lambda[i] != 0.0; ++i) dydt[i] = c->lambda[i] * y[i];
+  return 0;
+}
+
+/* x'' = -w^2 x as (x, v): x = cos(w t), v = -w sin(w t) from (1, 0) */
+static int rhs_oscillator(double t, const double *y, double *dydt, void *user) {
+  const double w = *(const double *)user;
+  (void)t;
+  dydt[0] = y[1];
+  dydt[1] = -w * w * y[0];
+  return 0;
+}
+
+/* four uncoupled copies of the oscillator */
+static int rhs_oscillators4(double t, const double *y, double *dydt, void *user) {
+  int i;
+  for (i = 0; i < 4; ++i) rhs_oscillator(t, y + 2 * i, dydt + 2 * i, user);
+  return 0;
+}
+
+static void oscillator_exact(double w, double t, double *y) {
+  y[0] = cos(w * t);
+  y[1] = -w * sin(w * t);
+}
+
+/* y' = y (1 - y): y = 1 / (1 + (1/y0 - 1) exp(-t)) */
+static int rhs_logistic(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)user;
+  dydt[0] = y[0] * (1.0 - y[0]);
+  return 0;
+}
+
+static double logistic_exact(double y0, double t) { return 1.0 / (1.0 + (1.0 / y0 - 1.0) * exp(-t)); }
+
+/* y' = -y with a right-hand side that misbehaves on demand: from stage time `after` on it
+ * returns `code` (> 0 reject, < 0 abort) or, with code 0, a NaN derivative; with `guard_negative`
+ * it does so whenever the stage state is negative instead (a physical constraint). */
+typedef struct {
+  double after;
+  int code;
+  int guard_negative;
+} faulty_ctx;
+
+static int rhs_faulty(double t, const double *y, double *dydt, void *user) {
+  const faulty_ctx *c = (const faulty_ctx *)user;
+  const int bad = c->guard_negative ? y[0] < 0.0 : t > c->after;
+  if (bad) {
+    if (c->code != 0) return c->code;
+    dydt[0] = NAN;
+    return 0;
+  }
+  dydt[0] = -y[0];
+  return 0;
+}
+
+/* A derivative so large that the RK4 combination overflows: the new state is not finite. */
+static int rhs_huge(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)user;
+  dydt[0] = 1e308;
+  return 0;
+}
+
+/* ---- helpers ------------------------------------------------------------------------------- */
+static mrc_ode *make(int method, double rtol, double atol, double h, size_t n) {
+  mrc_ode_options o;
+  mrc_ode *ode = NULL;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = method;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.h = h;
+  assert_ok(mrc_ode_create(&ode, n, &o, NULL));
+  assert_non_null(ode);
+  return ode;
+}
+
+static int64_t stat_of(const mrc_ode *ode, int key) {
+  int64_t v = -1;
+  assert_ok(mrc_ode_stat(ode, key, &v));
+  return v;
+}
+
+static double time_of(const mrc_ode *ode) {
+  double t = NAN;
+  assert_ok(mrc_ode_time(ode, &t));
+  return t;
+}
+
+/* The failure message must name the current time, formatted as the library does. */
+static void assert_message_has_time(const mrc_ode *ode, const char *what) {
+  char needle[64];
+  const char *msg = mrc_ode_errmsg(ode);
+  snprintf(needle, sizeof needle, "t = %.12g", time_of(ode));
+  if (strstr(msg, needle) == NULL || strstr(msg, what) == NULL) {
+    print_error("errmsg \"%s\" lacks \"%s\" or \"%s\"\n", msg, needle, what);
+    fail();
+  }
+}
+
+/* Global error of the oscillator integrated to t_end. */
+static double oscillator_error(int method, double tol, double h, double t_end) {
+  double w = 1.0, y[2] = {1.0, 0.0}, ex[2];
+  mrc_ode *ode = make(method, tol, tol, h, 2);
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, t_end, y));
+  oscillator_exact(w, t_end, ex);
+  mrc_ode_free(ode);
+  return fmax(fabs(y[0] - ex[0]), fabs(y[1] - ex[1]));
+}
+
+/* ---- options ------------------------------------------------------------------------------- */
+static void test_options_defaults_and_versioning(void **state) {
+  mrc_ode_options o;
+  struct {
+    mrc_ode_options o;
+    double future[3];
+  } longer;
+  mrc_ode *ode = NULL;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  assert_int_equal(o.size, sizeof o);
+  assert_int_equal(o.method, MRC_METHOD_RK45);
+  assert_true(o.rtol == 1e-6 && o.atol == 1e-9 && o.h == 0.0 && o.hmin == 0.0 && o.hmax == 0.0);
+  assert_true(o.max_steps == 10000000);
+  assert_status(mrc_ode_options_init(NULL, sizeof o), MRC_ERR_NULL);
+  assert_status(mrc_ode_options_init(&o, 0), MRC_ERR_SIZE);
+  assert_status(mrc_ode_options_init(&o, sizeof o - sizeof(int64_t)), MRC_ERR_SIZE);
+
+  /* a caller built against a later, longer layout: accepted, only the known prefix is read */
+  assert_ok(mrc_ode_options_init(&longer.o, sizeof longer));
+  assert_int_equal(longer.o.size, sizeof longer);
+  assert_true(longer.future[0] == 0.0 && longer.future[2] == 0.0);
+  longer.future[0] = NAN;
+  assert_ok(mrc_ode_create(&ode, 3, &longer.o, NULL));
+  mrc_ode_free(ode);
+
+  /* size too small or zero */
+  o.size = 0;
+  assert_status(mrc_ode_create(&ode, 1, &o, NULL), MRC_ERR_SIZE);
+  assert_null(ode);
+  o.size = offsetof(mrc_ode_options, hmax);
+  assert_status(mrc_ode_create(&ode, 1, &o, NULL), MRC_ERR_SIZE);
+  {
+    char err[MRC_ERRMSG_CAP];
+    assert_status(mrc__ode_check_options(&o, err), MRC_ERR_SIZE);
+    assert_non_null(strstr(err, "size"));
+  }
+  /* NULL options: the defaults */
+  assert_ok(mrc_ode_create(&ode, 2, NULL, NULL));
+  mrc_ode_free(ode);
+  mrc_ode_free(NULL);
+}
+
+static void test_create_rejects_bad_options(void **state) {
+  struct {
+    const char *what;
+    int method;
+    double rtol, atol, h, hmin, hmax;
+    int64_t max_steps;
+    int code;
+  } cases[] = {
+      {"unknown method 0", 0, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
+      {"unknown method 3", 3, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
+      {"rtol < 0", MRC_METHOD_RK45, -1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"atol < 0", MRC_METHOD_RK45, 1e-6, -1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"both tolerances 0", MRC_METHOD_RK45, 0, 0, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"rtol NaN", MRC_METHOD_RK45, NAN, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"atol inf", MRC_METHOD_RK45, 1e-6, INFINITY, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"RK4 without h", MRC_METHOD_RK4, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"h < 0", MRC_METHOD_RK45, 1e-6, 1e-9, -1e-3, 0, 0, 10, MRC_ERR_VALUE},
+      {"h NaN", MRC_METHOD_RK4, 1e-6, 1e-9, NAN, 0, 0, 10, MRC_ERR_VALUE},
+      {"hmin > hmax", MRC_METHOD_RK45, 1e-6, 1e-9, 0, 1e-2, 1e-3, 10, MRC_ERR_VALUE},
+      {"hmin < 0", MRC_METHOD_RK45, 1e-6, 1e-9, 0, -1e-3, 0, 10, MRC_ERR_VALUE},
+      {"hmax inf", MRC_METHOD_RK45, 1e-6, 1e-9, 0, 0, INFINITY, 10, MRC_ERR_VALUE},
+      {"h > hmax", MRC_METHOD_RK45, 1e-6, 1e-9, 1.0, 0, 0.5, 10, MRC_ERR_VALUE},
+      {"h < hmin", MRC_METHOD_RK4, 1e-6, 1e-9, 1e-3, 1e-2, 0, 10, MRC_ERR_VALUE},
+      {"max_steps 0", MRC_METHOD_RK45, 1e-6, 1e-9, 0, 0, 0, 0, MRC_ERR_VALUE},
+  };
+  size_t i;
+  mrc_ode *ode = NULL;
+  mrc_ode_options o;
+  (void)state;
+  for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+    char err[MRC_ERRMSG_CAP];
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.method = cases[i].method;
+    o.rtol = cases[i].rtol;
+    o.atol = cases[i].atol;
+    o.h = cases[i].h;
+    o.hmin = cases[i].hmin;
+    o.hmax = cases[i].hmax;
+    o.max_steps = cases[i].max_steps;
+    ode = (mrc_ode *)&o; /* must be reset to NULL on failure */
+    if (mrc_ode_create(&ode, 2, &o, NULL) != cases[i].code) {
+      print_error("case \"%s\" did not give %s\n", cases[i].what, mrc_status_name(cases[i].code));
+      fail();
+    }
+    assert_null(ode);
+    assert_status(mrc__ode_check_options(&o, err), cases[i].code);
+    assert_true(strlen(err) > 0);
+  }
+  /* RK4 ignores the tolerances' joint condition; RK45 accepts a pure relative tolerance */
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = MRC_METHOD_RK4;
+  o.h = 0.1;
+  o.rtol = 0.0;
+  o.atol = 0.0;
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  mrc_ode_free(ode);
+  o.method = MRC_METHOD_RK45;
+  o.rtol = 1e-6;
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  mrc_ode_free(ode);
+  assert_status(mrc_ode_create(NULL, 1, &o, NULL), MRC_ERR_NULL);
+  assert_status(mrc_ode_create(&ode, 0, &o, NULL), MRC_ERR_ARG);
+  assert_null(ode);
+  assert_status(mrc__ode_check_options(NULL, NULL), MRC_ERR_NULL);
+}
+
+/* ---- accuracy against closed forms --------------------------------------------------------- */
+static void test_rk45_exponential(void **state) {
+  /* a growing and two decaying modes; atol small, so the error is relative */
+  const double lambda[4] = {1.0, -2.0, -0.3, 0.0};
+  linear_ctx c = {lambda, 0};
+  double y[3] = {1.0, 2.0, -0.5}, y0[3];
+  const double t_end = 3.0, tol = 1e-8;
+  size_t i;
+  mrc_ode *ode = make(MRC_METHOD_RK45, tol, 1e-14, 0.0, 3);
+  (void)state;
+  memcpy(y0, y, sizeof y);
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, t_end, y));
+  for (i = 0; i < 3; ++i) {
+    const double ex = y0[i] * exp(lambda[i] * t_end);
+    assert_close(y[i], ex, 100.0 * tol, 0.0);
+  }
+  assert_int_equal(c.calls, stat_of(ode, MRC_STAT_RHS_CALLS));
+  mrc_ode_free(ode);
+}
+
+static void test_rk45_oscillator(void **state) {
+  /* ten periods of a 3 rad/s oscillator: phase error would accumulate if the method drifted */
+  double w = 3.0, y[2] = {1.0, 0.0}, ex[2];
+  const double t_end = 10.0 * 2.0 * PI / 3.0, tol = 1e-9;
+  mrc_ode *ode = make(MRC_METHOD_RK45, tol, tol, 0.0, 2);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, t_end, y));
+  oscillator_exact(w, t_end, ex);
+  assert_close(y[0], ex[0], 0.0, 100.0 * tol);
+  assert_close(y[1], ex[1], 0.0, 100.0 * w * tol);
+  /* energy x^2 + v^2/w^2 = 1 */
+  assert_close(y[0] * y[0] + y[1] * y[1] / (w * w), 1.0, 0.0, 100.0 * tol);
+  mrc_ode_free(ode);
+}
+
+/* RK45's global error follows its tolerance and stays within 100x of it. The step is chosen from
+ * the 4th-order estimate, h ~ tol^(1/5), and the 5th-order solution is propagated, so the global
+ * error goes like h^5 ~ tol: a 1000x tighter tolerance should give about 1000x less error. The
+ * window [10, 10000] around that admits the usual imperfect proportionality, and fails for a
+ * controller that ignores the tolerance or a method of the wrong order. */
+static void test_rk45_error_tracks_tolerance(void **state) {
+  const double tols[2] = {1e-5, 1e-8};
+  double err_osc[2], err_log[2];
+  int j;
+  (void)state;
+  for (j = 0; j < 2; ++j) {
+    double y = 0.1;
+    mrc_ode *ode = make(MRC_METHOD_RK45, tols[j], tols[j], 0.0, 1);
+    err_osc[j] = oscillator_error(MRC_METHOD_RK45, tols[j], 0.0, 20.0);
+    assert_ok(mrc_ode_init(ode, rhs_logistic, NULL, 0.0, &y));
+    assert_ok(mrc_ode_evolve(ode, 8.0, &y));
+    err_log[j] = fabs(y - logistic_exact(0.1, 8.0));
+    mrc_ode_free(ode);
+    assert_true(err_osc[j] < 100.0 * tols[j]);
+    assert_true(err_log[j] < 100.0 * tols[j]);
+  }
+  print_message("oscillator errors %.3g %.3g, logistic errors %.3g %.3g\n", err_osc[0], err_osc[1], err_log[0],
+                err_log[1]);
+  assert_true(err_osc[0] / err_osc[1] > 10.0 && err_osc[0] / err_osc[1] < 10000.0);
+  assert_true(err_log[0] / err_log[1] > 10.0 && err_log[0] / err_log[1] < 10000.0);
+}
+
+/* The continuous extension between steps is as accurate as the steps themselves. */
+static void test_rk45_dense_between_steps(void **state) {
+  double w = 2.0, y[2] = {1.0, 0.0}, yd[2], ex[2], t_prev, t, worst_dense = 0.0, worst_ends = 0.0;
+  const double tol = 1e-7;
+  int steps = 0, j;
+  mrc_ode *ode = make(MRC_METHOD_RK45, tol, tol, 0.0, 2);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_status(mrc_ode_dense(ode, 0.0, yd), MRC_ERR_STATE);
+  while (time_of(ode) < 6.0) {
+    assert_ok(mrc_ode_step(ode, 6.0));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+    assert_ok(mrc_ode_state(ode, y));
+    oscillator_exact(w, t, ex);
+    worst_ends = fmax(worst_ends, fmax(fabs(y[0] - ex[0]), fabs(y[1] - ex[1]) / w));
+    for (j = 1; j < 8; ++j) {
+      const double tj = t_prev + (t - t_prev) * j / 8.0;
+      assert_ok(mrc_ode_dense(ode, tj, yd));
+      oscillator_exact(w, tj, ex);
+      worst_dense = fmax(worst_dense, fmax(fabs(yd[0] - ex[0]), fabs(yd[1] - ex[1]) / w));
+    }
+    /* the ends of the interpolant are the step's own end points */
+    assert_ok(mrc_ode_dense(ode, t, yd));
+    assert_close(yd[0], y[0], 1e-14, 1e-15);
+    assert_close(yd[1], y[1], 1e-14, 1e-15);
+    steps++;
+  }
+  print_message("%d steps, worst error at steps %.3g, between steps %.3g\n", steps, worst_ends, worst_dense);
+  assert_true(steps > 20);
+  assert_true(worst_dense < 100.0 * tol);
+  /* interpolation adds no more than a few times the step error */
+  assert_true(worst_dense < 5.0 * worst_ends);
+  mrc_ode_free(ode);
+}
+
+/* One RK4 step on y' = lambda y multiplies by R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, z = h lambda. */
+static void test_rk4_amplification_polynomial(void **state) {
+  const double lambda[2] = {-1.7, 0.0};
+  linear_ctx c = {lambda, 0};
+  const double h = 0.05;
+  const double z = h * lambda[0];
+  const double R = 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
+  double y = 1.0;
+  mrc_ode *ode = make(MRC_METHOD_RK4, 0, 0, h, 1);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_ok(mrc_ode_evolve(ode, 20 * h, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 20);
+  assert_close(y, pow(R, 20.0), 1e-13, 0.0);
+  /* and it approximates the true solution to O(h^4) */
+  assert_close(y, exp(lambda[0] * 20 * h), 1e-6, 0.0);
+  mrc_ode_free(ode);
+}
+
+/* Halving h divides RK4's global error by about 2^4 = 16. */
+static void test_rk4_fourth_order(void **state) {
+  const double e1 = oscillator_error(MRC_METHOD_RK4, 0, 0.1, 5.0);
+  const double e2 = oscillator_error(MRC_METHOD_RK4, 0, 0.05, 5.0);
+  const double e3 = oscillator_error(MRC_METHOD_RK4, 0, 0.025, 5.0);
+  (void)state;
+  print_message("RK4 errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
+  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
+  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+}
+
+/* Largest error of RK4's cubic Hermite dense output at interior points of every step. */
+static double rk4_dense_error(double h) {
+  double w = 1.0, y[2] = {1.0, 0.0}, yd[2], ex[2], t_prev, t, worst = 0.0;
+  int j;
+  mrc_ode *ode = make(MRC_METHOD_RK4, 0, 0, h, 2);
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  while (time_of(ode) < 4.0) {
+    assert_ok(mrc_ode_step(ode, 4.0));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+    for (j = 1; j < 10; ++j) {
+      const double tj = t_prev + (t - t_prev) * j / 10.0;
+      assert_ok(mrc_ode_dense(ode, tj, yd));
+      oscillator_exact(w, tj, ex);
+      worst = fmax(worst, fmax(fabs(yd[0] - ex[0]), fabs(yd[1] - ex[1])));
+    }
+  }
+  mrc_ode_free(ode);
+  return worst;
+}
+
+static void test_rk4_dense_fourth_order(void **state) {
+  const double e1 = rk4_dense_error(0.1), e2 = rk4_dense_error(0.05), e3 = rk4_dense_error(0.025);
+  (void)state;
+  print_message("RK4 dense errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
+  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
+  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+}
+
+/* ---- call pattern and statistics ----------------------------------------------------------- */
+static void test_rhs_call_pattern(void **state) {
+  const double lambda[2] = {-0.5, 0.0};
+  linear_ctx c = {lambda, 0};
+  double y = 1.0;
+  int64_t steps;
+  mrc_ode *ode;
+  (void)state;
+  /* RK45 with a given first step: f(t0) at init, then 6 new stages per attempt (FSAL) */
+  ode = make(MRC_METHOD_RK45, 1e-6, 1e-9, 1e-3, 1);
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1);
+  assert_ok(mrc_ode_evolve(ode, 10.0, &y));
+  steps = stat_of(ode, MRC_STAT_STEPS);
+  assert_true(steps > 5);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 6 * steps + 1);
+  assert_int_equal(c.calls, 6 * steps + 1);
+  /* automatic first step: one more call at init */
+  mrc_ode_free(ode);
+  ode = make(MRC_METHOD_RK45, 1e-6, 1e-9, 0.0, 1);
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 2);
+  assert_ok(mrc_ode_evolve(ode, 10.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 6 * stat_of(ode, MRC_STAT_STEPS) + 2);
+  mrc_ode_free(ode);
+  /* RK4: the end derivative is the next first stage, so 4 calls per step */
+  ode = make(MRC_METHOD_RK4, 0, 0, 0.01, 1);
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_ok(mrc_ode_evolve(ode, 1.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 100);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 4 * 100 + 1);
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+  mrc_ode_free(ode);
+}
+
+/* A far too large first step on a fast decay forces rejections; the counts must add up, every
+ * accepted step is one successful mrc_ode_step call, and the controller's limits hold. */
+static void test_statistics_and_controller(void **state) {
+  const double lambda[2] = {-50.0, 0.0};
+  linear_ctx c = {lambda, 0};
+  double y = 1.0, t_prev, t, h_next;
+  int64_t calls = 0, rejected_before;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-6, 1e-10, 1.0, 1);
+  int64_t dummy;
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  while (time_of(ode) < 2.0) {
+    double width;
+    rejected_before = stat_of(ode, MRC_STAT_REJECTED);
+    assert_ok(mrc_ode_step(ode, 2.0));
+    calls++;
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+    width = t - t_prev;
+    if (t < 2.0) {
+      assert_true(h_next <= 10.0 * width * (1.0 + 1e-12));
+      assert_true(h_next >= 0.2 * width * (1.0 - 1e-12));
+      /* no growth right after a rejection */
+      if (stat_of(ode, MRC_STAT_REJECTED) > rejected_before) assert_true(h_next <= width * (1.0 + 1e-12));
+    }
+  }
+  assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), calls);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 6 * stat_of(ode, MRC_STAT_STEPS) + 1);
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_close(y, exp(-100.0), 1e-3, 1e-9);
+  assert_status(mrc_ode_stat(ode, -1, &dummy), MRC_ERR_KEY);
+  assert_status(mrc_ode_stat(ode, MRC_STAT_COUNT, &dummy), MRC_ERR_KEY);
+  assert_status(mrc_ode_stat(ode, MRC_STAT_STEPS, NULL), MRC_ERR_NULL);
+  /* re-initialising zeroes the statistics and restarts the clock */
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 5.0, &y));
+  assert_true(time_of(ode) == 5.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1);
+  assert_status(mrc_ode_dense(ode, 5.0, &y), MRC_ERR_STATE);
+  mrc_ode_free(ode);
+}
+
+static void test_hmax_respected(void **state) {
+  double w = 1.0, y[2] = {1.0, 0.0}, t_prev, t;
+  mrc_ode_options o;
+  mrc_ode *ode;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.hmax = 0.01;
+  o.rtol = 1e-3;
+  o.atol = 1e-3;
+  assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  while (time_of(ode) < 1.0) {
+    assert_ok(mrc_ode_step(ode, 1.0));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+    assert_true(t - t_prev <= 0.01 * (1.0 + 1e-12));
+  }
+  assert_true(stat_of(ode, MRC_STAT_ACCEPTED) >= 100);
+  mrc_ode_free(ode);
+  /* steps of exactly hmax from a first step of hmax; at 0.99 the remainder 0.01005 would be a
+   * 0.5% stretch, which hmax forbids: it is split in two instead */
+  o.h = 0.01;
+  assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+  y[0] = 1.0;
+  y[1] = 0.0;
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, 1.00005, y));
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_close(t - t_prev, 0.005025, 1e-9, 0.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 101);
+  mrc_ode_free(ode);
+}
+
+/* y' = 1 is integrated exactly and its error estimate vanishes: every step grows by the largest
+ * factor, 10. */
+static int rhs_unit_slope(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)user;
+  dydt[0] = 1.0;
+  return 0;
+}
+
+static void test_growth_limit(void **state) {
+  double y = 0.0, t_prev, t, h_next;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-6, 1e-9, 1e-3, 1);
+  int s;
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_unit_slope, NULL, 0.0, &y));
+  for (s = 0; s < 4; ++s) {
+    assert_ok(mrc_ode_step(ode, 1e6));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+    assert_close(t - t_prev, 1e-3 * pow(10.0, s), 1e-12, 0.0);
+    assert_close(h_next, 10.0 * (t - t_prev), 1e-12, 0.0);
+  }
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_close(y, 1.111, 1e-12, 0.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+  mrc_ode_free(ode);
+}
+
+/* A non-finite stage gives no error estimate: the step shrinks by the largest factor, 1/5. */
+static void test_nonfinite_shrink_factor(void **state) {
+  faulty_ctx c = {0.5, 0, 0};
+  double y = 1.0, t_prev, t, h_next;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-2, 1e-2, 1.0, 1);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
+  assert_ok(mrc_ode_step(ode, 10.0)); /* h = 1 reaches stage time 0.8: NaN; then h = 0.2 */
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 1);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+  assert_close(t - t_prev, 0.2, 1e-15, 0.0);
+  /* that step's error is far below the tolerance, but right after a rejection h must not grow */
+  assert_true(h_next == t - t_prev);
+  mrc_ode_free(ode);
+}
+
+/* The error test uses the RMS norm over components: a system made of identical copies takes the
+ * very same steps as one copy. */
+static void test_rms_norm_independent_of_copies(void **state) {
+  double w = 1.5, y1[2] = {1.0, 0.0}, y4[8];
+  mrc_ode *one = make(MRC_METHOD_RK45, 1e-7, 1e-9, 0.0, 2), *four = make(MRC_METHOD_RK45, 1e-7, 1e-9, 0.0, 8);
+  int i;
+  (void)state;
+  for (i = 0; i < 4; ++i) {
+    y4[2 * i] = 1.0;
+    y4[2 * i + 1] = 0.0;
+  }
+  assert_ok(mrc_ode_init(one, rhs_oscillator, &w, 0.0, y1));
+  assert_ok(mrc_ode_init(four, rhs_oscillators4, &w, 0.0, y4));
+  assert_ok(mrc_ode_evolve(one, 7.0, y1));
+  assert_ok(mrc_ode_evolve(four, 7.0, y4));
+  assert_int_equal(stat_of(one, MRC_STAT_STEPS), stat_of(four, MRC_STAT_STEPS));
+  for (i = 0; i < 4; ++i) {
+    assert_true(y4[2 * i] == y1[0] && y4[2 * i + 1] == y1[1]);
+  }
+  mrc_ode_free(one);
+  mrc_ode_free(four);
+}
+
+/* Hairer's starting step for y' = lambda y (y0 = 1, one component, atol = rtol = tol), in closed
+ * form: sc = 2 tol, h0 = 0.01/|lambda|, the Euler trial gives ||y''|| = lambda^2/sc, and
+ * h = min(100 h0, (0.01/max(|lambda|, lambda^2)/sc)^(1/5)). It is also a step the error test
+ * accepts at once, on the oscillator too. */
+static void test_initial_step(void **state) {
+  const double lambdas[3] = {-0.3, -4.0, 25.0};
+  const double tol = 1e-6, sc = 2.0 * tol;
+  double y, h_next, w = 2.0, yo[2] = {1.0, 0.0};
+  int j;
+  mrc_ode *ode = make(MRC_METHOD_RK45, tol, tol, 0.0, 1), *osc = make(MRC_METHOD_RK45, tol, tol, 0.0, 2);
+  (void)state;
+  for (j = 0; j < 3; ++j) {
+    double lambda[2];
+    linear_ctx c = {lambda, 0};
+    const double L = fabs(lambdas[j]);
+    const double h0 = 0.01 / L, h1 = pow(0.01 / (fmax(L, L * L) / sc), 0.2);
+    lambda[0] = lambdas[j];
+    lambda[1] = 0.0;
+    y = 1.0;
+    assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+    assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_next));
+    assert_close(h_next, fmin(100.0 * h0, h1), 1e-12, 0.0);
+    assert_ok(mrc_ode_step(ode, 100.0));
+    assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+  }
+  assert_ok(mrc_ode_init(osc, rhs_oscillator, &w, 0.0, yo));
+  assert_ok(mrc_ode_step(osc, 100.0));
+  assert_int_equal(stat_of(osc, MRC_STAT_REJECTED), 0);
+  mrc_ode_free(ode);
+  mrc_ode_free(osc);
+}
+
+/* Landing on a close output time shortens one step; it must not cost the step size. */
+static void test_landing_keeps_step_size(void **state) {
+  double w = 1.0, y[2] = {1.0, 0.0}, h_before, h_after;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-6, 1e-9, 0.0, 2);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, 1.0, y));
+  assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
+  assert_ok(mrc_ode_evolve(ode, 1.0 + 1e-9, y));
+  assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_after));
+  assert_true(h_after >= h_before);
+  mrc_ode_free(ode);
+}
+
+/* ---- recoverable trouble ------------------------------------------------------------------- */
+/* y' = -y from a first step of 3: the explicit stages overshoot below 0, where the right-hand side
+ * refuses (returns 1) or yields NaN; RK45 must retry smaller and still reach the right answer. */
+static void recover_from(int code) {
+  faulty_ctx c = {0.0, code, 1};
+  double y = 1.0;
+  const double tol = 1e-8;
+  mrc_ode *ode = make(MRC_METHOD_RK45, tol, 1e-12, 3.0, 1);
+  double t_prev, t, h_next;
+  assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
+  /* the first call is rejected until the stages stay positive; the accepted step then has a
+   * small error, yet the next step must not grow right after those rejections */
+  assert_ok(mrc_ode_step(ode, 5.0));
+  assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+  assert_true(h_next <= (t - t_prev) * (1.0 + 1e-12));
+  assert_ok(mrc_ode_evolve(ode, 5.0, &y));
+  assert_close(y, exp(-5.0), 100.0 * tol, 0.0);
+  mrc_ode_free(ode);
+}
+
+static void test_rk45_callback_reject_retries(void **state) {
+  (void)state;
+  recover_from(1);
+}
+
+static void test_rk45_nonfinite_retries(void **state) {
+  (void)state;
+  recover_from(0);
+}
+
+/* ---- failures ------------------------------------------------------------------------------ */
+/* RK45 approaching a time beyond which the right-hand side always fails: the steps shrink until the
+ * round-off level of t, then the step fails with `code`, at a time just below the wall, and the
+ * state and dense output of the last accepted step are intact. */
+static void fail_at_wall(int rhs_code, int expected, const char *what) {
+  const double wall = 0.3;
+  faulty_ctx c = {wall, rhs_code, 0};
+  double y = 1.0, t, yd, t_prev;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-8, 1e-12, 0.0, 1);
+  assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
+  assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
+  t = time_of(ode);
+  assert_true(t <= wall && t > wall - 1e-9);
+  assert_message_has_time(ode, what);
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_close(y, exp(-t), 1e-6, 0.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_ok(mrc_ode_dense(ode, t, &yd));
+  assert_close(yd, y, 1e-14, 0.0);
+  assert_ok(mrc_ode_dense(ode, t_prev, &yd));
+  assert_close(yd, exp(-t_prev), 1e-6, 0.0);
+  mrc_ode_free(ode);
+}
+
+static void test_rk45_nonfinite_fails_at_hmin(void **state) {
+  (void)state;
+  fail_at_wall(0, MRC_ERR_NONFINITE, "not finite");
+}
+
+static void test_rk45_persistent_reject_underflows(void **state) {
+  (void)state;
+  fail_at_wall(1, MRC_ERR_STEP_UNDERFLOW, "rejected");
+}
+
+static void test_rk45_underflow_at_hmin(void **state) {
+  /* tolerance 1e-12 needs steps of ~1e-3 on y' = -y, but hmin is 0.1 */
+  const double lambda[2] = {-1.0, 0.0};
+  linear_ctx c = {lambda, 0};
+  double y = 1.0;
+  mrc_ode_options o;
+  mrc_ode *ode;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.rtol = 1e-12;
+  o.atol = 1e-12;
+  o.hmin = 0.1;
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
+  assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_STEP_UNDERFLOW);
+  assert_true(time_of(ode) == 0.25);
+  assert_message_has_time(ode, "error norm");
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_true(y == 1.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
+  mrc_ode_free(ode);
+}
+
+static void test_callback_abort(void **state) {
+  int method;
+  (void)state;
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+    faulty_ctx c = {0.5, -7, 0};
+    double y = 1.0;
+    mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.1 : 0.0, 1);
+    assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
+    assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
+    assert_true(time_of(ode) <= 0.5);
+    assert_message_has_time(ode, "returned -7");
+    assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
+    mrc_ode_free(ode);
+  }
+}
+
+static void test_rk4_failures(void **state) {
+  faulty_ctx nan_after = {0.5, 0, 0}, reject_after = {0.5, 1, 0};
+  double y = 1.0, y_ref, t_prev, t, yd;
+  mrc_ode *ode = make(MRC_METHOD_RK4, 0, 0, 0.1, 1), *ref = make(MRC_METHOD_RK4, 0, 0, 0.1, 1);
+  (void)state;
+  /* reference: the same integration stopped at 0.5 */
+  assert_ok(mrc_ode_init(ref, rhs_faulty, &nan_after, 0.0, &y));
+  assert_ok(mrc_ode_evolve(ref, 0.5, &y_ref));
+  /* a NaN derivative in the step from 0.5: no step control, so the step fails at once */
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_faulty, &nan_after, 0.0, &y));
+  assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_NONFINITE);
+  assert_true(time_of(ode) == 0.5);
+  assert_message_has_time(ode, "dydt[0] is not finite");
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_true(y == y_ref);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_ok(mrc_ode_dense(ode, t, &yd));
+  assert_close(yd, y, 1e-14, 0.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 5);
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 1);
+  /* a request for a smaller step cannot be honoured at a fixed step */
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_faulty, &reject_after, 0.0, &y));
+  assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
+  assert_true(time_of(ode) == 0.5);
+  assert_message_has_time(ode, "fixed-step");
+  /* a new state that overflows */
+  y = 0.0;
+  assert_ok(mrc_ode_init(ode, rhs_huge, NULL, 0.0, &y));
+  assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_NONFINITE);
+  assert_message_has_time(ode, "state component 0 is not finite");
+  assert_true(time_of(ode) == 0.0);
+  mrc_ode_free(ode);
+  mrc_ode_free(ref);
+}
+
+static void test_max_steps(void **state) {
+  double w = 1.0, y[2] = {1.0, 0.0};
+  mrc_ode_options o;
+  mrc_ode *ode;
+  int method;
+  (void)state;
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.method = method;
+    o.h = 0.01;
+    o.hmax = 0.01;
+    o.max_steps = 10;
+    assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+    y[0] = 1.0;
+    y[1] = 0.0;
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+    assert_status(mrc_ode_evolve(ode, 100.0, y), MRC_ERR_MAX_STEPS);
+    assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 10);
+    assert_close(time_of(ode), 0.1, 1e-12, 0.0);
+    assert_message_has_time(ode, "max_steps");
+    /* the budget is per run: the next step fails too, a new run starts afresh */
+    assert_status(mrc_ode_step(ode, 100.0), MRC_ERR_MAX_STEPS);
+    y[0] = 1.0;
+    y[1] = 0.0;
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+    assert_ok(mrc_ode_evolve(ode, 0.05, y));
+    mrc_ode_free(ode);
+  }
+}
+
+static int rhs_init_abort(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)dydt;
+  (void)user;
+  return -3;
+}
+
+static int rhs_init_nan(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)user;
+  dydt[0] = NAN;
+  return 0;
+}
+
+static void test_argument_and_state_errors(void **state) {
+  double w = 1.0, y[2] = {1.0, 0.0}, t_prev, t, h;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-6, 1e-9, 0.0, 2);
+  (void)state;
+  /* before init */
+  assert_status(mrc_ode_step(ode, 1.0), MRC_ERR_STATE);
+  assert_status(mrc_ode_evolve(ode, 1.0, y), MRC_ERR_STATE);
+  assert_status(mrc_ode_time(ode, &t), MRC_ERR_STATE);
+  assert_status(mrc_ode_state(ode, y), MRC_ERR_STATE);
+  assert_status(mrc_ode_last_step(ode, &t_prev, &t, &h), MRC_ERR_STATE);
+  assert_status(mrc_ode_dense(ode, 0.0, y), MRC_ERR_STATE);
+  assert_null(mrc__ode_current_deriv(ode));
+  /* bad init */
+  assert_status(mrc_ode_init(ode, NULL, NULL, 0.0, y), MRC_ERR_NULL);
+  assert_status(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, NULL), MRC_ERR_NULL);
+  assert_status(mrc_ode_init(ode, rhs_oscillator, &w, INFINITY, y), MRC_ERR_VALUE);
+  y[1] = NAN;
+  assert_status(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y), MRC_ERR_VALUE);
+  assert_non_null(strstr(mrc_ode_errmsg(ode), "component 1"));
+  y[1] = 0.0;
+  assert_status(mrc_ode_init(ode, rhs_init_abort, NULL, 0.125, y), MRC_ERR_CALLBACK);
+  assert_non_null(strstr(mrc_ode_errmsg(ode), "t = 0.125"));
+  assert_status(mrc_ode_init(ode, rhs_init_nan, NULL, 0.125, y), MRC_ERR_NONFINITE);
+  assert_non_null(strstr(mrc_ode_errmsg(ode), "t = 0.125"));
+  assert_status(mrc_ode_step(ode, 1.0), MRC_ERR_STATE);
+  /* after a good init */
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_true(strlen(mrc_ode_errmsg(ode)) == 0);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
+  assert_true(t_prev == 0.0 && t == 0.0 && h > 0.0);
+  assert_ok(mrc_ode_last_step(ode, NULL, NULL, NULL));
+  assert_status(mrc_ode_step(ode, 0.0), MRC_ERR_ARG);
+  assert_message_has_time(ode, "t_stop");
+  assert_status(mrc_ode_step(ode, -1.0), MRC_ERR_ARG);
+  assert_status(mrc_ode_step(ode, NAN), MRC_ERR_ARG);
+  assert_status(mrc_ode_evolve(ode, INFINITY, y), MRC_ERR_ARG);
+  assert_ok(mrc_ode_evolve(ode, 0.0, y)); /* already there */
+  assert_ok(mrc_ode_step(ode, INFINITY)); /* no limit */
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
+  assert_status(mrc_ode_evolve(ode, t_prev, y), MRC_ERR_ARG);
+  assert_status(mrc_ode_dense(ode, t * 1.5, y), MRC_ERR_RANGE);
+  assert_status(mrc_ode_dense(ode, t_prev - 1e-3 * (t - t_prev), y), MRC_ERR_RANGE);
+  {
+    /* an end missed by round-off is clamped onto it */
+    double ya[2], yb[2];
+    assert_ok(mrc_ode_dense(ode, t, ya));
+    assert_ok(mrc_ode_dense(ode, nextafter(t, 2.0 * t), yb));
+    assert_true(ya[0] == yb[0] && ya[1] == yb[1]);
+  }
+  assert_status(mrc_ode_dense(ode, NAN, y), MRC_ERR_RANGE);
+  assert_status(mrc_ode_dense(ode, t, NULL), MRC_ERR_NULL);
+  /* NULL handles */
+  assert_status(mrc_ode_init(NULL, rhs_oscillator, &w, 0.0, y), MRC_ERR_NULL);
+  assert_status(mrc_ode_step(NULL, 1.0), MRC_ERR_NULL);
+  assert_status(mrc_ode_evolve(NULL, 1.0, y), MRC_ERR_NULL);
+  assert_status(mrc_ode_dense(NULL, 0.0, y), MRC_ERR_NULL);
+  assert_status(mrc_ode_time(NULL, &t), MRC_ERR_NULL);
+  assert_status(mrc_ode_time(ode, NULL), MRC_ERR_NULL);
+  assert_status(mrc_ode_state(NULL, y), MRC_ERR_NULL);
+  assert_status(mrc_ode_last_step(NULL, &t_prev, &t, &h), MRC_ERR_NULL);
+  assert_string_equal(mrc_ode_errmsg(NULL), "");
+  assert_null(mrc__ode_current_deriv(NULL));
+  assert_int_equal(mrc__ode_dense_size(NULL), 0);
+  mrc_ode_free(ode);
+}
+
+/* ---- landing on output times --------------------------------------------------------------- */
+static void test_evolve_lands_exactly(void **state) {
+  const double outs[] = {0.1, 0.3, 1.0 / 3.0, 0.7, 0.7 + 1e-9, 2.0 * PI};
+  double w = 5.0, y[2] = {1.0, 0.0}, ex[2], t_prev, t;
+  size_t i;
+  int method;
+  (void)state;
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+    mrc_ode *ode = make(method, 1e-9, 1e-9, method == MRC_METHOD_RK4 ? 1e-3 : 0.0, 2);
+    y[0] = 1.0;
+    y[1] = 0.0;
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+    for (i = 0; i < sizeof outs / sizeof outs[0]; ++i) {
+      assert_ok(mrc_ode_evolve(ode, outs[i], y));
+      assert_true(time_of(ode) == outs[i]);
+      assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+      assert_true(t == outs[i] && t_prev < t);
+      oscillator_exact(w, outs[i], ex);
+      assert_close(y[0], ex[0], 0.0, 1e-7);
+      assert_close(y[1], ex[1], 0.0, 1e-7 * w);
+    }
+    mrc_ode_free(ode);
+  }
+}
+
+/* RK4 keeps its fixed step: a grid reached by summation ends on the output time without a sliver
+ * step, a remainder a little above h is split into two equal steps, a larger one is h then the
+ * rest. */
+static void test_rk4_grid(void **state) {
+  double w = 1.0, y[2] = {1.0, 0.0}, t_prev, t, h;
+  mrc_ode *ode = make(MRC_METHOD_RK4, 0, 0, 0.1, 2);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, 1.0, y));
+  assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 10);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
+  assert_close(t - t_prev, 0.1, 1e-12, 0.0);
+  assert_true(h == 0.1);
+  /* remainder 0.1005 < 1.01 h: two steps of 0.05025 */
+  assert_ok(mrc_ode_evolve(ode, 1.1005, y));
+  assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 12);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_close(t - t_prev, 0.05025, 1e-9, 0.0);
+  /* remainder 0.15: 0.1 then 0.05 */
+  assert_ok(mrc_ode_evolve(ode, 1.2505, y));
+  assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 14);
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_close(t - t_prev, 0.05, 1e-9, 0.0);
+  assert_true(t == 1.2505);
+  mrc_ode_free(ode);
+}
+
+/* ---- the private interface of the crash-run layer ------------------------------------------ */
+static void check_private_dense(int method) {
+  double w = 2.0, y[2] = {1.0, 0.0}, yd[2], ye[2], t_prev, t;
+  double saved[2 + 5 * 2], kept[7][2], kept_t[7];
+  const double *f;
+  mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.05 : 0.0, 2);
+  int s, j;
+  assert_int_equal(mrc__ode_dense_size(ode), method == MRC_METHOD_RK4 ? 2 + 4 * 2 : 2 + 5 * 2);
+  assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+  /* the derivative at t0 is there right after init */
+  f = mrc__ode_current_deriv(ode);
+  assert_non_null(f);
+  assert_true(f[0] == 0.0 && f[1] == -w * w);
+  /* before any step the saved buffer is the degenerate step holding the state */
+  mrc__ode_dense_save(ode, saved);
+  mrc__ode_dense_eval(method, 2, saved, 0.0, yd);
+  assert_true(yd[0] == 1.0 && yd[1] == 0.0);
+  for (s = 0; s < 5; ++s) {
+    assert_ok(mrc_ode_step(ode, 10.0));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+    mrc__ode_dense_save(ode, saved);
+    assert_true(saved[0] == t_prev && saved[1] == t);
+    for (j = 0; j <= 6; ++j) {
+      const double tj = t_prev + (t - t_prev) * j / 6.0;
+      assert_ok(mrc_ode_dense(ode, tj, yd));
+      mrc__ode_dense_eval(method, 2, saved, tj, ye);
+      assert_close(ye[0], yd[0], 1e-15, 1e-300);
+      assert_close(ye[1], yd[1], 1e-15, 1e-300);
+      kept[j][0] = ye[0];
+      kept[j][1] = ye[1];
+      kept_t[j] = tj;
+    }
+    /* the current derivative is f(t, y) at the state reached */
+    assert_ok(mrc_ode_state(ode, y));
+    f = mrc__ode_current_deriv(ode);
+    assert_true(f[0] == y[1] && f[1] == -w * w * y[0]);
+  }
+  /* a saved step stays valid after the integrator has moved on */
+  assert_ok(mrc_ode_step(ode, 10.0));
+  for (j = 0; j <= 6; ++j) {
+    mrc__ode_dense_eval(method, 2, saved, kept_t[j], ye);
+    assert_true(ye[0] == kept[j][0] && ye[1] == kept[j][1]);
+  }
+  mrc_ode_free(ode);
+}
+
+static void test_private_dense_save_eval(void **state) {
+  (void)state;
+  check_private_dense(MRC_METHOD_RK4);
+  check_private_dense(MRC_METHOD_RK45);
+}
+
+/* ---- memory -------------------------------------------------------------------------------- */
+typedef struct {
+  int allocs, frees;
+} counting;
+
+static void *count_alloc(void *ctx, size_t size) {
+  ((counting *)ctx)->allocs++;
+  return malloc(size);
+}
+
+static void count_free(void *ctx, void *p) {
+  if (p != NULL) ((counting *)ctx)->frees++;
+  free(p);
+}
+
+/* Everything is sized at creation, for any n: nothing allocates while integrating. */
+static void test_no_allocation_after_create(void **state) {
+  enum { N = 400 };
+  static double lambda[N + 1], y[N], yd[N];
+  counting cnt = {0, 0};
+  mrc_allocator a = {count_alloc, count_free, NULL};
+  linear_ctx c = {lambda, 0};
+  mrc_ode *ode = NULL;
+  mrc_ode_options o;
+  double t_prev, t;
+  size_t i;
+  (void)state;
+  a.ctx = &cnt;
+  for (i = 0; i < N; ++i) {
+    lambda[i] = -0.01 * (double)(i + 1);
+    y[i] = 1.0;
+  }
+  lambda[N] = 0.0;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.rtol = 1e-8;
+  o.atol = 1e-12;
+  assert_ok(mrc_ode_create(&ode, N, &o, &a));
+  assert_int_equal(cnt.allocs, 1);
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, 2.0, y));
+  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+  assert_ok(mrc_ode_dense(ode, 0.5 * (t_prev + t), yd));
+  assert_int_equal(cnt.allocs, 1);
+  for (i = 0; i < N; ++i) assert_close(y[i], exp(lambda[i] * 2.0), 1e-6, 0.0);
+  mrc_ode_free(ode);
+  assert_int_equal(cnt.frees, 1);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_options_defaults_and_versioning),
+      cmocka_unit_test(test_create_rejects_bad_options),
+      cmocka_unit_test(test_rk45_exponential),
+      cmocka_unit_test(test_rk45_oscillator),
+      cmocka_unit_test(test_rk45_error_tracks_tolerance),
+      cmocka_unit_test(test_rk45_dense_between_steps),
+      cmocka_unit_test(test_rk4_amplification_polynomial),
+      cmocka_unit_test(test_rk4_fourth_order),
+      cmocka_unit_test(test_rk4_dense_fourth_order),
+      cmocka_unit_test(test_rhs_call_pattern),
+      cmocka_unit_test(test_statistics_and_controller),
+      cmocka_unit_test(test_hmax_respected),
+      cmocka_unit_test(test_growth_limit),
+      cmocka_unit_test(test_nonfinite_shrink_factor),
+      cmocka_unit_test(test_rms_norm_independent_of_copies),
+      cmocka_unit_test(test_initial_step),
+      cmocka_unit_test(test_landing_keeps_step_size),
+      cmocka_unit_test(test_rk45_callback_reject_retries),
+      cmocka_unit_test(test_rk45_nonfinite_retries),
+      cmocka_unit_test(test_rk45_nonfinite_fails_at_hmin),
+      cmocka_unit_test(test_rk45_persistent_reject_underflows),
+      cmocka_unit_test(test_rk45_underflow_at_hmin),
+      cmocka_unit_test(test_callback_abort),
+      cmocka_unit_test(test_rk4_failures),
+      cmocka_unit_test(test_max_steps),
+      cmocka_unit_test(test_argument_and_state_errors),
+      cmocka_unit_test(test_evolve_lands_exactly),
+      cmocka_unit_test(test_rk4_grid),
+      cmocka_unit_test(test_private_dense_save_eval),
+      cmocka_unit_test(test_no_allocation_after_create),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
