@@ -193,7 +193,8 @@ MRC_API int mrc_mra_force(const mrc_mra *m, const double *state, double d, doubl
 MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate);
 
 /* Co-simulation: the device keeps its own time, state, stroke and absorbed energy. */
-/*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp). */
+/*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp).
+ *  Errors: MRC_ERR_NULL, MRC_ERR_KEY (not an mrc_mra_interp value). */
 MRC_API int mrc_mra_set_interp(mrc_mra *m, int interp);
 /*! mrc_mra_set_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time, the start
  *  of the next host step (after reset both are 0). Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
@@ -202,7 +203,9 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  stroke moves from its value at the current time to (d, ddot) at the step's end. The stiff
  *  Bouc-Wen law is integrated inside with error control, accurately and stably for any dt. On
  *  success *force is F at the end of the step (may be NULL) and the absorbed energy has grown by
- *  the integral of F d(stroke) over the step. On failure the device is unchanged.
+ *  the integral of F d(stroke) over the step. With MRC_INTERP_LINEAR the step uses the constant
+ *  rate (d - d_start)/dt, also for *force; ddot is only stored. On failure the device is unchanged.
+ *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md).
  *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt <= 0 or not finite), MRC_ERR_VALUE, MRC_ERR_CONVERGENCE. */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
@@ -210,6 +213,11 @@ MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
 MRC_API int mrc_mra_energy(const mrc_mra *m, double *joules);
 /*! mrc_mra_get_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time. */
 MRC_API int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot);
+/*! mrc_mra_stat() : counters of the integrator inside mrc_mra_advance since creation, by mrc_stat
+ *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS; defined with the integrators below),
+ *  including the work of calls that failed; reset does not clear them. Errors: MRC_ERR_NULL,
+ *  MRC_ERR_KEY. */
+MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
 
 /* ------------------------------------------------------------------------------------------------
  * Networks of primitive elements. Nodes: fixed (prescribed position), mass (m, x, v) and
@@ -333,7 +341,12 @@ typedef int (*mrc_rhs_fn)(double t, const double *y, double *dydt, void *user);
 /* Integration methods (pinned ids; new methods are appended). */
 typedef enum mrc_method {
   MRC_METHOD_RK4 = 1,  /* classical Runge-Kutta, fixed step h, 4 RHS calls per step, cubic Hermite dense output */
-  MRC_METHOD_RK45 = 2  /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
+  MRC_METHOD_RK45 = 2, /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
+  /* Crash runs only (mrc_sim_run): RK45 on the network with the Bouc-Wen variable z of every MRA
+   * element taken in closed form along its relative stroke (the law is rate-independent; n = 2),
+   * which removes the MRA's stiffness; reversals of the relative stroke rate are located as events
+   * on the dense output. See docs/numerics.md. mrc_ode_create rejects it (MRC_ERR_METHOD). */
+  MRC_METHOD_RK45_HYST = 3
 } mrc_method;
 
 typedef struct mrc_ode_options {
