@@ -478,11 +478,21 @@ typedef struct mrc_model_options {
   double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
 } mrc_model_options;
 
+/*! mrc_model_options_init() : the defaults above into *o. Errors: MRC_ERR_NULL, MRC_ERR_SIZE. */
 MRC_API int mrc_model_options_init(mrc_model_options *o, size_t size);
 /*! mrc_model_name() : "1dof_base", ..., "2dof_extended_m2"; NULL if unknown. */
 MRC_API const char *mrc_model_name(int model);
-/*! mrc_model_build() : a new finalised network of the model. Errors: MRC_ERR_MODEL, MRC_ERR_SIZE,
- *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. */
+/*! mrc_model_build() : a new finalised network of the model (o = NULL: the defaults). Every node
+ *  starts at x = 0, every mass with v = speed toward the barrier; the MRA element holds mra_count
+ *  devices with the parameters of o->mra (or Table 2), x0 = o->x0, commanded voltage o->voltage and
+ *  state (y, z, u) = (0, 0, u0). Ids in creation order (what mrc_model_role_id returns):
+ *    1-DoF nodes   0 barrier, 1 M, 2 s (extended);        elements 0 k2, 1 c2, 2 MRA;
+ *    2-DoF nodes   0 barrier, 1 M1, 2 M2, 3 s1 or s2;     elements 0 k3, 1 c3, 2 k4, 3 c4, 4 MRA;
+ *  where the series node s (s1, s2) replaces the vehicle-side end of the structure it is in series
+ *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
+ *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
+ *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size), MRC_ERR_VALUE (a bad option),
+ *  MRC_ERR_NOMEM. *out is NULL on failure. */
 MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
 
 /* Roles of a model's nodes and elements (pinned). */
@@ -493,7 +503,9 @@ typedef enum mrc_model_role {
   MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
   MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
 } mrc_model_role;
-/*! mrc_model_role_id() : the node or element id that plays a role in a model. */
+/*! mrc_model_role_id() : the node or element id that plays a role in a model (see
+ *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the
+ *  model does not have). */
 MRC_API int mrc_model_role_id(int model, int role, int *id);
 
 /* ------------------------------------------------------------------------------------------------

@@ -1,0 +1,14 @@
+# The programs that reproduce the paper's tables and figure data share one static helper library
+# (common/paper.c: settings, runs and their peaks, notes, printing, CSV).
+add_library(mrc_paper STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/paper.c)
+target_include_directories(mrc_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(mrc_paper PUBLIC mrcrash)
+if(MRC_LIBM)
+  target_link_libraries(mrc_paper PUBLIC ${MRC_LIBM})
+endif()
+target_compile_options(mrc_paper PRIVATE ${MRC_WARNINGS})
+foreach(p table7 table8 table9 table10 table11 table12 fig_data)
+  if(TARGET ${p})
+    target_link_libraries(${p} PRIVATE mrc_paper)
+  endif()
+endforeach()

@@ -1,0 +1,31 @@
+/* table10.c -- reproduces the paper's Table 10: the weighted product method (eq 16) over the
+ * 2-DoF models of Table 9 (occupant cabin), weights 0.6 (maximum displacement) and 0.4 (maximum
+ * deceleration) split over the speeds, every criterion minimised, on the computed Table 9 of each
+ * setting. See common/paper.h. */
+#include "paper.h"
+
+static const int models[5] = {MRC_MODEL_2DOF_BASE, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_EXTENDED_M1,
+                              MRC_MODEL_2DOF_INTEGRATED_M2, MRC_MODEL_2DOF_EXTENDED_M2};
+static const double paper_w[5][8] = {{0.9818, 0.9821, 0.9824, 0.9826, 0.9027, 0.9020, 0.9013, 0.9009},
+                                     {1.0000, 1.0000, 1.0000, 1.0000, 0.8905, 0.8900, 0.8894, 0.8891},
+                                     {0.8629, 0.8626, 0.8624, 0.8622, 1.0000, 1.0000, 1.0000, 1.0000},
+                                     {0.9989, 0.9986, 0.9983, 0.9981, 0.8914, 0.8910, 0.8905, 0.8903},
+                                     {0.9148, 0.9137, 0.9125, 0.9119, 0.8859, 0.8852, 0.8845, 0.8841}};
+static const double paper_score[5] = {0.6153, 0.6267, 0.5534, 0.6259, 0.4265};
+
+int main(int argc, char **argv) {
+  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
+  static const double volts[1] = {2.25};
+  paper_args a;
+  paper_ctx *ctx;
+  int rc = paper_parse_args(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.",
+                            speeds, 4, volts, 1, 0, &a);
+  if (rc >= 0) return rc;
+  ctx = paper_ctx_create();
+  if (ctx == NULL) return 1;
+  if (a.csv) paper_csv_header();
+  rc = paper_wpm_table(ctx, 10, 9, "weighted product method over the 2-DoF models (Table 9)", models, 5, paper_w,
+                       paper_score, &a);
+  paper_ctx_free(ctx);
+  return rc == 0 ? 0 : 1;
+}

@@ -1,0 +1,68 @@
+/* table11.c -- reproduces the paper's Table 11: the maximum energy absorbed by one MRA in the three
+ * integrated models at 35-85 km/h, 2.25 V. The consistent value is the maximum over time of the
+ * running absorbed energy of eq 17 (the integral of F d(stroke)); the published values are the
+ * maximum over time of F*x, x the position of the mass the MRA drives, a product and not a work.
+ * See common/paper.h. */
+#include "paper.h"
+
+#include <math.h>
+#include <string.h>
+
+static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_INTEGRATED_M2};
+/* [speed][model], kJ */
+static const double paper_e[4][3] = {
+    {3.9230, 2.0150, 1.8240}, {6.5650, 3.2810, 2.9310}, {13.8760, 6.7320, 5.9260}, {23.8900, 11.4110, 9.9630}};
+
+int main(int argc, char **argv) {
+  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
+  static const double volts[1] = {2.25};
+  paper_args a;
+  paper_table t;
+  paper_ctx *ctx;
+  size_t iv, i, j;
+  int rc = paper_parse_args(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
+                            speeds, 4, volts, 1, 0, &a);
+  if (rc >= 0) return rc;
+  ctx = paper_ctx_create();
+  if (ctx == NULL) return 1;
+  memset(&t, 0, sizeof t);
+  t.number = 11;
+  t.title = "maximum energy absorbed by one MRA (kJ)";
+  for (iv = 0; iv < a.n_volts && rc == 0; iv++) {
+    char title[96];
+    paper_block *b;
+    snprintf(title, sizeof title, "Maximum energy absorbed by one MRA (kJ) at %.4g V", a.volts[iv]);
+    b = paper_block_new(&t, title, 1.0, 4);
+    if (b == NULL) {
+      rc = 1;
+      break;
+    }
+    b->nrows = a.n_speeds;
+    b->ncols = 3;
+    snprintf(b->col[0], sizeof b->col[0], "1-DoF integrated");
+    snprintf(b->col[1], sizeof b->col[1], "2-DoF integrated M1");
+    snprintf(b->col[2], sizeof b->col[2], "2-DoF integrated M2");
+    for (i = 0; i < a.n_speeds; i++) {
+      const int k = a.volts[iv] == 2.25 ? paper_find(speeds, 4, a.speeds[i]) : -1;
+      paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
+      for (j = 0; j < 3; j++) {
+        paper_cell *c = &b->cell[i][j];
+        c->used = 1;
+        c->table = 11;
+        c->model = models[j];
+        c->kmh = a.speeds[i];
+        c->volts = a.volts[iv];
+        c->quantity = PQ_MRA_ENERGY;
+        c->paper = k < 0 ? NAN : paper_e[k][j];
+      }
+    }
+  }
+  if (rc == 0) rc = paper_compute_table(ctx, &t);
+  if (rc == 0) {
+    if (a.csv) paper_csv_header();
+    paper_print(&t, a.csv);
+  }
+  paper_table_free(&t);
+  paper_ctx_free(ctx);
+  return rc == 0 ? 0 : 1;
+}

@@ -1,0 +1,75 @@
+/* table9.c -- reproduces the paper's Table 9 (maximum displacement and deceleration of the
+ * occupant cabin M2 in the five 2-DoF models at 35-85 km/h, 2.25 V) and the 2-DoF values quoted in
+ * its text (front-mass crush 0.342 / 0.276 / 0.348 m, MRA force peaks 20.14 kN and 6.63 kN), in the
+ * `consistent` and `as_published` settings; see common/paper.h. */
+#include "paper.h"
+
+#include <math.h>
+#include <string.h>
+
+static const int models[5] = {MRC_MODEL_2DOF_BASE, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_EXTENDED_M1,
+                              MRC_MODEL_2DOF_INTEGRATED_M2, MRC_MODEL_2DOF_EXTENDED_M2};
+static const double paper_x[5][4] = {{0.5334, 0.6858, 0.9906, 1.2955},
+                                     {0.4718, 0.6079, 0.8800, 1.1522},
+                                     {1.2614, 1.6282, 2.3617, 3.0952},
+                                     {0.4752, 0.6135, 0.8902, 1.1669},
+                                     {0.8542, 1.1093, 1.6198, 2.1305}};
+static const double paper_g[5][4] = {{11.8476, 15.2326, 22.0026, 28.7727},
+                                     {13.5796, 17.429, 25.1279, 32.8267},
+                                     {4.2584, 5.4326, 7.7811, 10.1295},
+                                     {13.4408, 17.2303, 24.8098, 32.3898},
+                                     {14.3038, 18.3907, 26.5643, 34.7379}};
+
+static int text_row(paper_ctx *ctx, paper_table *t, const char *label, int model, int quantity, double paper,
+                    int sig, double scale, int decimals) {
+  paper_cell c;
+  memset(&c, 0, sizeof c);
+  c.used = 1;
+  c.table = 9;
+  c.model = model;
+  c.kmh = 35.0;
+  c.volts = 2.25;
+  c.quantity = quantity;
+  c.paper = paper;
+  c.sig = sig;
+  if (paper_compute(ctx, &c) != 0) return 1;
+  paper_text_row(t, label, &c, scale, decimals, 1);
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
+  static const double volts[1] = {2.25};
+  paper_args a;
+  paper_table t;
+  paper_ctx *ctx;
+  int rc = paper_parse_args(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.",
+                            speeds, 4, volts, 1, 0, &a);
+  if (rc >= 0) return rc;
+  ctx = paper_ctx_create();
+  if (ctx == NULL) return 1;
+  memset(&t, 0, sizeof t);
+  t.number = 9;
+  t.title = "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2";
+  rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
+  if (rc == 0) rc = paper_compute_table(ctx, &t);
+  if (rc == 0 && a.paper_conditions) {
+    rc = text_row(ctx, &t, "Base: front M1 max crush (m)", MRC_MODEL_2DOF_BASE, PQ_FRONT_MAX_DISPLACEMENT, 0.342, 3,
+                  1.0, 3);
+    rc |= text_row(ctx, &t, "Integrated M1: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M1,
+                   PQ_FRONT_MAX_DISPLACEMENT, 0.276, 3, 1.0, 3);
+    rc |= text_row(ctx, &t, "Integrated M2: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M2,
+                   PQ_FRONT_MAX_DISPLACEMENT, 0.348, 3, 1.0, 3);
+    rc |= text_row(ctx, &t, "Integrated M1: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M1, PQ_MRA_FORCE_MAX,
+                   20.14e3, 4, 1e-3, 2);
+    rc |= text_row(ctx, &t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2, PQ_MRA_FORCE_MAX,
+                   6.63e3, 3, 1e-3, 2);
+  }
+  if (rc == 0) {
+    if (a.csv) paper_csv_header();
+    paper_print(&t, a.csv);
+  }
+  paper_table_free(&t);
+  paper_ctx_free(ctx);
+  return rc == 0 ? 0 : 1;
+}

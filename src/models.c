@@ -1,0 +1,228 @@
+/* models.c -- the paper's eight vehicle crash models (its Tables 3 and 6): the 1-DoF Kelvin-Voigt
+ * vehicle and the 2-DoF front-mass/cabin vehicle, each bare, with two MRAs in parallel with a
+ * structure ("integrated") or in series with it through a massless node ("extended"). Every model
+ * is assembled from nodes and elements through the public network API only, so nothing here
+ * knows the paper's equations (8)-(15): they are consequences of the topology. A crash is a free
+ * damped vibration: every node starts at x = 0, every mass with the impact speed toward the fixed
+ * barrier, every MRA with y = z = 0 and the filtered voltage u(0) of the options. Nodes and
+ * elements are created in one fixed order (documented at mrc_model_build in the header), which
+ * makes mrc_model_role_id a pure function of (model, role). */
+#include "internal.h"
+
+#include <string.h>
+
+static const char *const model_names[MRC_MODEL_COUNT] = {
+    "1dof_base",          "1dof_integrated",    "1dof_extended",      "2dof_base",
+    "2dof_integrated_m1", "2dof_extended_m1",   "2dof_integrated_m2", "2dof_extended_m2"};
+
+/* Where a model places its MRA element. */
+typedef enum mra_place {
+  PLACE_NONE = 0,         /* base model */
+  PLACE_PARALLEL_FRONT,   /* beside the barrier-side structure (k2|c2 or k3|c3) */
+  PLACE_SERIES_FRONT,     /* in series with the barrier-side structure */
+  PLACE_PARALLEL_CABIN,   /* beside the M1-M2 structure k4|c4 */
+  PLACE_SERIES_CABIN      /* in series with the M1-M2 structure */
+} mra_place;
+
+static int model_dof(int model) { return model <= MRC_MODEL_1DOF_EXTENDED ? 1 : 2; }
+
+static mra_place model_place(int model) {
+  switch (model) {
+  case MRC_MODEL_1DOF_INTEGRATED:
+  case MRC_MODEL_2DOF_INTEGRATED_M1:
+    return PLACE_PARALLEL_FRONT;
+  case MRC_MODEL_1DOF_EXTENDED:
+  case MRC_MODEL_2DOF_EXTENDED_M1:
+    return PLACE_SERIES_FRONT;
+  case MRC_MODEL_2DOF_INTEGRATED_M2:
+    return PLACE_PARALLEL_CABIN;
+  case MRC_MODEL_2DOF_EXTENDED_M2:
+    return PLACE_SERIES_CABIN;
+  default:
+    return PLACE_NONE;
+  }
+}
+
+int mrc_model_options_init(mrc_model_options *o, size_t size) {
+  double x0 = 0.0;
+  if (o == NULL) return MRC_ERR_NULL;
+  if (size != sizeof *o) return MRC_ERR_SIZE;
+  memset(o, 0, sizeof *o);
+  o->size = sizeof *o;
+  o->speed = 35.0 / 3.6;
+  o->voltage = 2.25;
+  o->mra_count = 2;
+  o->u0 = 0.0;
+  (void)mrc_mra_param_default(MRC_MRA_X0, &x0);
+  o->x0 = x0;
+  o->mra = NULL;
+  /* Table 4 (1-DoF) and Table 5 (2-DoF). */
+  o->m = 873.0;
+  o->k2 = 344150.0;
+  o->c2 = 2427.0;
+  o->m1 = 582.0;
+  o->m2 = 291.0;
+  o->k3 = 74681.0;
+  o->c3 = 18176.0;
+  o->k4 = 45821.0;
+  o->c4 = 11196.0;
+  return MRC_OK;
+}
+
+const char *mrc_model_name(int model) {
+  if (model < 0 || model >= MRC_MODEL_COUNT) return NULL;
+  return model_names[model];
+}
+
+int mrc_model_role_id(int model, int role, int *id) {
+  const int dof = (model >= 0 && model < MRC_MODEL_COUNT) ? model_dof(model) : 0;
+  const mra_place place = dof ? model_place(model) : PLACE_NONE;
+  if (id == NULL) return MRC_ERR_NULL;
+  if (dof == 0) return MRC_ERR_MODEL;
+  switch (role) {
+  case MRC_ROLE_BARRIER:
+    *id = 0;
+    return MRC_OK;
+  case MRC_ROLE_FRONT:
+    *id = 1;
+    return MRC_OK;
+  case MRC_ROLE_OCCUPANT:
+    *id = dof == 1 ? 1 : 2;
+    return MRC_OK;
+  case MRC_ROLE_MRA:
+    if (place == PLACE_NONE) return MRC_ERR_MODEL;
+    *id = dof == 1 ? 2 : 4;
+    return MRC_OK;
+  case MRC_ROLE_SERIES:
+    if (place != PLACE_SERIES_FRONT && place != PLACE_SERIES_CABIN) return MRC_ERR_MODEL;
+    *id = dof == 1 ? 2 : 3;
+    return MRC_OK;
+  default:
+    return MRC_ERR_MODEL;
+  }
+}
+
+static int positive(double x) { return mrc__finite(x) && x > 0.0; }
+static int nonnegative(double x) { return mrc__finite(x) && x >= 0.0; }
+
+/* Every field is checked, whichever model is built, so one options struct is valid for all. */
+static int check_options(const mrc_model_options *o) {
+  if (!positive(o->speed) || !nonnegative(o->voltage) || o->mra_count < 1 || !nonnegative(o->u0) ||
+      !mrc__finite(o->x0))
+    return MRC_ERR_VALUE;
+  if (!positive(o->m) || !positive(o->m1) || !positive(o->m2)) return MRC_ERR_VALUE;
+  if (!nonnegative(o->k2) || !nonnegative(o->c2) || !nonnegative(o->k3) || !nonnegative(o->c3) ||
+      !nonnegative(o->k4) || !nonnegative(o->c4))
+    return MRC_ERR_VALUE;
+  return MRC_OK;
+}
+
+/* The device every MRA element copies: Table 2 or the caller's parameters, then the options'
+ * accumulator offset, commanded voltage and initial state (y, z, u) = (0, 0, u0). */
+static int make_device(const mrc_model_options *o, const mrc_allocator *alloc, mrc_mra **out) {
+  mrc_mra *dev = NULL;
+  double state[MRC_MRA_STATE_COUNT];
+  int rc = o->mra != NULL ? mrc_mra_clone(o->mra, &dev, alloc) : mrc_mra_create(&dev, alloc);
+  if (rc != MRC_OK) return rc;
+  state[MRC_MRA_STATE_Y] = 0.0;
+  state[MRC_MRA_STATE_Z] = 0.0;
+  state[MRC_MRA_STATE_U] = o->u0;
+  rc = mrc_mra_set(dev, MRC_MRA_X0, o->x0);
+  if (rc == MRC_OK) rc = mrc_mra_set_voltage(dev, o->voltage);
+  if (rc == MRC_OK) rc = mrc_mra_set_state(dev, state);
+  if (rc != MRC_OK) {
+    mrc_mra_free(dev);
+    return rc;
+  }
+  *out = dev;
+  return MRC_OK;
+}
+
+/* A structure of the paper: spring k and dashpot c in parallel between nodes a and b. */
+static int add_structure(mrc_net *net, int a, int b, double k, double c) {
+  int rc = mrc_net_add_spring(net, a, b, k, 0.0, NULL);
+  if (rc == MRC_OK) rc = mrc_net_add_dashpot(net, a, b, c, NULL);
+  return rc;
+}
+
+/* Node ids 0 barrier, 1 M; 2 the series node s (extended). Elements 0 k2, 1 c2, 2 the MRA. */
+static int build_1dof(mrc_net *net, const mrc_model_options *o, mra_place place, const mrc_mra *dev) {
+  int barrier = -1, mass = -1, series;
+  int rc = mrc_net_add_fixed(net, 0.0, &barrier);
+  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m, 0.0, o->speed, &mass);
+  series = mass;
+  if (rc == MRC_OK && place == PLACE_SERIES_FRONT) rc = mrc_net_add_massless(net, 0.0, &series);
+  if (rc == MRC_OK) rc = add_structure(net, series, barrier, o->k2, o->c2);
+  if (rc == MRC_OK && place != PLACE_NONE)
+    rc = mrc_net_add_mra(net, mass, place == PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count, NULL);
+  return rc;
+}
+
+/* Node ids 0 barrier, 1 M1, 2 M2; 3 the series node s1 or s2 (extended). Elements 0 k3, 1 c3,
+ * 2 k4, 3 c4, 4 the MRA. The series node takes the place of the structure's vehicle-side end. */
+static int build_2dof(mrc_net *net, const mrc_model_options *o, mra_place place, const mrc_mra *dev) {
+  int barrier = -1, front = -1, cabin = -1, series = -1, mra_a, mra_b;
+  int rc = mrc_net_add_fixed(net, 0.0, &barrier);
+  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m1, 0.0, o->speed, &front);
+  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m2, 0.0, o->speed, &cabin);
+  if (rc == MRC_OK && (place == PLACE_SERIES_FRONT || place == PLACE_SERIES_CABIN))
+    rc = mrc_net_add_massless(net, 0.0, &series);
+  if (rc != MRC_OK) return rc;
+  rc = add_structure(net, place == PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
+  if (rc == MRC_OK) rc = add_structure(net, place == PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
+  if (rc != MRC_OK || place == PLACE_NONE) return rc;
+  switch (place) {
+  case PLACE_PARALLEL_FRONT:
+    mra_a = front;
+    mra_b = barrier;
+    break;
+  case PLACE_SERIES_FRONT:
+    mra_a = front;
+    mra_b = series;
+    break;
+  case PLACE_PARALLEL_CABIN:
+    mra_a = cabin;
+    mra_b = front;
+    break;
+  default: /* PLACE_SERIES_CABIN */
+    mra_a = cabin;
+    mra_b = series;
+    break;
+  }
+  return mrc_net_add_mra(net, mra_a, mra_b, dev, o->mra_count, NULL);
+}
+
+int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out) {
+  mrc_model_options defaults;
+  mrc_net *net = NULL;
+  mrc_mra *dev = NULL;
+  mra_place place;
+  int rc;
+  if (out == NULL) return MRC_ERR_NULL;
+  *out = NULL;
+  if (model < 0 || model >= MRC_MODEL_COUNT) return MRC_ERR_MODEL;
+  if (o == NULL) {
+    (void)mrc_model_options_init(&defaults, sizeof defaults);
+    o = &defaults;
+  } else if (o->size != sizeof *o) {
+    return MRC_ERR_SIZE;
+  }
+  rc = check_options(o);
+  if (rc != MRC_OK) return rc;
+  place = model_place(model);
+  if (place != PLACE_NONE) {
+    rc = make_device(o, alloc, &dev);
+    if (rc != MRC_OK) return rc;
+  }
+  rc = mrc_net_create(&net, alloc);
+  if (rc == MRC_OK)
+    rc = model_dof(model) == 1 ? build_1dof(net, o, place, dev) : build_2dof(net, o, place, dev);
+  if (rc == MRC_OK) rc = mrc_net_finalize(net);
+  mrc_mra_free(dev);
+  if (rc != MRC_OK) {
+    mrc_net_free(net);
+    return rc;
+  }
+  *out = net;
+  return MRC_OK;
+}
