@@ -430,7 +430,7 @@ static mrc_result *result_new(const mrc_net *net, size_t ns) {
   return r;
 }
 
-static int check_options(mrc_net *net, const mrc_sim_options *o) {
+static int sim_check_options(mrc_net *net, const mrc_sim_options *o) {
   if (o->size < sizeof(mrc_sim_options))
     return mrc__fail(net->err, MRC_ERR_SIZE, "mrc_sim_options.size = %zu (expected >= %zu: use mrc_sim_options_init)",
                      o->size, sizeof(mrc_sim_options));
@@ -481,7 +481,7 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   if (net == NULL) return MRC_ERR_NULL;
   if (o == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "options");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network must be finalised before a run");
-  rc = check_options(net, o);
+  rc = sim_check_options(net, o);
   if (rc != MRC_OK) return rc;
   if (sample_count(o->t_end, o->sample_dt, &ns) != MRC_OK)
     return mrc__fail(net->err, MRC_ERR_RANGE, "t_end / sample_dt = %g samples is too many", o->t_end / o->sample_dt);
