@@ -379,33 +379,39 @@ static mrc_mra *device(double volts) {
   return d;
 }
 
-/* M -[k2 | c2 | 2 MRA]- barrier and M -[2 MRA]- s -[k2 | c2]- barrier: energy is conserved. */
+/* The paper's 1-DoF MRA crashes at 35 km/h: variant 0 M -[k2 | c2 | 2 MRA]- barrier (integrated),
+ * variant 1 M -[2 MRA]- s -[k2 | c2]- barrier (extended). *mass and *mra get the ids. */
+static mrc_net *one_dof_mra(int variant, const mrc_mra *d, massbook *b, int *mass, int *mra) {
+  mrc_net *net;
+  int w, s;
+  assert_ok(mrc_net_create(&net, NULL));
+  *mass = add_mass(net, b, 873.0, V35);
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  if (variant == 0) {
+    assert_ok(mrc_net_add_spring(net, *mass, w, 344150.0, 0.0, NULL));
+    assert_ok(mrc_net_add_dashpot(net, *mass, w, 2427.0, NULL));
+    assert_ok(mrc_net_add_mra(net, *mass, w, d, 2, mra));
+  } else {
+    assert_ok(mrc_net_add_massless(net, 0.0, &s));
+    assert_ok(mrc_net_add_mra(net, *mass, s, d, 2, mra));
+    assert_ok(mrc_net_add_spring(net, s, w, 344150.0, 0.0, NULL));
+    assert_ok(mrc_net_add_dashpot(net, s, w, 2427.0, NULL));
+  }
+  assert_ok(mrc_net_finalize(net));
+  return net;
+}
+
+/* Both 1-DoF MRA crashes conserve energy: kinetic + absorbed. */
 static void test_mra_energy_balance(void **state) {
   mrc_mra *d = device(2.25);
   int variant;
   (void)state;
   for (variant = 0; variant < 2; variant++) {
     massbook b = {0, {0}, {0}};
-    mrc_net *net;
-    mrc_result *r;
-    int m, w, s;
-    double dev;
-    assert_ok(mrc_net_create(&net, NULL));
-    m = add_mass(net, &b, 873.0, V35);
-    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
-    if (variant == 0) {
-      assert_ok(mrc_net_add_spring(net, m, w, 344150.0, 0.0, NULL));
-      assert_ok(mrc_net_add_dashpot(net, m, w, 2427.0, NULL));
-      assert_ok(mrc_net_add_mra(net, m, w, d, 2, NULL));
-    } else {
-      assert_ok(mrc_net_add_massless(net, 0.0, &s));
-      assert_ok(mrc_net_add_mra(net, m, s, d, 2, NULL));
-      assert_ok(mrc_net_add_spring(net, s, w, 344150.0, 0.0, NULL));
-      assert_ok(mrc_net_add_dashpot(net, s, w, 2427.0, NULL));
-    }
-    assert_ok(mrc_net_finalize(net));
-    r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
-    dev = balance(net, r, &b);
+    int m, e;
+    mrc_net *net = one_dof_mra(variant, d, &b, &m, &e);
+    mrc_result *r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
+    const double dev = balance(net, r, &b);
     if (!(dev < 1e-8)) {
       print_error("variant %d: energy balance off by %g relative\n", variant, dev);
       fail();
@@ -469,24 +475,10 @@ static void test_hysteresis_exact(void **state) {
   (void)state;
   for (variant = 0; variant < 2; variant++) {
     massbook b = {0, {0}, {0}};
-    mrc_net *net;
     mrc_result *ref, *r;
-    int m, w, s, e, q;
+    int m, e, q;
     int64_t steps_ref, steps;
-    assert_ok(mrc_net_create(&net, NULL));
-    m = add_mass(net, &b, 873.0, V35);
-    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
-    if (variant == 0) {
-      assert_ok(mrc_net_add_spring(net, m, w, 344150.0, 0.0, NULL));
-      assert_ok(mrc_net_add_dashpot(net, m, w, 2427.0, NULL));
-      assert_ok(mrc_net_add_mra(net, m, w, d, 2, &e));
-    } else {
-      assert_ok(mrc_net_add_massless(net, 0.0, &s));
-      assert_ok(mrc_net_add_mra(net, m, s, d, 2, &e));
-      assert_ok(mrc_net_add_spring(net, s, w, 344150.0, 0.0, NULL));
-      assert_ok(mrc_net_add_dashpot(net, s, w, 2427.0, NULL));
-    }
-    assert_ok(mrc_net_finalize(net));
+    mrc_net *net = one_dof_mra(variant, d, &b, &m, &e);
     ref = run_net(net, MRC_METHOD_RK45, 1e-11, 0.0, 0.4, 1e-3);
     r = run_net(net, MRC_METHOD_RK45_HYST, 1e-9, 0.0, 0.4, 1e-3);
     for (q = 0; q < 3; q++) {
