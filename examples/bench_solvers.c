@@ -573,9 +573,10 @@ done:
 
 /* ---- one measured point: the minimum CPU time over repeats -----------------------------------
  * Every configuration is run at least `min_rep` times, and more (up to MAX_REP) while the time
- * spent on it stays under REP_BUDGET seconds, so fast runs get many repeats and slow runs few. */
+ * spent on it stays under REP_BUDGET seconds, so fast runs get many repeats and slow runs few
+ * (the machines these run on are shared: the minimum is the least disturbed run). */
 #define MAX_REP 200
-#define REP_BUDGET 0.02
+#define REP_BUDGET 0.04
 
 static int g_min_rep = 3;
 
@@ -615,12 +616,13 @@ static double rel_err(double v, double ref) { return fabs(v - ref) / fabs(ref); 
 
 /* ---- RK4's largest stable step ----------------------------------------------------------------
  * RK4 is accepted at a step h when the run ends with a finite state and both peaks agree with the
- * reference within `accept` (default 1e-6). On the MRA models the error jumps by four orders of
- * magnitude across the stability boundary of the Bouc-Wen mode (h |lambda| = 2.79 for RK4):
- * 1-DoF integrated at 35 km/h, 5e-9 at h = 3.06 us and 5e-5 at 3.52 us (the mode stays bounded
- * by its nonlinearity above that, with errors growing to 0.2 before the run overflows near
- * 20 us). So on those models the threshold only tells stable from unstable; on the base models,
- * which are not stiff, the step found is the one at which RK4 just meets 1e-6. The step is
+ * reference within `accept` (default 1e-6). On every MRA model the worse of the two errors jumps
+ * by three to ten orders of magnitude across the stability boundary of the Bouc-Wen mode
+ * (h |lambda| = 2.79 for RK4), within one or two 15 % increases of h (1-DoF integrated at
+ * 35 km/h: 5e-9 at h = 3.06 us, 5e-5 at 3.52 us; the mode is then held bounded by its
+ * nonlinearity, the error growing to 0.2 before the run overflows near 20 us). So on those
+ * models the threshold only tells stable from unstable; on the base models, which are not
+ * stiff, the step found is the one at which RK4 just meets 1e-6. The step is
  * bracketed by doubling or halving from 1 us, then bisected on log h to within 1 %. */
 static double g_rk4_accept = 1e-6;
 
@@ -665,7 +667,7 @@ static int usage(const char *prog) {
   fprintf(stderr,
           "usage: %s [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E]\n"
           "  --csv         one CSV row per (method, model, speed, tolerance) on stdout; tables on stderr\n"
-          "  --repeat N    at least N timed repeats per point (default 3; more while under 20 ms)\n"
+          "  --repeat N    at least N timed repeats per point (default 3; more while under 40 ms)\n"
           "  --quick       mrcrash RK45 and GSL rkf45 at 1e-4, 1e-6, 1e-8 only, one repeat for them\n"
           "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst,\n"
           "                cvode_bdf, gsl_rkf45, gsl_msbdf), comma-separated\n"
@@ -824,7 +826,7 @@ int main(int argc, char **argv) {
       say("\n");
     }
   }
-  {
+  if (selected[M_RK4]) {
     double hmin = HUGE_VAL, hmax = 0.0, hmin_mra = HUGE_VAL, hmax_mra = 0.0;
     for (ci = 0; ci < N_CRASHES; ci++) {
       const int base = crashes[ci].model == MRC_MODEL_1DOF_BASE || crashes[ci].model == MRC_MODEL_2DOF_BASE;
@@ -848,6 +850,7 @@ int main(int argc, char **argv) {
     for (m = 0; m < M_COUNT; m++) {
       total[m] = HUGE_VAL;
       at[m] = -1;
+      if (!selected[m]) continue;
       for (j = 0; j < N_TOLS; j++) {
         double sum = 0.0, worst = 0.0;
         if (!have[m][j]) continue;
@@ -880,11 +883,11 @@ int main(int argc, char **argv) {
       say("\nBest mrcrash method: %s\n", method_name[best_mrc]);
       if (at[M_CVODE] >= 0)
         say("  vs CVODE BDF:    %8.1fx faster (target >= 20x)\n", total[M_CVODE] / total[best_mrc]);
-      else
+      else if (selected[M_CVODE])
         say("  vs CVODE BDF:    CVODE does not reach the accuracy at any tolerance run\n");
       if (at[M_RK45] >= 0)
         say("  vs mrcrash RK45: %8.1fx faster (target >= 100x)\n", total[M_RK45] / total[best_mrc]);
-      else
+      else if (selected[M_RK45])
         say("  vs mrcrash RK45: RK45 does not reach the accuracy at any tolerance run\n");
       say("  all 32 crashes:  %8.3f ms of CPU (target < 5 ms)\n", total[best_mrc] * 1e3);
     }
