@@ -3,8 +3,8 @@
  * MRAs) the model's equations are written out here by hand, in the network's state layout, the
  * way a user would code that one model; they are first checked against mrc_net_rhs on random
  * states (agreement to 1e-12 of the largest term in each component), then both are timed over
- * the same states, each called through an mrc_rhs_fn pointer as an integrator calls it. Prints
- * nanoseconds per call (minimum over rounds) and the ratio network / fused.
+ * the same states, each called through an mrc_rhs_fn pointer as an integrator calls it, in
+ * interleaved rounds. Prints nanoseconds per call (fastest round) and the ratio network / fused.
  * Usage: bench_rhs [--calls N] [--rounds R] */
 #define _POSIX_C_SOURCE 199309L
 
@@ -202,29 +202,40 @@ static double cpu_now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Nanoseconds per call of f over `calls` calls cycling through the states, minimum over rounds.
- * The function is reached through a volatile pointer, so it is an opaque indirect call for both
- * implementations, as it is inside an integrator. */
-static double ns_per_call(mrc_rhs_fn fn, void *user, const double *Y, size_t count, size_t n, double *out,
-                          long calls, int rounds, double *checksum) {
+/* Seconds for `calls` calls of f cycling through the states. The function is reached through a
+ * volatile pointer, so it is an opaque indirect call for both implementations, as it is inside an
+ * integrator. */
+static double one_round(mrc_rhs_fn fn, void *user, const double *Y, size_t count, size_t n, double *out, long calls,
+                        double *checksum) {
   mrc_rhs_fn volatile f = fn;
-  double best = HUGE_VAL;
-  int r;
-  for (r = 0; r < rounds; r++) {
-    const double t0 = cpu_now();
-    long c;
-    size_t k = 0;
-    for (c = 0; c < calls; c++) {
-      f(0.01, Y + k * n, out, user);
-      if (++k == count) k = 0;
-    }
-    {
-      const double dt = cpu_now() - t0;
-      if (dt < best) best = dt;
-    }
-    *checksum += out[1];
+  const double t0 = cpu_now();
+  double dt;
+  long c;
+  size_t k = 0;
+  for (c = 0; c < calls; c++) {
+    f(0.01, Y + k * n, out, user);
+    if (++k == count) k = 0;
   }
-  return best / (double)calls * 1e9;
+  dt = cpu_now() - t0;
+  *checksum += out[1];
+  return dt;
+}
+
+/* mrc_net_rhs called directly (no forwarding through the callback), same loop. */
+static double one_round_direct(mrc_net *net, const double *Y, size_t count, size_t n, double *out, long calls,
+                               double *checksum) {
+  mrc_net *volatile vnet = net;
+  const double t0 = cpu_now();
+  double dt;
+  long c;
+  size_t k = 0;
+  for (c = 0; c < calls; c++) {
+    mrc_net_rhs(vnet, 0.01, Y + k * n, out);
+    if (++k == count) k = 0;
+  }
+  dt = cpu_now() - t0;
+  *checksum += out[1];
+  return dt;
 }
 
 static int usage(const char *prog) {
@@ -238,7 +249,7 @@ int main(int argc, char **argv) {
   const int models[2] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1};
   const mrc_rhs_fn fused[2] = {rhs_fused_1dof, rhs_fused_2dof};
   long calls = 2000000;
-  int rounds = 7, i, which;
+  int rounds = 15, i, which;
   double checksum = 0.0;
   for (i = 1; i < argc; i++) {
     if (i + 1 < argc && strcmp(argv[i], "--calls") == 0) {
@@ -251,7 +262,8 @@ int main(int argc, char **argv) {
   }
   if (calls < 1 || rounds < 1) return usage(argv[0]);
 
-  printf("network RHS vs hand-fused RHS, ns per call (minimum of %d rounds of %ld calls over %d random states)\n",
+  printf("network RHS vs hand-fused RHS, ns per call (fastest of %d interleaved rounds of %ld calls over %d "
+         "random states)\n",
          rounds, calls, N_STATES);
   printf("%-20s %6s %12s %14s %12s %10s %16s\n", "model", "states", "max_diff", "net_callback", "net_direct", "fused",
          "ratio(callback)");
@@ -263,6 +275,7 @@ int main(int argc, char **argv) {
     size_t n = 0, k, j;
     double *Y, *a, *b, *s, worst = 0.0, t_net, t_direct, t_fused;
     uint64_t seed = UINT64_C(0x2545f4914f6cdd1d);
+    int r;
     mrc_model_options_init(&mo, sizeof mo);
     if (mrc_model_build(models[which], &mo, NULL, &net) != MRC_OK || params_from(&mo, &P) != 0 ||
         mrc_net_state_size(net, &n) != MRC_OK) {
@@ -297,26 +310,17 @@ int main(int argc, char **argv) {
       }
     }
 
-    t_net = ns_per_call(mrc_net_rhs_callback, net, Y, N_STATES, n, a, calls, rounds, &checksum);
-    {
-      /* mrc_net_rhs itself, without the callback's forwarding call */
-      mrc_net *volatile vnet = net;
-      double best = HUGE_VAL;
-      int r;
-      for (r = 0; r < rounds; r++) {
-        const double t0 = cpu_now();
-        long c;
-        size_t kk = 0;
-        for (c = 0; c < calls; c++) {
-          mrc_net_rhs(vnet, 0.01, Y + kk * n, a);
-          if (++kk == N_STATES) kk = 0;
-        }
-        best = fmin(best, cpu_now() - t0);
-        checksum += a[1];
-      }
-      t_direct = best / (double)calls * 1e9;
+    /* The three are timed in interleaved rounds, so that a disturbance of the (shared) machine
+     * hits all of them alike; each keeps its fastest round. */
+    t_net = t_direct = t_fused = HUGE_VAL;
+    for (r = 0; r < rounds; r++) {
+      t_net = fmin(t_net, one_round(mrc_net_rhs_callback, net, Y, N_STATES, n, a, calls, &checksum));
+      t_direct = fmin(t_direct, one_round_direct(net, Y, N_STATES, n, a, calls, &checksum));
+      t_fused = fmin(t_fused, one_round(fused[which], &P, Y, N_STATES, n, b, calls, &checksum));
     }
-    t_fused = ns_per_call(fused[which], &P, Y, N_STATES, n, b, calls, rounds, &checksum);
+    t_net *= 1e9 / (double)calls;
+    t_direct *= 1e9 / (double)calls;
+    t_fused *= 1e9 / (double)calls;
     printf("%-20s %6zu %12.1e %14.1f %12.1f %10.1f %15.2fx\n", mrc_model_name(models[which]), n, worst, t_net,
            t_direct, t_fused, t_net / t_fused);
     free(Y);
