@@ -222,16 +222,13 @@ int main(int argc, char **argv) {
                             "--speeds Figs 9 and 12.",
                             speeds, 4, volts, 4, 1, &a);
   if (rc >= 0) return rc;
-  if (a.csv) {
-    fprintf(stderr, "fig_data: --csv does not apply (every output is CSV)\n");
-    return 2;
-  }
+  rc = 0;
   rc = fig4(a.out_dir, &a);
-  rc |= fig_kinematics(a.out_dir, "fig7_1dof_kinematics.csv", dof1, 3, 0);
-  rc |= fig_mra(a.out_dir, "fig8_1dof_integrated_mra_by_voltage.csv", integ1, 1, at35, 1, a.volts, a.n_volts);
-  rc |= fig_mra(a.out_dir, "fig9_1dof_integrated_mra_by_speed.csv", integ1, 1, a.speeds, a.n_speeds, at225, 1);
-  rc |= fig_kinematics(a.out_dir, "fig11_2dof_kinematics.csv", dof2, 5, 1);
-  rc |= fig12(a.out_dir, &a);
-  rc |= fig_mra(a.out_dir, "fig13_2dof_integrated_mra.csv", integ2, 2, at35, 1, at225, 1);
+  if (rc == 0) rc = fig_kinematics(a.out_dir, "fig7_1dof_kinematics.csv", dof1, 3, 0);
+  if (rc == 0) rc = fig_mra(a.out_dir, "fig8_1dof_integrated_mra_by_voltage.csv", integ1, 1, at35, 1, a.volts, a.n_volts);
+  if (rc == 0) rc = fig_mra(a.out_dir, "fig9_1dof_integrated_mra_by_speed.csv", integ1, 1, a.speeds, a.n_speeds, at225, 1);
+  if (rc == 0) rc = fig_kinematics(a.out_dir, "fig11_2dof_kinematics.csv", dof2, 5, 1);
+  if (rc == 0) rc = fig12(a.out_dir, &a);
+  if (rc == 0) rc = fig_mra(a.out_dir, "fig13_2dof_integrated_mra.csv", integ2, 2, at35, 1, at225, 1);
   return rc ? 1 : 0;
 }

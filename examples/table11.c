@@ -23,6 +23,7 @@ int main(int argc, char **argv) {
   int rc = paper_parse_args(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
                             speeds, 4, volts, 1, 0, &a);
   if (rc >= 0) return rc;
+  rc = 0;
   ctx = paper_ctx_create();
   if (ctx == NULL) return 1;
   memset(&t, 0, sizeof t);
@@ -32,11 +33,12 @@ int main(int argc, char **argv) {
     char title[96];
     paper_block *b;
     snprintf(title, sizeof title, "Maximum energy absorbed by one MRA (kJ) at %.4g V", a.volts[iv]);
-    b = paper_block_new(&t, title, 1.0, 4);
+    b = paper_block_new(&t, title, "energy", 1.0, 4);
     if (b == NULL) {
       rc = 1;
       break;
     }
+    snprintf(b->row_head, sizeof b->row_head, "speed");
     b->nrows = a.n_speeds;
     b->ncols = 3;
     snprintf(b->col[0], sizeof b->col[0], "1-DoF integrated");

@@ -8,6 +8,7 @@
 #include <string.h>
 
 static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_INTEGRATED_M2};
+static const char *const tags[3] = {"stroke 1-DoF", "stroke M1", "stroke M2"};
 static const char *const titles[3] = {"1-DoF integrated model", "2-DoF integrated model with M1",
                                       "2-DoF integrated model with M2"};
 /* [model][speed][voltage], m */
@@ -35,6 +36,7 @@ int main(int argc, char **argv) {
   int rc = paper_parse_args(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", speeds, 4,
                             volts, 4, 0, &a);
   if (rc >= 0) return rc;
+  rc = 0;
   ctx = paper_ctx_create();
   if (ctx == NULL) return 1;
   memset(&t, 0, sizeof t);
@@ -44,11 +46,12 @@ int main(int argc, char **argv) {
     char title[96];
     paper_block *b;
     snprintf(title, sizeof title, "Maximum stroke (m), %s", titles[m]);
-    b = paper_block_new(&t, title, 1.0, 4);
+    b = paper_block_new(&t, title, tags[m], 1.0, 4);
     if (b == NULL) {
       rc = 1;
       break;
     }
+    snprintf(b->row_head, sizeof b->row_head, "speed");
     b->nrows = a.n_speeds;
     b->ncols = a.n_volts;
     for (j = 0; j < a.n_volts; j++) paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);

@@ -18,7 +18,7 @@ static const double paper_g[3][4] = {{17.8851, 22.9952, 33.2153, 43.4354},
 
 static const paper_note note_peak_time = {
     'N', "the printed peak time is a millisecond early: the crush is flat around its peak, and the "
-         "position at the printed time is within 0.1 % of the peak (see the next row)"};
+         "crush at the printed time is within 0.02 % of the peak (next row)"};
 static const paper_note note_0411 = {
     'N', "not reproduced by any variant; the paper's own Table 7 gives 0.3637 m at 35 km/h for this "
          "model (perhaps an earlier run)"};
@@ -64,7 +64,7 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
       paper_compute(ctx, &integ_g) || paper_compute(ctx, &force))
     return 1;
   paper_text_row(t, "Base: max crush at 35 km/h (m)", &base, 1.0, 3, 0);
-  paper_text_row(t, "  time of the max crush (s)", (at = time_of(&base, 0.075, 2, &note_peak_time), &at), 1.0, 3, 0);
+  paper_text_row(t, "Base: time of the max crush (s)", (at = time_of(&base, 0.075, 2, &note_peak_time), &at), 1.0, 3, 0);
   /* Position of the base model at the printed time: how flat the peak is. */
   pos = base;
   pos.paper = 0.441;
@@ -74,10 +74,10 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
     if (paper_position_at(MRC_MODEL_1DOF_BASE, 35.0, 2.25, s, 0.075, node, &pos.value[s]) != 0) return 1;
     pos.time[s] = NAN;
   }
-  paper_text_row(t, "  crush at t = 0.075 s (m)", &pos, 1.0, 3, 0);
+  paper_text_row(t, "Base: crush at t = 0.075 s (m)", &pos, 1.0, 3, 0);
   integ.note[PAPER_AS_PUBLISHED] = &note_0411;
   paper_text_row(t, "Integrated: max crush (m)", &integ, 1.0, 3, 0);
-  paper_text_row(t, "  time of the max crush (s)", (at = time_of(&integ, 0.073, 2, NULL), &at), 1.0, 3, 0);
+  paper_text_row(t, "Integrated: time of the max crush (s)", (at = time_of(&integ, 0.073, 2, NULL), &at), 1.0, 3, 0);
   t->text[t->ntext - 1].note[PAPER_AS_PUBLISHED] = &note_0411;
   /* Reductions of the integrated model against the base model at 35 km/h, in %. */
   red = integ;
@@ -108,8 +108,8 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
     pos.time[s] = NAN;
   }
   force.note[PAPER_AS_PUBLISHED] = &note_59kN;
-  paper_text_row(t, "Integrated: MRA force peak, 85 km/h (kN)", &force, 1e-3, 1, 1);
-  paper_text_row(t, "  crush at the force peak (m)", &pos, 1.0, 2, 0);
+  paper_text_row(t, "Integrated: MRA force peak at 85 km/h (kN)", &force, 1e-3, 1, 1);
+  paper_text_row(t, "Integrated: crush at that force peak (m)", &pos, 1.0, 1, 0);
   return 0;
 }
 
@@ -122,6 +122,7 @@ int main(int argc, char **argv) {
   int rc = paper_parse_args(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.", speeds,
                             4, volts, 1, 0, &a);
   if (rc >= 0) return rc;
+  rc = 0;
   ctx = paper_ctx_create();
   if (ctx == NULL) return 1;
   memset(&t, 0, sizeof t);

@@ -18,6 +18,7 @@ int main(int argc, char **argv) {
   int rc = paper_parse_args(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.", speeds,
                             4, volts, 1, 0, &a);
   if (rc >= 0) return rc;
+  rc = 0;
   ctx = paper_ctx_create();
   if (ctx == NULL) return 1;
   if (a.csv) paper_csv_header();

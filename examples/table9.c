@@ -46,6 +46,7 @@ int main(int argc, char **argv) {
   int rc = paper_parse_args(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.",
                             speeds, 4, volts, 1, 0, &a);
   if (rc >= 0) return rc;
+  rc = 0;
   ctx = paper_ctx_create();
   if (ctx == NULL) return 1;
   memset(&t, 0, sizeof t);

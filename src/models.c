@@ -16,30 +16,30 @@ static const char *const model_names[MRC_MODEL_COUNT] = {
     "2dof_integrated_m1", "2dof_extended_m1",   "2dof_integrated_m2", "2dof_extended_m2"};
 
 /* Where a model places its MRA element. */
-typedef enum mra_place {
-  PLACE_NONE = 0,         /* base model */
-  PLACE_PARALLEL_FRONT,   /* beside the barrier-side structure (k2|c2 or k3|c3) */
-  PLACE_SERIES_FRONT,     /* in series with the barrier-side structure */
-  PLACE_PARALLEL_CABIN,   /* beside the M1-M2 structure k4|c4 */
-  PLACE_SERIES_CABIN      /* in series with the M1-M2 structure */
-} mra_place;
+typedef enum model_mra_place {
+  MODEL_PLACE_NONE = 0,         /* base model */
+  MODEL_PLACE_PARALLEL_FRONT,   /* beside the barrier-side structure (k2|c2 or k3|c3) */
+  MODEL_PLACE_SERIES_FRONT,     /* in series with the barrier-side structure */
+  MODEL_PLACE_PARALLEL_CABIN,   /* beside the M1-M2 structure k4|c4 */
+  MODEL_PLACE_SERIES_CABIN      /* in series with the M1-M2 structure */
+} model_mra_place;
 
 static int model_dof(int model) { return model <= MRC_MODEL_1DOF_EXTENDED ? 1 : 2; }
 
-static mra_place model_place(int model) {
+static model_mra_place model_place(int model) {
   switch (model) {
   case MRC_MODEL_1DOF_INTEGRATED:
   case MRC_MODEL_2DOF_INTEGRATED_M1:
-    return PLACE_PARALLEL_FRONT;
+    return MODEL_PLACE_PARALLEL_FRONT;
   case MRC_MODEL_1DOF_EXTENDED:
   case MRC_MODEL_2DOF_EXTENDED_M1:
-    return PLACE_SERIES_FRONT;
+    return MODEL_PLACE_SERIES_FRONT;
   case MRC_MODEL_2DOF_INTEGRATED_M2:
-    return PLACE_PARALLEL_CABIN;
+    return MODEL_PLACE_PARALLEL_CABIN;
   case MRC_MODEL_2DOF_EXTENDED_M2:
-    return PLACE_SERIES_CABIN;
+    return MODEL_PLACE_SERIES_CABIN;
   default:
-    return PLACE_NONE;
+    return MODEL_PLACE_NONE;
   }
 }
 
@@ -76,7 +76,7 @@ const char *mrc_model_name(int model) {
 
 int mrc_model_role_id(int model, int role, int *id) {
   const int dof = (model >= 0 && model < MRC_MODEL_COUNT) ? model_dof(model) : 0;
-  const mra_place place = dof ? model_place(model) : PLACE_NONE;
+  const model_mra_place place = dof ? model_place(model) : MODEL_PLACE_NONE;
   if (id == NULL) return MRC_ERR_NULL;
   if (dof == 0) return MRC_ERR_MODEL;
   switch (role) {
@@ -90,11 +90,11 @@ int mrc_model_role_id(int model, int role, int *id) {
     *id = dof == 1 ? 1 : 2;
     return MRC_OK;
   case MRC_ROLE_MRA:
-    if (place == PLACE_NONE) return MRC_ERR_MODEL;
+    if (place == MODEL_PLACE_NONE) return MRC_ERR_MODEL;
     *id = dof == 1 ? 2 : 4;
     return MRC_OK;
   case MRC_ROLE_SERIES:
-    if (place != PLACE_SERIES_FRONT && place != PLACE_SERIES_CABIN) return MRC_ERR_MODEL;
+    if (place != MODEL_PLACE_SERIES_FRONT && place != MODEL_PLACE_SERIES_CABIN) return MRC_ERR_MODEL;
     *id = dof == 1 ? 2 : 3;
     return MRC_OK;
   default:
@@ -102,24 +102,24 @@ int mrc_model_role_id(int model, int role, int *id) {
   }
 }
 
-static int positive(double x) { return mrc__finite(x) && x > 0.0; }
-static int nonnegative(double x) { return mrc__finite(x) && x >= 0.0; }
+static int model_positive(double x) { return mrc__finite(x) && x > 0.0; }
+static int model_nonnegative(double x) { return mrc__finite(x) && x >= 0.0; }
 
 /* Every field is checked, whichever model is built, so one options struct is valid for all. */
-static int check_options(const mrc_model_options *o) {
-  if (!positive(o->speed) || !nonnegative(o->voltage) || o->mra_count < 1 || !nonnegative(o->u0) ||
+static int model_check_options(const mrc_model_options *o) {
+  if (!model_positive(o->speed) || !model_nonnegative(o->voltage) || o->mra_count < 1 || !model_nonnegative(o->u0) ||
       !mrc__finite(o->x0))
     return MRC_ERR_VALUE;
-  if (!positive(o->m) || !positive(o->m1) || !positive(o->m2)) return MRC_ERR_VALUE;
-  if (!nonnegative(o->k2) || !nonnegative(o->c2) || !nonnegative(o->k3) || !nonnegative(o->c3) ||
-      !nonnegative(o->k4) || !nonnegative(o->c4))
+  if (!model_positive(o->m) || !model_positive(o->m1) || !model_positive(o->m2)) return MRC_ERR_VALUE;
+  if (!model_nonnegative(o->k2) || !model_nonnegative(o->c2) || !model_nonnegative(o->k3) || !model_nonnegative(o->c3) ||
+      !model_nonnegative(o->k4) || !model_nonnegative(o->c4))
     return MRC_ERR_VALUE;
   return MRC_OK;
 }
 
 /* The device every MRA element copies: Table 2 or the caller's parameters, then the options'
  * accumulator offset, commanded voltage and initial state (y, z, u) = (0, 0, u0). */
-static int make_device(const mrc_model_options *o, const mrc_allocator *alloc, mrc_mra **out) {
+static int model_make_device(const mrc_model_options *o, const mrc_allocator *alloc, mrc_mra **out) {
   mrc_mra *dev = NULL;
   double state[MRC_MRA_STATE_COUNT];
   int rc = o->mra != NULL ? mrc_mra_clone(o->mra, &dev, alloc) : mrc_mra_create(&dev, alloc);
@@ -139,52 +139,52 @@ static int make_device(const mrc_model_options *o, const mrc_allocator *alloc, m
 }
 
 /* A structure of the paper: spring k and dashpot c in parallel between nodes a and b. */
-static int add_structure(mrc_net *net, int a, int b, double k, double c) {
+static int model_add_structure(mrc_net *net, int a, int b, double k, double c) {
   int rc = mrc_net_add_spring(net, a, b, k, 0.0, NULL);
   if (rc == MRC_OK) rc = mrc_net_add_dashpot(net, a, b, c, NULL);
   return rc;
 }
 
 /* Node ids 0 barrier, 1 M; 2 the series node s (extended). Elements 0 k2, 1 c2, 2 the MRA. */
-static int build_1dof(mrc_net *net, const mrc_model_options *o, mra_place place, const mrc_mra *dev) {
+static int model_build_1dof(mrc_net *net, const mrc_model_options *o, model_mra_place place, const mrc_mra *dev) {
   int barrier = -1, mass = -1, series;
   int rc = mrc_net_add_fixed(net, 0.0, &barrier);
   if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m, 0.0, o->speed, &mass);
   series = mass;
-  if (rc == MRC_OK && place == PLACE_SERIES_FRONT) rc = mrc_net_add_massless(net, 0.0, &series);
-  if (rc == MRC_OK) rc = add_structure(net, series, barrier, o->k2, o->c2);
-  if (rc == MRC_OK && place != PLACE_NONE)
-    rc = mrc_net_add_mra(net, mass, place == PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count, NULL);
+  if (rc == MRC_OK && place == MODEL_PLACE_SERIES_FRONT) rc = mrc_net_add_massless(net, 0.0, &series);
+  if (rc == MRC_OK) rc = model_add_structure(net, series, barrier, o->k2, o->c2);
+  if (rc == MRC_OK && place != MODEL_PLACE_NONE)
+    rc = mrc_net_add_mra(net, mass, place == MODEL_PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count, NULL);
   return rc;
 }
 
 /* Node ids 0 barrier, 1 M1, 2 M2; 3 the series node s1 or s2 (extended). Elements 0 k3, 1 c3,
  * 2 k4, 3 c4, 4 the MRA. The series node takes the place of the structure's vehicle-side end. */
-static int build_2dof(mrc_net *net, const mrc_model_options *o, mra_place place, const mrc_mra *dev) {
+static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_place place, const mrc_mra *dev) {
   int barrier = -1, front = -1, cabin = -1, series = -1, mra_a, mra_b;
   int rc = mrc_net_add_fixed(net, 0.0, &barrier);
   if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m1, 0.0, o->speed, &front);
   if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m2, 0.0, o->speed, &cabin);
-  if (rc == MRC_OK && (place == PLACE_SERIES_FRONT || place == PLACE_SERIES_CABIN))
+  if (rc == MRC_OK && (place == MODEL_PLACE_SERIES_FRONT || place == MODEL_PLACE_SERIES_CABIN))
     rc = mrc_net_add_massless(net, 0.0, &series);
   if (rc != MRC_OK) return rc;
-  rc = add_structure(net, place == PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
-  if (rc == MRC_OK) rc = add_structure(net, place == PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
-  if (rc != MRC_OK || place == PLACE_NONE) return rc;
+  rc = model_add_structure(net, place == MODEL_PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
+  if (rc == MRC_OK) rc = model_add_structure(net, place == MODEL_PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
+  if (rc != MRC_OK || place == MODEL_PLACE_NONE) return rc;
   switch (place) {
-  case PLACE_PARALLEL_FRONT:
+  case MODEL_PLACE_PARALLEL_FRONT:
     mra_a = front;
     mra_b = barrier;
     break;
-  case PLACE_SERIES_FRONT:
+  case MODEL_PLACE_SERIES_FRONT:
     mra_a = front;
     mra_b = series;
     break;
-  case PLACE_PARALLEL_CABIN:
+  case MODEL_PLACE_PARALLEL_CABIN:
     mra_a = cabin;
     mra_b = front;
     break;
-  default: /* PLACE_SERIES_CABIN */
+  default: /* MODEL_PLACE_SERIES_CABIN */
     mra_a = cabin;
     mra_b = series;
     break;
@@ -196,7 +196,7 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
   mrc_model_options defaults;
   mrc_net *net = NULL;
   mrc_mra *dev = NULL;
-  mra_place place;
+  model_mra_place place;
   int rc;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
@@ -207,16 +207,16 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
   } else if (o->size != sizeof *o) {
     return MRC_ERR_SIZE;
   }
-  rc = check_options(o);
+  rc = model_check_options(o);
   if (rc != MRC_OK) return rc;
   place = model_place(model);
-  if (place != PLACE_NONE) {
-    rc = make_device(o, alloc, &dev);
+  if (place != MODEL_PLACE_NONE) {
+    rc = model_make_device(o, alloc, &dev);
     if (rc != MRC_OK) return rc;
   }
   rc = mrc_net_create(&net, alloc);
   if (rc == MRC_OK)
-    rc = model_dof(model) == 1 ? build_1dof(net, o, place, dev) : build_2dof(net, o, place, dev);
+    rc = model_dof(model) == 1 ? model_build_1dof(net, o, place, dev) : model_build_2dof(net, o, place, dev);
   if (rc == MRC_OK) rc = mrc_net_finalize(net);
   mrc_mra_free(dev);
   if (rc != MRC_OK) {

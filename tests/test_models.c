@@ -296,6 +296,16 @@ static void test_topologies(void **state) {
         assert_close(u + dudt / 190.0, 1.2, 1e-12, 0.0);
       }
     }
+    /* Every node starts at x = 0, every mass at the impact speed. */
+    for (i = 0; i < t->n_nodes; i++) {
+      if (t->node_kind[i] == FX) continue;
+      assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, i, &idx));
+      assert_close(y[idx], 0.0, 0.0, 0.0);
+      if (t->node_kind[i] == MS) {
+        assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_V, i, &idx));
+        assert_close(y[idx], 12.5, 0.0, 0.0);
+      }
+    }
     /* Coefficients of Tables 4 and 5 on the right elements: displace every node a little and
      * compare each spring force with k (x_a - x_b) and each dashpot force with c (v_a - v_b). */
     {
@@ -311,15 +321,6 @@ static void test_topologies(void **state) {
         assert_close(d[i], x[e->a] - x[e->b], 1e-15, 1e-15);
         if (e->kind == SP) assert_close(f[i], e->coef * (x[e->a] - x[e->b]), 1e-12, 1e-9);
         if (e->kind == DP) assert_close(f[i], e->coef * (v[e->a] - v[e->b]), 1e-12, 1e-9);
-      }
-    }
-    for (i = 0; i < t->n_nodes; i++) {
-      if (t->node_kind[i] == FX) continue;
-      assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, i, &idx));
-      assert_close(y[idx], 0.0, 0.0, 0.0);
-      if (t->node_kind[i] == MS) {
-        assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_V, i, &idx));
-        assert_close(y[idx], 12.5, 0.0, 0.0);
       }
     }
     /* Roles. */

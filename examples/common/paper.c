@@ -48,14 +48,13 @@ static double published_horizon(int model) { return is_1dof(model) ? 0.25 : 0.2;
 
 /* ---- command line --------------------------------------------------------------------------- */
 static void usage(FILE *f, const char *prog, const char *about, int want_dir) {
-  fprintf(f,
-          "usage: %s [--csv] [--speeds LIST] [--voltages LIST]%s\n"
-          "%s\n"
-          "  --csv            long-format CSV: table,model,velocity_kmh,voltage_V,quantity,unit,setting,\n"
-          "                   computed,paper (paper empty where the paper publishes no value)\n"
-          "  --speeds LIST    impact speeds in km/h, comma separated (default: the paper's)\n"
-          "  --voltages LIST  commanded MRA voltages in V, comma separated (default: the paper's)\n",
-          prog, want_dir ? " FOLDER" : "", about);
+  fprintf(f, "usage: %s %s[--speeds LIST] [--voltages LIST]%s\n%s\n", prog, want_dir ? "" : "[--csv] ",
+          want_dir ? " FOLDER" : "", about);
+  if (!want_dir)
+    fprintf(f, "  --csv            long-format CSV: table,model,velocity_kmh,voltage_V,quantity,unit,setting,\n"
+               "                   computed,paper (paper empty where the paper publishes no value)\n");
+  fprintf(f, "  --speeds LIST    impact speeds in km/h, comma separated (default: the paper's)\n"
+             "  --voltages LIST  commanded MRA voltages in V, comma separated (default: the paper's)\n");
 }
 
 static int parse_list(const char *s, double *out, size_t *n, int allow_zero) {
@@ -90,7 +89,7 @@ int paper_parse_args(int argc, char **argv, const char *about, const double *spe
     if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
       usage(stdout, prog, about, want_dir);
       return 0;
-    } else if (strcmp(arg, "--csv") == 0) {
+    } else if (strcmp(arg, "--csv") == 0 && !want_dir) {
       a->csv = 1;
     } else if (strcmp(arg, "--speeds") == 0 || strcmp(arg, "--voltages") == 0) {
       const int is_speed = arg[2] == 's';
@@ -366,13 +365,13 @@ static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int s
 /* ---- notes ---------------------------------------------------------------------------------- */
 static const paper_note note_zsign = {
     'E', "the paper's 1-DoF MRA runs drive the hysteretic variable by (ydot - xdot), the reverse of "
-         "eq 3, so alpha*z acts with the wrong sign; not imitated, the consistent value is shown"};
+         "eq 3, so that alpha*z acts with the wrong sign"};
 static const paper_note note_stroke_signal = {
-    'E', "the paper's 1-DoF stroke row repeats the base model's crush (Table 7), not the MRA stroke, "
-         "which falls with the voltage; the consistent stroke is shown"};
+    'E', "the paper's 1-DoF stroke row repeats the base model's crush (Table 7 row 1), not the MRA "
+         "stroke, which does fall as the voltage rises"};
 static const paper_note note_spike = {
     'E', "the published value is the t = 0 spike 2*c0a*v0/M2 of an algebraic loop started with "
-         "ydot = 0, not a physical peak; the consistent value is shown"};
+         "ydot = 0, not a physical peak"};
 const paper_note paper_note_derived = {'D', "computed from published values that rest on errors of the paper"};
 
 const paper_note *paper_published_note(int table, int model, int quantity) {
@@ -442,12 +441,13 @@ double paper_deviation(const paper_cell *c, int setting) {
 }
 
 /* ---- tables --------------------------------------------------------------------------------- */
-paper_block *paper_block_new(paper_table *t, const char *title, double scale, int decimals) {
+paper_block *paper_block_new(paper_table *t, const char *title, const char *tag, double scale, int decimals) {
   paper_block *b;
   if (t->nblocks == sizeof t->block / sizeof t->block[0]) return NULL;
   b = calloc(1, sizeof *b);
   if (b == NULL) return NULL;
   snprintf(b->title, sizeof b->title, "%s", title);
+  snprintf(b->tag, sizeof b->tag, "%s", tag);
   b->scale = scale;
   b->decimals = decimals;
   t->block[t->nblocks++] = b;
@@ -544,10 +544,10 @@ static size_t note_number(note_list *l, const paper_note *note) {
 }
 
 static void flag_of(const paper_cell *c, int s, note_list *notes, char *buf, size_t n) {
-  if (c->note[s] != NULL)
-    snprintf(buf, n, "%c%u", c->note[s]->kind, (unsigned)note_number(notes, c->note[s]));
-  else if (paper_reproduced(c, s))
+  if (paper_reproduced(c, s))
     snprintf(buf, n, "=");
+  else if (c->note[s] != NULL)
+    snprintf(buf, n, "%c%u", c->note[s]->kind, (unsigned)note_number(notes, c->note[s]));
   else
     snprintf(buf, n, "%s", "");
 }
@@ -560,8 +560,10 @@ typedef struct tally {
 static void count_cell(tally *t, const paper_cell *c, int s) {
   if (!isfinite(c->paper)) return;
   t->published++;
-  if (paper_reproduced(c, s)) t->reproduced++;
-  if (c->note[s] != NULL) t->marked[c->note[s]->kind == 'E' ? 0 : c->note[s]->kind == 'N' ? 1 : 2]++;
+  if (paper_reproduced(c, s))
+    t->reproduced++;
+  else if (c->note[s] != NULL)
+    t->marked[c->note[s]->kind == 'E' ? 0 : c->note[s]->kind == 'N' ? 1 : 2]++;
 }
 
 static void print_block(const paper_block *b, int s, note_list *notes, tally *tl) {
@@ -569,7 +571,7 @@ static void print_block(const paper_block *b, int s, note_list *notes, tally *tl
   printf("\n%s\n", b->title);
   printf("%-16s", "");
   for (k = 0; k < b->ncols; k++) printf("  %-27s", b->col[k]);
-  printf("\n%-16s", "model");
+  printf("\n%-16s", b->row_head[0] ? b->row_head : "model");
   for (k = 0; k < b->ncols; k++) printf("  %7s %8s %8s", "paper", "computed", "dev");
   printf("\n");
   for (r = 0; r < b->nrows; r++) {
@@ -599,6 +601,7 @@ static const char *cause_of(const paper_cell *c, int s, char *buf, size_t n) {
   const int wpm = c->table == 8 || c->table == 10;
   size_t used = 0;
   buf[0] = '\0';
+  if (paper_reproduced(c, s)) return "within the precision the paper prints";
   if (wpm) {
     if (note != NULL) return note->text;
     return s == PAPER_CONSISTENT ? "follows from the consistent values of the crash table it is computed from"
@@ -652,14 +655,14 @@ static void print_deviations(const paper_table *t, int s) {
             col = 3;
           }
           if (b)
-            snprintf(item, sizeof item, " %s, %s%s%s (%+.2f%%", b->row[r], b->title, b->ncols > 1 ? ", " : "",
+            snprintf(item, sizeof item, " %s %s%s%s (%+.2f%%", b->tag, b->row[r], b->ncols > 1 ? " " : "",
                      b->ncols > 1 ? b->col[k] : "", 100.0 * dev);
           else
             snprintf(item, sizeof item, " %s (%+.2f%%", t->text_label[r], 100.0 * dev);
           if (isfinite(c->time[s]) && c->time[s] > published_horizon(c->model))
             snprintf(item + strlen(item), sizeof item - strlen(item), ", peak at %.3f s", c->time[s]);
           snprintf(item + strlen(item), sizeof item - strlen(item), ")%s", ";");
-          if (col + strlen(item) > 110) {
+          if (col > 3 && col + strlen(item) > 110) {
             printf("\n   ");
             col = 3;
           }
@@ -676,12 +679,12 @@ static void print_text_rows(const paper_table *t, note_list notes[PAPER_SETTINGS
   size_t i;
   int s;
   if (t->ntext == 0) return;
-  printf("\nValues quoted in the text          %9s  %-22s %-22s\n", "paper", "consistent", "as_published");
+  printf("\n%-44s %9s  %-22s %-22s\n", "Values quoted in the text", "paper", "consistent", "as_published");
   for (i = 0; i < t->ntext; i++) {
     const paper_cell *c = &t->text[i];
     const double sc = t->text_scale[i];
     const int dec = t->text_decimals[i];
-    printf("%-34s %9.*f ", t->text_label[i], dec, c->paper * sc);
+    printf("%-44s %9.*f ", t->text_label[i], dec, c->paper * sc);
     for (s = 0; s < PAPER_SETTINGS; s++) {
       char dev[24], flag[8], cellbuf[48];
       format_deviation(dev, sizeof dev, paper_deviation(c, s));
@@ -694,9 +697,22 @@ static void print_text_rows(const paper_table *t, note_list notes[PAPER_SETTINGS
   }
 }
 
+static void print_tally(const char *what, const tally *tl) {
+  int s;
+  printf("  %s:", what);
+  for (s = 0; s < PAPER_SETTINGS; s++) {
+    printf("%s %s reproduces %d of %d to 4 significant digits", s ? ";" : "", paper_setting_name(s),
+           tl[s].reproduced, tl[s].published);
+    if (s == PAPER_AS_PUBLISHED && tl[s].marked[0] + tl[s].marked[1] + tl[s].marked[2] > 0)
+      printf(" (the others: %d E, %d N, %d D, %d unmarked)", tl[s].marked[0], tl[s].marked[1], tl[s].marked[2],
+             tl[s].published - tl[s].reproduced - tl[s].marked[0] - tl[s].marked[1] - tl[s].marked[2]);
+  }
+  printf(".\n");
+}
+
 void paper_print(const paper_table *t, int csv) {
   note_list notes[PAPER_SETTINGS];
-  tally tl[PAPER_SETTINGS];
+  tally tl[PAPER_SETTINGS], tt[PAPER_SETTINGS];
   size_t i, r, k;
   int s;
   if (csv) {
@@ -710,14 +726,18 @@ void paper_print(const paper_table *t, int csv) {
   }
   memset(notes, 0, sizeof notes);
   memset(tl, 0, sizeof tl);
+  memset(tt, 0, sizeof tt);
   printf("\nTable %d -- %s\n", t->number, t->title);
+  printf("Per cell: the published value, the computed one, their relative deviation and a flag: '=' the\n"
+         "published value is reproduced to 4 significant digits (or to its printed precision, if fewer);\n"
+         "E it rests on an error of the paper, which is not imitated: the consistent value is shown;\n"
+         "N no variant reproduces it; D it is computed from values marked E.\n");
   for (s = 0; s < PAPER_SETTINGS; s++) {
     printf("\n=== setting %s: %s\n", paper_setting_name(s), paper_setting_about(s));
-    printf("    (flag '=' reproduced to 4 significant digits; E/N/D see the notes)\n");
     for (i = 0; i < t->nblocks; i++) print_block(t->block[i], s, &notes[s], &tl[s]);
     if (t->epilogue[s][0] != '\0') printf("\n%s", t->epilogue[s]);
   }
-  print_text_rows(t, notes, tl);
+  print_text_rows(t, notes, tt);
   for (s = 0; s < PAPER_SETTINGS; s++) {
     if (notes[s].n > 0) printf("\nNotes (%s):\n", paper_setting_name(s));
     for (i = 0; i < notes[s].n; i++)
@@ -727,12 +747,9 @@ void paper_print(const paper_table *t, int csv) {
     printf("\n--- %s", paper_setting_name(s));
     print_deviations(t, s);
   }
-  printf("\nTable %d summary:", t->number);
-  for (s = 0; s < PAPER_SETTINGS; s++)
-    printf("%s %s reproduces %d of %d published values to 4 significant digits (E %d, N %d, D %d)",
-           s ? ";" : "", paper_setting_name(s), tl[s].reproduced, tl[s].published, tl[s].marked[0],
-           tl[s].marked[1], tl[s].marked[2]);
-  printf(".\n");
+  printf("\nTable %d summary of the published values:\n", t->number);
+  print_tally("table cells", tl);
+  if (t->ntext > 0) print_tally("values quoted in the text", tt);
 }
 
 /* ---- crash tables --------------------------------------------------------------------------- */
@@ -744,12 +761,15 @@ int paper_crash_blocks(paper_table *t, const int *models, size_t nmodels, const 
   if (nmodels > PAPER_MAX_ROWS || a->n_speeds > PAPER_MAX_COLS) return 1;
   for (iv = 0; iv < a->n_volts; iv++) {
     const double volts = a->volts[iv];
+    char vtag[24] = "";
+    if (a->n_volts > 1) snprintf(vtag, sizeof vtag, " %g V", volts);
     for (q = 0; q < 2; q++) {
-      char title[128];
+      char title[128], tag[48];
       paper_block *b;
       snprintf(title, sizeof title, "%s%s%.4g V", q == 0 ? "Maximum displacement (m)" : "Maximum deceleration (g)",
                " at ", volts);
-      b = paper_block_new(t, title, 1.0, 4);
+      snprintf(tag, sizeof tag, "%s%s", q == 0 ? "max displacement" : "max deceleration", vtag);
+      b = paper_block_new(t, title, tag, 1.0, 4);
       if (b == NULL) return 1;
       b->nrows = nmodels;
       b->ncols = a->n_speeds;
@@ -813,15 +833,18 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
     paper_cell src[PAPER_MAX_ROWS][PAPER_MAX_COLS];
     double x[PAPER_MAX_ROWS * PAPER_MAX_COLS], w[PAPER_MAX_COLS], wx[PAPER_MAX_ROWS * PAPER_MAX_COLS];
     double score[PAPER_MAX_ROWS];
-    char head[128], vlabel[24] = "";
+    char head[128], tag[48], vlabel[24] = "";
     paper_block *bd, *ba, *bs;
     if (a->n_volts > 1) snprintf(vlabel, sizeof vlabel, " at %g V", volts);
     snprintf(head, sizeof head, "Weighted-normalized maximum displacement, w = %.4g%s", 0.6 / (double)ns, vlabel);
-    bd = paper_block_new(&t, head, 1.0, 4);
+    snprintf(tag, sizeof tag, "weighted displacement%s", vlabel);
+    bd = paper_block_new(&t, head, tag, 1.0, 4);
     snprintf(head, sizeof head, "Weighted-normalized maximum deceleration, w = %.4g%s", 0.4 / (double)ns, vlabel);
-    ba = paper_block_new(&t, head, 1.0, 4);
+    snprintf(tag, sizeof tag, "weighted deceleration%s", vlabel);
+    ba = paper_block_new(&t, head, tag, 1.0, 4);
     snprintf(head, sizeof head, "Weighted score%s", vlabel);
-    bs = paper_block_new(&t, head, 1.0, 4);
+    snprintf(tag, sizeof tag, "score%s", vlabel);
+    bs = paper_block_new(&t, head, tag, 1.0, 4);
     if (!bd || !ba || !bs) {
       rc = 1;
       break;

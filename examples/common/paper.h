@@ -106,6 +106,8 @@ double paper_deviation(const paper_cell *c, int setting); /* relative, NAN witho
 /* ---- printing --------------------------------------------------------------------------------- */
 typedef struct paper_block {
   char title[128];
+  char tag[48];      /* short name of the block's quantity, for the list of deviations */
+  char row_head[24]; /* heading of the row labels ("model" when empty) */
   size_t nrows, ncols;
   char row[PAPER_MAX_ROWS][40];
   char col[PAPER_MAX_COLS][24];
@@ -129,7 +131,7 @@ typedef struct paper_table {
   char epilogue[PAPER_SETTINGS][512]; /* extra lines printed after a setting's blocks */
 } paper_table;
 
-paper_block *paper_block_new(paper_table *t, const char *title, double scale, int decimals);
+paper_block *paper_block_new(paper_table *t, const char *title, const char *tag, double scale, int decimals);
 void paper_text_row(paper_table *t, const char *label, const paper_cell *c, double scale, int decimals,
                     int csv);
 /* Prints the whole table (both settings, notes, deviations above 0.1 % with their causes and the
