@@ -20,13 +20,14 @@ int main(int argc, char **argv) {
   paper_ctx *ctx;
   int rc = paper_parse_args(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.",
                             speeds, 4, volts, 1, 0, &a);
-  if (rc >= 0) return rc;
+  if (rc >= 0)
+    return rc;
   rc = 0;
   ctx = paper_ctx_create();
-  if (ctx == NULL) return 1;
-  if (a.csv) paper_csv_header();
-  rc = paper_wpm_table(ctx, 10, 9, "weighted product method over the 2-DoF models (Table 9)", models, 5, paper_w,
-                       paper_score, &a);
+  if (ctx == NULL)
+    return 1;
+  rc = paper_wpm_table(ctx, 10, 9, "weighted product method over the 2-DoF models (Table 9)", models, 5,
+                       paper_w, paper_score, &a);
   paper_ctx_free(ctx);
   return rc == 0 ? 0 : 1;
 }

@@ -8,10 +8,13 @@
 #include <math.h>
 #include <string.h>
 
-static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_INTEGRATED_M2};
+static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1,
+                              MRC_MODEL_2DOF_INTEGRATED_M2};
 /* [speed][model], kJ */
-static const double paper_e[4][3] = {
-    {3.9230, 2.0150, 1.8240}, {6.5650, 3.2810, 2.9310}, {13.8760, 6.7320, 5.9260}, {23.8900, 11.4110, 9.9630}};
+static const double paper_e[4][3] = {{3.9230, 2.0150, 1.8240},
+                                     {6.5650, 3.2810, 2.9310},
+                                     {13.8760, 6.7320, 5.9260},
+                                     {23.8900, 11.4110, 9.9630}};
 
 int main(int argc, char **argv) {
   static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
@@ -20,12 +23,15 @@ int main(int argc, char **argv) {
   paper_table t;
   paper_ctx *ctx;
   size_t iv, i, j;
-  int rc = paper_parse_args(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
-                            speeds, 4, volts, 1, 0, &a);
-  if (rc >= 0) return rc;
+  int rc =
+      paper_parse_args(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
+                       speeds, 4, volts, 1, 0, &a);
+  if (rc >= 0)
+    return rc;
   rc = 0;
   ctx = paper_ctx_create();
-  if (ctx == NULL) return 1;
+  if (ctx == NULL)
+    return 1;
   memset(&t, 0, sizeof t);
   t.number = 11;
   t.title = "maximum energy absorbed by one MRA (kJ)";
@@ -59,10 +65,10 @@ int main(int argc, char **argv) {
       }
     }
   }
-  if (rc == 0) rc = paper_compute_table(ctx, &t);
+  if (rc == 0)
+    rc = paper_compute_table(ctx, &t);
   if (rc == 0) {
-    if (a.csv) paper_csv_header();
-    paper_print(&t, a.csv);
+    paper_print(&t, &a);
   }
   paper_table_free(&t);
   paper_ctx_free(ctx);

@@ -7,24 +7,24 @@
 #include <math.h>
 #include <string.h>
 
-static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_INTEGRATED_M2};
+static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1,
+                              MRC_MODEL_2DOF_INTEGRATED_M2};
 static const char *const tags[3] = {"stroke 1-DoF", "stroke M1", "stroke M2"};
 static const char *const titles[3] = {"1-DoF integrated model", "2-DoF integrated model with M1",
                                       "2-DoF integrated model with M2"};
 /* [model][speed][voltage], m */
-static const double paper_s[3][4][4] = {
-    {{0.4407, 0.4407, 0.4407, 0.4407},
-     {0.5666, 0.5666, 0.5666, 0.5666},
-     {0.8184, 0.8184, 0.8184, 0.8184},
-     {1.0702, 1.0702, 1.0702, 1.0702}},
-    {{0.2912, 0.2860, 0.2810, 0.2762},
-     {0.3746, 0.3683, 0.3623, 0.3566},
-     {0.5413, 0.5330, 0.5250, 0.5174},
-     {0.7080, 0.6976, 0.6877, 0.6782}},
-    {{0.1468, 0.1401, 0.1338, 0.1280},
-     {0.1890, 0.1814, 0.1743, 0.1676},
-     {0.2735, 0.2641, 0.2553, 0.2469},
-     {0.3580, 0.3468, 0.3362, 0.3263}}};
+static const double paper_s[3][4][4] = {{{0.4407, 0.4407, 0.4407, 0.4407},
+                                         {0.5666, 0.5666, 0.5666, 0.5666},
+                                         {0.8184, 0.8184, 0.8184, 0.8184},
+                                         {1.0702, 1.0702, 1.0702, 1.0702}},
+                                        {{0.2912, 0.2860, 0.2810, 0.2762},
+                                         {0.3746, 0.3683, 0.3623, 0.3566},
+                                         {0.5413, 0.5330, 0.5250, 0.5174},
+                                         {0.7080, 0.6976, 0.6877, 0.6782}},
+                                        {{0.1468, 0.1401, 0.1338, 0.1280},
+                                         {0.1890, 0.1814, 0.1743, 0.1676},
+                                         {0.2735, 0.2641, 0.2553, 0.2469},
+                                         {0.3580, 0.3468, 0.3362, 0.3263}}};
 
 int main(int argc, char **argv) {
   static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
@@ -33,12 +33,14 @@ int main(int argc, char **argv) {
   paper_table t;
   paper_ctx *ctx;
   size_t m, i, j;
-  int rc = paper_parse_args(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", speeds, 4,
-                            volts, 4, 0, &a);
-  if (rc >= 0) return rc;
+  int rc = paper_parse_args(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.",
+                            speeds, 4, volts, 4, 0, &a);
+  if (rc >= 0)
+    return rc;
   rc = 0;
   ctx = paper_ctx_create();
-  if (ctx == NULL) return 1;
+  if (ctx == NULL)
+    return 1;
   memset(&t, 0, sizeof t);
   t.number = 12;
   t.title = "maximum displacement (stroke) of one MRA during the crash (m)";
@@ -54,7 +56,8 @@ int main(int argc, char **argv) {
     snprintf(b->row_head, sizeof b->row_head, "speed");
     b->nrows = a.n_speeds;
     b->ncols = a.n_volts;
-    for (j = 0; j < a.n_volts; j++) paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);
+    for (j = 0; j < a.n_volts; j++)
+      paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);
     for (i = 0; i < a.n_speeds; i++) {
       const int ks = paper_find(speeds, 4, a.speeds[i]);
       paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
@@ -71,10 +74,10 @@ int main(int argc, char **argv) {
       }
     }
   }
-  if (rc == 0) rc = paper_compute_table(ctx, &t);
+  if (rc == 0)
+    rc = paper_compute_table(ctx, &t);
   if (rc == 0) {
-    if (a.csv) paper_csv_header();
-    paper_print(&t, a.csv);
+    paper_print(&t, &a);
   }
   paper_table_free(&t);
   paper_ctx_free(ctx);

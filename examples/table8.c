@@ -15,15 +15,16 @@ int main(int argc, char **argv) {
   static const double volts[1] = {2.25};
   paper_args a;
   paper_ctx *ctx;
-  int rc = paper_parse_args(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.", speeds,
-                            4, volts, 1, 0, &a);
-  if (rc >= 0) return rc;
+  int rc = paper_parse_args(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.",
+                            speeds, 4, volts, 1, 0, &a);
+  if (rc >= 0)
+    return rc;
   rc = 0;
   ctx = paper_ctx_create();
-  if (ctx == NULL) return 1;
-  if (a.csv) paper_csv_header();
-  rc = paper_wpm_table(ctx, 8, 7, "weighted product method over the 1-DoF models (Table 7)", models, 3, paper_w,
-                       paper_score, &a);
+  if (ctx == NULL)
+    return 1;
+  rc = paper_wpm_table(ctx, 8, 7, "weighted product method over the 1-DoF models (Table 7)", models, 3,
+                       paper_w, paper_score, &a);
   paper_ctx_free(ctx);
   return rc == 0 ? 0 : 1;
 }

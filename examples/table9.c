@@ -32,8 +32,9 @@ static int text_row(paper_ctx *ctx, paper_table *t, const char *label, int model
   c.quantity = quantity;
   c.paper = paper;
   c.sig = sig;
-  if (paper_compute(ctx, &c) != 0) return 1;
-  paper_text_row(t, label, &c, scale, decimals, 1);
+  if (paper_compute(ctx, &c) != 0)
+    return 1;
+  paper_text_row(t, label, &c, scale, decimals, PAPER_TEXT_QUOTED_CSV);
   return 0;
 }
 
@@ -43,32 +44,59 @@ int main(int argc, char **argv) {
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
-  int rc = paper_parse_args(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.",
+  int rc = paper_parse_args(argc, argv,
+                            "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.",
                             speeds, 4, volts, 1, 0, &a);
-  if (rc >= 0) return rc;
+  if (rc >= 0)
+    return rc;
   rc = 0;
   ctx = paper_ctx_create();
-  if (ctx == NULL) return 1;
+  if (ctx == NULL)
+    return 1;
   memset(&t, 0, sizeof t);
   t.number = 9;
   t.title = "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2";
   rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
-  if (rc == 0) rc = paper_compute_table(ctx, &t);
+  if (rc == 0)
+    rc = paper_compute_table(ctx, &t);
   if (rc == 0 && a.paper_conditions) {
-    rc = text_row(ctx, &t, "Base: front M1 max crush (m)", MRC_MODEL_2DOF_BASE, PQ_FRONT_MAX_DISPLACEMENT, 0.342, 3,
-                  1.0, 3);
+    rc = text_row(ctx, &t, "Base: front M1 max crush (m)", MRC_MODEL_2DOF_BASE, PQ_FRONT_MAX_DISPLACEMENT,
+                  0.342, 3, 1.0, 3);
     rc |= text_row(ctx, &t, "Integrated M1: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M1,
                    PQ_FRONT_MAX_DISPLACEMENT, 0.276, 3, 1.0, 3);
     rc |= text_row(ctx, &t, "Integrated M2: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M2,
                    PQ_FRONT_MAX_DISPLACEMENT, 0.348, 3, 1.0, 3);
-    rc |= text_row(ctx, &t, "Integrated M1: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M1, PQ_MRA_FORCE_MAX,
-                   20.14e3, 4, 1e-3, 2);
-    rc |= text_row(ctx, &t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2, PQ_MRA_FORCE_MAX,
-                   6.63e3, 3, 1e-3, 2);
+    rc |= text_row(ctx, &t, "Integrated M1: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M1,
+                   PQ_MRA_FORCE_MAX, 20.14e3, 4, 1e-3, 2);
+    rc |= text_row(ctx, &t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2,
+                   PQ_MRA_FORCE_MAX, 6.63e3, 3, 1e-3, 2);
+  }
+  if (rc == 0 && a.paper_conditions) {
+    /* The published deceleration of the extended M2 model is the closed-form t = 0 spike
+     * 2*c0a*v0/M2 of an algebraic loop started with ydot = 0: the force of two MRAs' dashpots c0
+     * against the full impact speed. Evaluated here from the model's parameters. */
+    paper_cell c;
+    mrc_model_options o;
+    double c0a = 0.0;
+    int s;
+    memset(&c, 0, sizeof c);
+    c.used = 1;
+    c.table = 9;
+    c.model = MRC_MODEL_2DOF_EXTENDED_M2;
+    c.kmh = 35.0;
+    c.volts = 2.25;
+    c.quantity = PQ_MAX_DECELERATION;
+    c.paper = 14.3038;
+    (void)mrc_model_options_init(&o, sizeof o);
+    (void)mrc_mra_param_default(MRC_MRA_C0A, &c0a);
+    for (s = 0; s < PAPER_SETTINGS; s++) {
+      c.value[s] = o.mra_count * c0a * (35.0 / 3.6) / o.m2 / PAPER_G;
+      c.time[s] = NAN;
+    }
+    paper_text_row(&t, "Extended M2: 2*c0a*v0/M2 at 35 km/h (g)", &c, 1.0, 4, PAPER_TEXT_CHECK);
   }
   if (rc == 0) {
-    if (a.csv) paper_csv_header();
-    paper_print(&t, a.csv);
+    paper_print(&t, &a);
   }
   paper_table_free(&t);
   paper_ctx_free(ctx);

@@ -12,16 +12,16 @@
 #include <string.h>
 
 static const char *const model_names[MRC_MODEL_COUNT] = {
-    "1dof_base",          "1dof_integrated",    "1dof_extended",      "2dof_base",
-    "2dof_integrated_m1", "2dof_extended_m1",   "2dof_integrated_m2", "2dof_extended_m2"};
+    "1dof_base",          "1dof_integrated",  "1dof_extended",      "2dof_base",
+    "2dof_integrated_m1", "2dof_extended_m1", "2dof_integrated_m2", "2dof_extended_m2"};
 
 /* Where a model places its MRA element. */
 typedef enum model_mra_place {
-  MODEL_PLACE_NONE = 0,         /* base model */
-  MODEL_PLACE_PARALLEL_FRONT,   /* beside the barrier-side structure (k2|c2 or k3|c3) */
-  MODEL_PLACE_SERIES_FRONT,     /* in series with the barrier-side structure */
-  MODEL_PLACE_PARALLEL_CABIN,   /* beside the M1-M2 structure k4|c4 */
-  MODEL_PLACE_SERIES_CABIN      /* in series with the M1-M2 structure */
+  MODEL_PLACE_NONE = 0,       /* base model */
+  MODEL_PLACE_PARALLEL_FRONT, /* beside the barrier-side structure (k2|c2 or k3|c3) */
+  MODEL_PLACE_SERIES_FRONT,   /* in series with the barrier-side structure */
+  MODEL_PLACE_PARALLEL_CABIN, /* beside the M1-M2 structure k4|c4 */
+  MODEL_PLACE_SERIES_CABIN    /* in series with the M1-M2 structure */
 } model_mra_place;
 
 static int model_dof(int model) { return model <= MRC_MODEL_1DOF_EXTENDED ? 1 : 2; }
@@ -45,8 +45,10 @@ static model_mra_place model_place(int model) {
 
 int mrc_model_options_init(mrc_model_options *o, size_t size) {
   double x0 = 0.0;
-  if (o == NULL) return MRC_ERR_NULL;
-  if (size != sizeof *o) return MRC_ERR_SIZE;
+  if (o == NULL)
+    return MRC_ERR_NULL;
+  if (size != sizeof *o)
+    return MRC_ERR_SIZE;
   memset(o, 0, sizeof *o);
   o->size = sizeof *o;
   o->speed = 35.0 / 3.6;
@@ -70,15 +72,18 @@ int mrc_model_options_init(mrc_model_options *o, size_t size) {
 }
 
 const char *mrc_model_name(int model) {
-  if (model < 0 || model >= MRC_MODEL_COUNT) return NULL;
+  if (model < 0 || model >= MRC_MODEL_COUNT)
+    return NULL;
   return model_names[model];
 }
 
 int mrc_model_role_id(int model, int role, int *id) {
   const int dof = (model >= 0 && model < MRC_MODEL_COUNT) ? model_dof(model) : 0;
   const model_mra_place place = dof ? model_place(model) : MODEL_PLACE_NONE;
-  if (id == NULL) return MRC_ERR_NULL;
-  if (dof == 0) return MRC_ERR_MODEL;
+  if (id == NULL)
+    return MRC_ERR_NULL;
+  if (dof == 0)
+    return MRC_ERR_MODEL;
   switch (role) {
   case MRC_ROLE_BARRIER:
     *id = 0;
@@ -90,11 +95,13 @@ int mrc_model_role_id(int model, int role, int *id) {
     *id = dof == 1 ? 1 : 2;
     return MRC_OK;
   case MRC_ROLE_MRA:
-    if (place == MODEL_PLACE_NONE) return MRC_ERR_MODEL;
+    if (place == MODEL_PLACE_NONE)
+      return MRC_ERR_MODEL;
     *id = dof == 1 ? 2 : 4;
     return MRC_OK;
   case MRC_ROLE_SERIES:
-    if (place != MODEL_PLACE_SERIES_FRONT && place != MODEL_PLACE_SERIES_CABIN) return MRC_ERR_MODEL;
+    if (place != MODEL_PLACE_SERIES_FRONT && place != MODEL_PLACE_SERIES_CABIN)
+      return MRC_ERR_MODEL;
     *id = dof == 1 ? 2 : 3;
     return MRC_OK;
   default:
@@ -107,12 +114,13 @@ static int model_nonnegative(double x) { return mrc__finite(x) && x >= 0.0; }
 
 /* Every field is checked, whichever model is built, so one options struct is valid for all. */
 static int model_check_options(const mrc_model_options *o) {
-  if (!model_positive(o->speed) || !model_nonnegative(o->voltage) || o->mra_count < 1 || !model_nonnegative(o->u0) ||
-      !mrc__finite(o->x0))
+  if (!model_positive(o->speed) || !model_nonnegative(o->voltage) || o->mra_count < 1 ||
+      !model_nonnegative(o->u0) || !mrc__finite(o->x0))
     return MRC_ERR_VALUE;
-  if (!model_positive(o->m) || !model_positive(o->m1) || !model_positive(o->m2)) return MRC_ERR_VALUE;
-  if (!model_nonnegative(o->k2) || !model_nonnegative(o->c2) || !model_nonnegative(o->k3) || !model_nonnegative(o->c3) ||
-      !model_nonnegative(o->k4) || !model_nonnegative(o->c4))
+  if (!model_positive(o->m) || !model_positive(o->m1) || !model_positive(o->m2))
+    return MRC_ERR_VALUE;
+  if (!model_nonnegative(o->k2) || !model_nonnegative(o->c2) || !model_nonnegative(o->k3) ||
+      !model_nonnegative(o->c3) || !model_nonnegative(o->k4) || !model_nonnegative(o->c4))
     return MRC_ERR_VALUE;
   return MRC_OK;
 }
@@ -123,13 +131,16 @@ static int model_make_device(const mrc_model_options *o, const mrc_allocator *al
   mrc_mra *dev = NULL;
   double state[MRC_MRA_STATE_COUNT];
   int rc = o->mra != NULL ? mrc_mra_clone(o->mra, &dev, alloc) : mrc_mra_create(&dev, alloc);
-  if (rc != MRC_OK) return rc;
+  if (rc != MRC_OK)
+    return rc;
   state[MRC_MRA_STATE_Y] = 0.0;
   state[MRC_MRA_STATE_Z] = 0.0;
   state[MRC_MRA_STATE_U] = o->u0;
   rc = mrc_mra_set(dev, MRC_MRA_X0, o->x0);
-  if (rc == MRC_OK) rc = mrc_mra_set_voltage(dev, o->voltage);
-  if (rc == MRC_OK) rc = mrc_mra_set_state(dev, state);
+  if (rc == MRC_OK)
+    rc = mrc_mra_set_voltage(dev, o->voltage);
+  if (rc == MRC_OK)
+    rc = mrc_mra_set_state(dev, state);
   if (rc != MRC_OK) {
     mrc_mra_free(dev);
     return rc;
@@ -141,36 +152,48 @@ static int model_make_device(const mrc_model_options *o, const mrc_allocator *al
 /* A structure of the paper: spring k and dashpot c in parallel between nodes a and b. */
 static int model_add_structure(mrc_net *net, int a, int b, double k, double c) {
   int rc = mrc_net_add_spring(net, a, b, k, 0.0, NULL);
-  if (rc == MRC_OK) rc = mrc_net_add_dashpot(net, a, b, c, NULL);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_dashpot(net, a, b, c, NULL);
   return rc;
 }
 
 /* Node ids 0 barrier, 1 M; 2 the series node s (extended). Elements 0 k2, 1 c2, 2 the MRA. */
-static int model_build_1dof(mrc_net *net, const mrc_model_options *o, model_mra_place place, const mrc_mra *dev) {
+static int model_build_1dof(mrc_net *net, const mrc_model_options *o, model_mra_place place,
+                            const mrc_mra *dev) {
   int barrier = -1, mass = -1, series;
   int rc = mrc_net_add_fixed(net, 0.0, &barrier);
-  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m, 0.0, o->speed, &mass);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_mass(net, o->m, 0.0, o->speed, &mass);
   series = mass;
-  if (rc == MRC_OK && place == MODEL_PLACE_SERIES_FRONT) rc = mrc_net_add_massless(net, 0.0, &series);
-  if (rc == MRC_OK) rc = model_add_structure(net, series, barrier, o->k2, o->c2);
+  if (rc == MRC_OK && place == MODEL_PLACE_SERIES_FRONT)
+    rc = mrc_net_add_massless(net, 0.0, &series);
+  if (rc == MRC_OK)
+    rc = model_add_structure(net, series, barrier, o->k2, o->c2);
   if (rc == MRC_OK && place != MODEL_PLACE_NONE)
-    rc = mrc_net_add_mra(net, mass, place == MODEL_PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count, NULL);
+    rc = mrc_net_add_mra(net, mass, place == MODEL_PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count,
+                         NULL);
   return rc;
 }
 
 /* Node ids 0 barrier, 1 M1, 2 M2; 3 the series node s1 or s2 (extended). Elements 0 k3, 1 c3,
  * 2 k4, 3 c4, 4 the MRA. The series node takes the place of the structure's vehicle-side end. */
-static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_place place, const mrc_mra *dev) {
+static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_place place,
+                            const mrc_mra *dev) {
   int barrier = -1, front = -1, cabin = -1, series = -1, mra_a, mra_b;
   int rc = mrc_net_add_fixed(net, 0.0, &barrier);
-  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m1, 0.0, o->speed, &front);
-  if (rc == MRC_OK) rc = mrc_net_add_mass(net, o->m2, 0.0, o->speed, &cabin);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_mass(net, o->m1, 0.0, o->speed, &front);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_mass(net, o->m2, 0.0, o->speed, &cabin);
   if (rc == MRC_OK && (place == MODEL_PLACE_SERIES_FRONT || place == MODEL_PLACE_SERIES_CABIN))
     rc = mrc_net_add_massless(net, 0.0, &series);
-  if (rc != MRC_OK) return rc;
+  if (rc != MRC_OK)
+    return rc;
   rc = model_add_structure(net, place == MODEL_PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
-  if (rc == MRC_OK) rc = model_add_structure(net, place == MODEL_PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
-  if (rc != MRC_OK || place == MODEL_PLACE_NONE) return rc;
+  if (rc == MRC_OK)
+    rc = model_add_structure(net, place == MODEL_PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
+  if (rc != MRC_OK || place == MODEL_PLACE_NONE)
+    return rc;
   switch (place) {
   case MODEL_PLACE_PARALLEL_FRONT:
     mra_a = front;
@@ -198,9 +221,11 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
   mrc_mra *dev = NULL;
   model_mra_place place;
   int rc;
-  if (out == NULL) return MRC_ERR_NULL;
+  if (out == NULL)
+    return MRC_ERR_NULL;
   *out = NULL;
-  if (model < 0 || model >= MRC_MODEL_COUNT) return MRC_ERR_MODEL;
+  if (model < 0 || model >= MRC_MODEL_COUNT)
+    return MRC_ERR_MODEL;
   if (o == NULL) {
     (void)mrc_model_options_init(&defaults, sizeof defaults);
     o = &defaults;
@@ -208,16 +233,19 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
     return MRC_ERR_SIZE;
   }
   rc = model_check_options(o);
-  if (rc != MRC_OK) return rc;
+  if (rc != MRC_OK)
+    return rc;
   place = model_place(model);
   if (place != MODEL_PLACE_NONE) {
     rc = model_make_device(o, alloc, &dev);
-    if (rc != MRC_OK) return rc;
+    if (rc != MRC_OK)
+      return rc;
   }
   rc = mrc_net_create(&net, alloc);
   if (rc == MRC_OK)
     rc = model_dof(model) == 1 ? model_build_1dof(net, o, place, dev) : model_build_2dof(net, o, place, dev);
-  if (rc == MRC_OK) rc = mrc_net_finalize(net);
+  if (rc == MRC_OK)
+    rc = mrc_net_finalize(net);
   mrc_mra_free(dev);
   if (rc != MRC_OK) {
     mrc_net_free(net);

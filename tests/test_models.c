@@ -45,7 +45,8 @@ static mrc_result *run(mrc_net *net, double t_end, double rtol, double sample_dt
   so.t_end = t_end;
   so.sample_dt = sample_dt;
   rc = mrc_sim_run(net, &so, &r);
-  if (rc != MRC_OK) print_error("mrc_sim_run: %s\n", mrc_net_errmsg(net));
+  if (rc != MRC_OK)
+    print_error("mrc_sim_run: %s\n", mrc_net_errmsg(net));
   assert_int_equal(rc, MRC_OK);
   return r;
 }
@@ -120,7 +121,8 @@ static void test_names(void **state) {
       "2dof_integrated_m1", "2dof_extended_m1", "2dof_integrated_m2", "2dof_extended_m2"};
   int m;
   (void)state;
-  for (m = 0; m < MRC_MODEL_COUNT; m++) assert_string_equal(mrc_model_name(m), names[m]);
+  for (m = 0; m < MRC_MODEL_COUNT; m++)
+    assert_string_equal(mrc_model_name(m), names[m]);
   assert_null(mrc_model_name(-1));
   assert_null(mrc_model_name(MRC_MODEL_COUNT));
 }
@@ -146,11 +148,11 @@ static void test_build_validation(void **state) {
   expect_build_error(o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE);
   for (m = 0; m < MRC_MODEL_COUNT; m++) {
     /* Every field is checked whichever model is built. */
-#define SPOIL(field, bad)                                                                          \
-  do {                                                                                             \
-    o = d;                                                                                         \
-    o.field = bad;                                                                                 \
-    expect_build_error(o, m, MRC_ERR_VALUE);                                                       \
+#define SPOIL(field, bad)                                                                                    \
+  do {                                                                                                       \
+    o = d;                                                                                                   \
+    o.field = bad;                                                                                           \
+    expect_build_error(o, m, MRC_ERR_VALUE);                                                                 \
   } while (0)
     SPOIL(speed, 0.0);
     SPOIL(speed, -1.0);
@@ -298,7 +300,8 @@ static void test_topologies(void **state) {
     }
     /* Every node starts at x = 0, every mass at the impact speed. */
     for (i = 0; i < t->n_nodes; i++) {
-      if (t->node_kind[i] == FX) continue;
+      if (t->node_kind[i] == FX)
+        continue;
       assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, i, &idx));
       assert_close(y[idx], 0.0, 0.0, 0.0);
       if (t->node_kind[i] == MS) {
@@ -311,7 +314,8 @@ static void test_topologies(void **state) {
     {
       double x[4], v[4], d[5], dd[5], f[5];
       for (i = 0; i < t->n_nodes; i++) {
-        if (t->node_kind[i] == FX) continue;
+        if (t->node_kind[i] == FX)
+          continue;
         assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_X, i, &idx));
         y[idx] = 0.01 * (double)(i + 1);
       }
@@ -319,8 +323,10 @@ static void test_topologies(void **state) {
       for (i = 0; i < t->n_elems; i++) {
         const elem_spec *e = &t->elem[i];
         assert_close(d[i], x[e->a] - x[e->b], 1e-15, 1e-15);
-        if (e->kind == SP) assert_close(f[i], e->coef * (x[e->a] - x[e->b]), 1e-12, 1e-9);
-        if (e->kind == DP) assert_close(f[i], e->coef * (v[e->a] - v[e->b]), 1e-12, 1e-9);
+        if (e->kind == SP)
+          assert_close(f[i], e->coef * (x[e->a] - x[e->b]), 1e-12, 1e-9);
+        if (e->kind == DP)
+          assert_close(f[i], e->coef * (v[e->a] - v[e->b]), 1e-12, 1e-9);
       }
     }
     /* Roles. */
@@ -453,7 +459,8 @@ static void test_base_models_match_paper(void **state) {
     r = run(net, 0.2, 1e-10, 0.0);
     assert_digits(peak_value(r, MRC_PEAK_NODE_MAX_X, 2), x9[i], 4);
     assert_digits(peak_value(r, MRC_PEAK_NODE_MAX_ABS_A, 2) / G, g9[i], 4);
-    if (i == 0) assert_digits(peak_value(r, MRC_PEAK_NODE_MAX_X, 1), 0.342, 3);
+    if (i == 0)
+      assert_digits(peak_value(r, MRC_PEAK_NODE_MAX_X, 1), 0.342, 3);
     mrc_result_free(r);
     mrc_net_free(net);
   }
@@ -568,9 +575,11 @@ static void ref_peak_add(ref_peak *p, double v) {
   if (p->n >= 2 && p->prev >= p->prev2 && p->prev >= v) {
     const double den = p->prev2 - 2.0 * p->prev + v;
     const double top = den < 0.0 ? p->prev - 0.125 * (p->prev2 - v) * (p->prev2 - v) / den : p->prev;
-    if (top > p->best) p->best = top;
+    if (top > p->best)
+      p->best = top;
   }
-  if (v > p->best) p->best = v;
+  if (v > p->best)
+    p->best = v;
   p->prev2 = p->prev;
   p->prev = v;
   p->n++;
@@ -599,14 +608,19 @@ static void ref_integrate(const ref_crash *rc, double v0, double t_end, double h
     ref_peak_add(&pF, fabs(o.force));
     ref_peak_add(&pd, fabs(o.stroke));
     ref_peak_add(&pe, s[8]);
-    if (i == steps) break;
-    for (j = 0; j < 9; j++) tmp[j] = s[j] + 0.5 * h * k1[j];
+    if (i == steps)
+      break;
+    for (j = 0; j < 9; j++)
+      tmp[j] = s[j] + 0.5 * h * k1[j];
     ref_rhs(rc, tmp, k2, NULL);
-    for (j = 0; j < 9; j++) tmp[j] = s[j] + 0.5 * h * k2[j];
+    for (j = 0; j < 9; j++)
+      tmp[j] = s[j] + 0.5 * h * k2[j];
     ref_rhs(rc, tmp, k3, NULL);
-    for (j = 0; j < 9; j++) tmp[j] = s[j] + h * k3[j];
+    for (j = 0; j < 9; j++)
+      tmp[j] = s[j] + h * k3[j];
     ref_rhs(rc, tmp, k4, NULL);
-    for (j = 0; j < 9; j++) s[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    for (j = 0; j < 9; j++)
+      s[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
   }
   res->occ_x = px.best;
   res->front_x = pf.best;
@@ -666,7 +680,8 @@ static void test_mra_models_match_reference(void **state) {
   (void)state;
   for (i = 0; i < 6; i++) {
     /* Unoptimised builds: two models over the impact phase only. */
-    if (!FULL_RUNS && models[i] != MRC_MODEL_1DOF_EXTENDED && models[i] != MRC_MODEL_2DOF_INTEGRATED_M2) continue;
+    if (!FULL_RUNS && models[i] != MRC_MODEL_1DOF_EXTENDED && models[i] != MRC_MODEL_2DOF_INTEGRATED_M2)
+      continue;
     compare_with_reference(models[i], 35.0, FULL_RUNS ? 1.0 : 0.15);
   }
 }
@@ -684,11 +699,13 @@ static void test_trends(void **state) {
   (void)state;
   for (j = 0; j < nspeeds; j++) {
     const double kmh = FULL_RUNS ? speeds_kmh[j] : speeds_kmh[3 * j];
-    for (m = 0; m < MRC_MODEL_COUNT; m++) p[m][j] = crash(m, kmh, 2.25, t_end);
+    for (m = 0; m < MRC_MODEL_COUNT; m++)
+      p[m][j] = crash(m, kmh, 2.25, t_end);
     for (m = 0; m < MRC_MODEL_COUNT; m++) {
       /* Integrated models reduce the occupant's crush against their base model; extended models
        * reduce its peak deceleration. */
-      if (m == MRC_MODEL_1DOF_INTEGRATED || m == MRC_MODEL_2DOF_INTEGRATED_M1 || m == MRC_MODEL_2DOF_INTEGRATED_M2)
+      if (m == MRC_MODEL_1DOF_INTEGRATED || m == MRC_MODEL_2DOF_INTEGRATED_M1 ||
+          m == MRC_MODEL_2DOF_INTEGRATED_M2)
         assert_true(p[m][j].occ_x < p[base_of(m)][j].occ_x);
       if (m == MRC_MODEL_1DOF_EXTENDED || m == MRC_MODEL_2DOF_EXTENDED_M1 || m == MRC_MODEL_2DOF_EXTENDED_M2)
         assert_true(p[m][j].occ_a < p[base_of(m)][j].occ_a);
@@ -696,8 +713,10 @@ static void test_trends(void **state) {
   }
   /* The energy absorbed by the MRAs grows with the impact speed. */
   for (m = 0; m < MRC_MODEL_COUNT; m++) {
-    if (is_base(m)) continue;
-    for (j = 1; j < nspeeds; j++) assert_true(p[m][j].mra_energy > p[m][j - 1].mra_energy);
+    if (is_base(m))
+      continue;
+    for (j = 1; j < nspeeds; j++)
+      assert_true(p[m][j].mra_energy > p[m][j - 1].mra_energy);
   }
   /* The stroke of the 2-DoF integrated MRAs falls as the voltage rises (Table 12). */
   for (m = MRC_MODEL_2DOF_INTEGRATED_M1; m <= MRC_MODEL_2DOF_INTEGRATED_M2; m += 2) {
@@ -738,16 +757,20 @@ static void test_energy_balance(void **state) {
       int kind = -1;
       const double mass = m <= MRC_MODEL_1DOF_EXTENDED ? 873.0 : (i == 1 ? 582.0 : 291.0);
       assert_ok(mrc_net_node_kind(net, i, &kind));
-      if (kind != MRC_NODE_MASS) continue;
+      if (kind != MRC_NODE_MASS)
+        continue;
       ke0 += 0.5 * mass * o.speed * o.speed;
       assert_ok(mrc_result_series(r, MRC_SERIES_NODE_V, i, v, ns));
-      for (k = 0; k < ns; k++) total[k] += 0.5 * mass * v[k] * v[k];
+      for (k = 0; k < ns; k++)
+        total[k] += 0.5 * mass * v[k] * v[k];
     }
     for (i = 0; i < elems; i++) {
       assert_ok(mrc_result_series(r, MRC_SERIES_ELEM_ENERGY, i, e, ns));
-      for (k = 0; k < ns; k++) total[k] += e[k];
+      for (k = 0; k < ns; k++)
+        total[k] += e[k];
     }
-    for (k = 0; k < ns; k++) assert_close(total[k], ke0, 1e-8, 0.0);
+    for (k = 0; k < ns; k++)
+      assert_close(total[k], ke0, 1e-8, 0.0);
     free(v);
     free(e);
     free(total);

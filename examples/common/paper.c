@@ -14,8 +14,8 @@
 #define PAPER_ATOL 1e-12
 
 static const char *const quantity_names[PQ_COUNT] = {
-    "max_displacement", "max_deceleration", "front_max_displacement", "mra_energy",
-    "mra_stroke",       "mra_force_max",    "wpm_score"};
+    "max_displacement", "max_deceleration", "front_max_displacement", "mra_energy", "mra_stroke",
+    "mra_force_max",    "wpm_score"};
 static const char *const quantity_units[PQ_COUNT] = {"m", "g", "m", "kJ", "m", "N", "1"};
 
 const char *paper_quantity_name(int q) { return (q >= 0 && q < PQ_COUNT) ? quantity_names[q] : "?"; }
@@ -33,9 +33,9 @@ const char *paper_setting_about(int setting) {
          "MRA energy = max of F*x (x: the mass the MRA drives), per device";
 }
 
-static const char *const model_labels[MRC_MODEL_COUNT] = {
-    "Base model", "Integrated", "Extended",      "Base model",
-    "Integrated M1", "Extended M1", "Integrated M2", "Extended M2"};
+static const char *const model_labels[MRC_MODEL_COUNT] = {"Base model",    "Integrated",    "Extended",
+                                                          "Base model",    "Integrated M1", "Extended M1",
+                                                          "Integrated M2", "Extended M2"};
 
 const char *paper_model_label(int model) {
   return (model >= 0 && model < MRC_MODEL_COUNT) ? model_labels[model] : "?";
@@ -48,11 +48,13 @@ static double published_horizon(int model) { return is_1dof(model) ? 0.25 : 0.2;
 
 /* ---- command line --------------------------------------------------------------------------- */
 static void usage(FILE *f, const char *prog, const char *about, int want_dir) {
-  fprintf(f, "usage: %s %s[--speeds LIST] [--voltages LIST]%s\n%s\n", prog, want_dir ? "" : "[--csv] ",
-          want_dir ? " FOLDER" : "", about);
+  fprintf(f, "usage: %s %s[--speeds LIST] [--voltages LIST]%s\n%s\n", prog,
+          want_dir ? "" : "[--csv | --summary] ", want_dir ? " FOLDER" : "", about);
   if (!want_dir)
-    fprintf(f, "  --csv            long-format CSV: table,model,velocity_kmh,voltage_V,quantity,unit,setting,\n"
-               "                   computed,paper (paper empty where the paper publishes no value)\n");
+    fprintf(f,
+            "  --csv            long-format CSV: table,model,velocity_kmh,voltage_V,quantity,unit,setting,\n"
+            "                   computed,paper (paper empty where the paper publishes no value)\n"
+            "  --summary        only how many published values each setting reproduces, as CSV\n");
   fprintf(f, "  --speeds LIST    impact speeds in km/h, comma separated (default: the paper's)\n"
              "  --voltages LIST  commanded MRA voltages in V, comma separated (default: the paper's)\n");
 }
@@ -60,14 +62,18 @@ static void usage(FILE *f, const char *prog, const char *about, int want_dir) {
 static int parse_list(const char *s, double *out, size_t *n, int allow_zero) {
   size_t k = 0;
   const char *p = s;
-  if (*p == '\0') return -1;
+  if (*p == '\0')
+    return -1;
   for (;;) {
     char *end = NULL;
     double v = strtod(p, &end);
-    if (end == p || !isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0) || k == PAPER_MAX_LIST) return -1;
+    if (end == p || !isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0) || k == PAPER_MAX_LIST)
+      return -1;
     out[k++] = v;
-    if (*end == '\0') break;
-    if (*end != ',') return -1;
+    if (*end == '\0')
+      break;
+    if (*end != ',')
+      return -1;
     p = end + 1;
   }
   *n = k;
@@ -91,11 +97,12 @@ int paper_parse_args(int argc, char **argv, const char *about, const double *spe
       return 0;
     } else if (strcmp(arg, "--csv") == 0 && !want_dir) {
       a->csv = 1;
+    } else if (strcmp(arg, "--summary") == 0 && !want_dir) {
+      a->summary = 1;
     } else if (strcmp(arg, "--speeds") == 0 || strcmp(arg, "--voltages") == 0) {
       const int is_speed = arg[2] == 's';
-      if (i + 1 >= argc ||
-          parse_list(argv[i + 1], is_speed ? a->speeds : a->volts, is_speed ? &a->n_speeds : &a->n_volts,
-                     !is_speed) != 0) {
+      if (i + 1 >= argc || parse_list(argv[i + 1], is_speed ? a->speeds : a->volts,
+                                      is_speed ? &a->n_speeds : &a->n_volts, !is_speed) != 0) {
         fprintf(stderr, "%s: %s needs a comma-separated list of %s\n", prog, arg,
                 is_speed ? "speeds > 0 (km/h)" : "voltages >= 0 (V)");
         usage(stderr, prog, about, want_dir);
@@ -129,7 +136,8 @@ void paper_setting_options(int setting, int model, double kmh, double volts, mrc
   *t_end = 1.0;
   if (setting == PAPER_AS_PUBLISHED) {
     *t_end = published_horizon(model);
-    if (!is_1dof(model)) o->x0 = 0.0; /* eqs 12-15 print the accumulator spring without x0 */
+    if (!is_1dof(model))
+      o->x0 = 0.0; /* eqs 12-15 print the accumulator spring without x0 */
   }
 }
 
@@ -142,7 +150,8 @@ static void sim_options(mrc_sim_options *so, double t_end, double sample_dt) {
   so->sample_dt = sample_dt;
 }
 
-static void report_failure(const char *what, int model, double kmh, double volts, int rc, const mrc_net *net) {
+static void report_failure(const char *what, int model, double kmh, double volts, int rc,
+                           const mrc_net *net) {
   fprintf(stderr, "%s of %s at %g km/h, %g V failed: %s%s%s\n", what, mrc_model_name(model), kmh, volts,
           mrc_strerror(rc), net ? ": " : "", net ? mrc_net_errmsg(net) : "");
 }
@@ -156,7 +165,8 @@ int paper_run_result(int model, double kmh, double volts, int setting, double t_
   *net = NULL;
   *res = NULL;
   paper_setting_options(setting, model, kmh, volts, &o, &t_end);
-  if (t_end_override > 0.0) t_end = t_end_override;
+  if (t_end_override > 0.0)
+    t_end = t_end_override;
   rc = mrc_model_build(model, &o, NULL, net);
   if (rc != MRC_OK) {
     report_failure("building", model, kmh, volts, rc, NULL);
@@ -214,8 +224,10 @@ static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, dou
   oo.rtol = PAPER_RTOL;
   oo.atol = PAPER_ATOL;
   rc = (p.y && p.x && p.f) ? mrc_ode_create(&ode, n, &oo, NULL) : MRC_ERR_NOMEM;
-  if (rc == MRC_OK) rc = mrc_net_initial_state(net, p.y, n);
-  if (rc == MRC_OK) rc = mrc_ode_init(ode, mrc_net_rhs_callback, net, 0.0, p.y);
+  if (rc == MRC_OK)
+    rc = mrc_net_initial_state(net, p.y, n);
+  if (rc == MRC_OK)
+    rc = mrc_ode_init(ode, mrc_net_rhs_callback, net, 0.0, p.y);
   if (rc == MRC_OK) {
     g_prev = product_at(&p, 0.0);
     *best = g_prev;
@@ -223,7 +235,8 @@ static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, dou
     while (rc == MRC_OK && t < t_end) {
       double t0, t1, h_next, g_mid, g_end;
       rc = mrc_ode_step(ode, t_end);
-      if (rc != MRC_OK) break;
+      if (rc != MRC_OK)
+        break;
       (void)mrc_ode_last_step(ode, &t0, &t1, &h_next);
       g_mid = product_dense(&p, ode, 0.5 * (t0 + t1));
       (void)mrc_ode_state(ode, p.y);
@@ -292,7 +305,8 @@ void paper_ctx_free(paper_ctx *ctx) { free(ctx); }
 
 static int peak(const mrc_result *r, int which, int item, double *value, double *time) {
   int rc = mrc_result_peak(r, which, item, value, time);
-  if (rc != MRC_OK) fprintf(stderr, "peak %d of item %d: %s\n", which, item, mrc_strerror(rc));
+  if (rc != MRC_OK)
+    fprintf(stderr, "peak %d of item %d: %s\n", which, item, mrc_strerror(rc));
   return rc;
 }
 
@@ -301,7 +315,8 @@ static int run_peaks_of(int model, double kmh, double volts, int setting, run_pe
   mrc_result *res = NULL;
   int occ = 0, front = 0, mra = -1, count = 1, rc = 0;
   memset(p, 0, sizeof *p);
-  if (paper_run_result(model, kmh, volts, setting, 0.0, 0.0, &net, &res) != 0) return 1;
+  if (paper_run_result(model, kmh, volts, setting, 0.0, 0.0, &net, &res) != 0)
+    return 1;
   (void)mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &occ);
   (void)mrc_model_role_id(model, MRC_ROLE_FRONT, &front);
   if (has_mra(model)) {
@@ -336,7 +351,8 @@ static int run_peaks_of(int model, double kmh, double volts, int setting, run_pe
   return rc != 0;
 }
 
-static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int setting, const run_peaks **out) {
+static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int setting,
+                      const run_peaks **out) {
   size_t i;
   for (i = 0; i < ctx->n; i++) {
     const run_entry *e = &ctx->e[i];
@@ -355,7 +371,8 @@ static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int s
     e->setting = setting;
     e->kmh = kmh;
     e->volts = volts;
-    if (run_peaks_of(model, kmh, volts, setting, &e->p) != 0) return 1;
+    if (run_peaks_of(model, kmh, volts, setting, &e->p) != 0)
+      return 1;
     ctx->n++;
     *out = &e->p;
   }
@@ -372,11 +389,14 @@ static const paper_note note_stroke_signal = {
 static const paper_note note_spike = {
     'E', "the published value is the t = 0 spike 2*c0a*v0/M2 of an algebraic loop started with "
          "ydot = 0, not a physical peak"};
-const paper_note paper_note_derived = {'D', "computed from published values that rest on errors of the paper"};
+const paper_note paper_note_derived = {'D',
+                                       "computed from published values that rest on errors of the paper"};
 
 const paper_note *paper_published_note(int table, int model, int quantity) {
-  if (has_mra(model) && is_1dof(model)) return table == 12 ? &note_stroke_signal : &note_zsign;
-  if (model == MRC_MODEL_2DOF_EXTENDED_M2 && quantity == PQ_MAX_DECELERATION && table == 9) return &note_spike;
+  if (has_mra(model) && is_1dof(model))
+    return table == 12 ? &note_stroke_signal : &note_zsign;
+  if (model == MRC_MODEL_2DOF_EXTENDED_M2 && quantity == PQ_MAX_DECELERATION && table == 9)
+    return &note_spike;
   return NULL;
 }
 
@@ -415,12 +435,15 @@ static int value_of(const run_peaks *p, int quantity, int setting, double *value
 int paper_compute(paper_ctx *ctx, paper_cell *c) {
   int s;
   for (s = 0; s < PAPER_SETTINGS; s++) {
-    const paper_note *note = s == PAPER_AS_PUBLISHED ? paper_published_note(c->table, c->model, c->quantity) : NULL;
+    const paper_note *note =
+        s == PAPER_AS_PUBLISHED ? paper_published_note(c->table, c->model, c->quantity) : NULL;
     /* A published value that rests on an error of the paper is shown with the consistent value. */
     const int run_setting = (note != NULL && note->kind == 'E') ? PAPER_CONSISTENT : s;
     const run_peaks *p = NULL;
-    if (lookup_run(ctx, c->model, c->kmh, c->volts, run_setting, &p) != 0) return 1;
-    if (value_of(p, c->quantity, run_setting, &c->value[s], &c->time[s]) != 0) return 1;
+    if (lookup_run(ctx, c->model, c->kmh, c->volts, run_setting, &p) != 0)
+      return 1;
+    if (value_of(p, c->quantity, run_setting, &c->value[s], &c->time[s]) != 0)
+      return 1;
     c->note[s] = note;
   }
   return 0;
@@ -429,23 +452,27 @@ int paper_compute(paper_ctx *ctx, paper_cell *c) {
 int paper_reproduced(const paper_cell *c, int setting) {
   const int sig = c->sig > 0 ? c->sig : 4;
   double unit;
-  if (!isfinite(c->paper) || c->paper == 0.0) return 0;
+  if (!isfinite(c->paper) || c->paper == 0.0)
+    return 0;
   unit = pow(10.0, floor(log10(fabs(c->paper))) - (sig - 1));
   /* A hair of slack for the binary representation of the published decimal. */
   return fabs(c->value[setting] - c->paper) <= 0.5 * unit * (1.0 + 1e-9);
 }
 
 double paper_deviation(const paper_cell *c, int setting) {
-  if (!isfinite(c->paper) || c->paper == 0.0) return NAN;
+  if (!isfinite(c->paper) || c->paper == 0.0)
+    return NAN;
   return (c->value[setting] - c->paper) / c->paper;
 }
 
 /* ---- tables --------------------------------------------------------------------------------- */
 paper_block *paper_block_new(paper_table *t, const char *title, const char *tag, double scale, int decimals) {
   paper_block *b;
-  if (t->nblocks == sizeof t->block / sizeof t->block[0]) return NULL;
+  if (t->nblocks == sizeof t->block / sizeof t->block[0])
+    return NULL;
   b = calloc(1, sizeof *b);
-  if (b == NULL) return NULL;
+  if (b == NULL)
+    return NULL;
   snprintf(b->title, sizeof b->title, "%s", title);
   snprintf(b->tag, sizeof b->tag, "%s", tag);
   b->scale = scale;
@@ -454,20 +481,23 @@ paper_block *paper_block_new(paper_table *t, const char *title, const char *tag,
   return b;
 }
 
-void paper_text_row(paper_table *t, const char *label, const paper_cell *c, double scale, int decimals, int csv) {
+void paper_text_row(paper_table *t, const char *label, const paper_cell *c, double scale, int decimals,
+                    int kind) {
   const size_t k = t->ntext;
-  if (k == sizeof t->text / sizeof t->text[0]) return;
+  if (k == sizeof t->text / sizeof t->text[0])
+    return;
   snprintf(t->text_label[k], sizeof t->text_label[k], "%s", label);
   t->text[k] = *c;
   t->text_scale[k] = scale;
   t->text_decimals[k] = decimals;
-  t->text_csv[k] = csv;
+  t->text_kind[k] = kind;
   t->ntext++;
 }
 
 void paper_table_free(paper_table *t) {
   size_t i;
-  for (i = 0; i < t->nblocks; i++) free(t->block[i]);
+  for (i = 0; i < t->nblocks; i++)
+    free(t->block[i]);
   t->nblocks = 0;
 }
 
@@ -477,7 +507,8 @@ int paper_compute_table(paper_ctx *ctx, paper_table *t) {
     paper_block *b = t->block[i];
     for (r = 0; r < b->nrows; r++)
       for (k = 0; k < b->ncols; k++)
-        if (b->cell[r][k].used && paper_compute(ctx, &b->cell[r][k]) != 0) return 1;
+        if (b->cell[r][k].used && paper_compute(ctx, &b->cell[r][k]) != 0)
+          return 1;
   }
   return 0;
 }
@@ -488,16 +519,18 @@ void paper_volt_label(char *buf, size_t n, double volts) { snprintf(buf, n, "%g 
 int paper_find(const double *list, size_t n, double x) {
   size_t i;
   for (i = 0; i < n; i++)
-    if (fabs(list[i] - x) <= 1e-9 * (1.0 + fabs(x))) return (int)i;
+    if (fabs(list[i] - x) <= 1e-9 * (1.0 + fabs(x)))
+      return (int)i;
   return -1;
 }
 
 /* ---- printing ------------------------------------------------------------------------------- */
 static void csv_number(double x) {
-  if (isfinite(x)) printf("%.10g", x);
+  if (isfinite(x))
+    printf("%.10g", x);
 }
 
-void paper_csv_header(void) {
+static void csv_header(void) {
   printf("table,model,velocity_kmh,voltage_V,quantity,unit,setting,computed,paper\n");
 }
 
@@ -537,8 +570,10 @@ typedef struct note_list {
 static size_t note_number(note_list *l, const paper_note *note) {
   size_t i;
   for (i = 0; i < l->n; i++)
-    if (l->note[i] == note) return i + 1;
-  if (l->n == sizeof l->note / sizeof l->note[0]) return 0;
+    if (l->note[i] == note)
+      return i + 1;
+  if (l->n == sizeof l->note / sizeof l->note[0])
+    return 0;
   l->note[l->n++] = note;
   return l->n;
 }
@@ -558,7 +593,8 @@ typedef struct tally {
 } tally;
 
 static void count_cell(tally *t, const paper_cell *c, int s) {
-  if (!isfinite(c->paper)) return;
+  if (!isfinite(c->paper))
+    return;
   t->published++;
   if (paper_reproduced(c, s))
     t->reproduced++;
@@ -570,9 +606,11 @@ static void print_block(const paper_block *b, int s, note_list *notes, tally *tl
   size_t r, k;
   printf("\n%s\n", b->title);
   printf("%-16s", "");
-  for (k = 0; k < b->ncols; k++) printf("  %-27s", b->col[k]);
+  for (k = 0; k < b->ncols; k++)
+    printf("  %-27s", b->col[k]);
   printf("\n%-16s", b->row_head[0] ? b->row_head : "model");
-  for (k = 0; k < b->ncols; k++) printf("  %7s %8s %8s", "paper", "computed", "dev");
+  for (k = 0; k < b->ncols; k++)
+    printf("  %7s %8s %8s", "paper", "computed", "dev");
   printf("\n");
   for (r = 0; r < b->nrows; r++) {
     printf("%-16s", b->row[r]);
@@ -583,7 +621,8 @@ static void print_block(const paper_block *b, int s, note_list *notes, tally *tl
         printf("  %-27s", "");
         continue;
       }
-      if (isfinite(c->paper)) snprintf(paper, sizeof paper, "%.*f", b->decimals, c->paper * b->scale);
+      if (isfinite(c->paper))
+        snprintf(paper, sizeof paper, "%.*f", b->decimals, c->paper * b->scale);
       format_deviation(dev, sizeof dev, paper_deviation(c, s));
       flag_of(c, s, notes, flag, sizeof flag);
       printf("  %7s %8.*f %8s%-2s", paper, b->decimals, c->value[s] * b->scale, dev, flag);
@@ -601,9 +640,11 @@ static const char *cause_of(const paper_cell *c, int s, char *buf, size_t n) {
   const int wpm = c->table == 8 || c->table == 10;
   size_t used = 0;
   buf[0] = '\0';
-  if (paper_reproduced(c, s)) return "within the precision the paper prints";
+  if (paper_reproduced(c, s))
+    return "within the precision the paper prints";
   if (wpm) {
-    if (note != NULL) return note->text;
+    if (note != NULL)
+      return note->text;
     return s == PAPER_CONSISTENT ? "follows from the consistent values of the crash table it is computed from"
                                  : "not explained";
   }
@@ -619,7 +660,8 @@ static const char *cause_of(const paper_cell *c, int s, char *buf, size_t n) {
   if (isfinite(c->time[s]) && c->time[s] > published_horizon(c->model) && used < n)
     used += (size_t)snprintf(buf + used, n - used, "%sthe peak comes after the paper's %g s horizon",
                              used ? "; " : "", published_horizon(c->model));
-  if (used == 0) return "not explained";
+  if (used == 0)
+    return "not explained";
   return buf;
 }
 
@@ -642,13 +684,18 @@ static void print_deviations(const paper_table *t, int s) {
           const char *cause;
           const double dev = paper_deviation(c, s);
           size_t j;
-          if (!c->used || !isfinite(dev) || fabs(dev) <= 1e-3) continue;
+          if (!c->used || !isfinite(dev) || fabs(dev) <= 1e-3)
+            continue;
           cause = cause_of(c, s, buf, sizeof buf);
           for (j = 0; j < ncauses; j++)
-            if (strcmp(causes[j], cause) == 0) break;
-          if (j == ncauses && ncauses < MAX_CAUSES) snprintf(causes[ncauses++], sizeof causes[0], "%s", cause);
-          if (j != g) continue;
-          if (!any) printf("\nDeviations above 0.1 %% and their causes:\n");
+            if (strcmp(causes[j], cause) == 0)
+              break;
+          if (j == ncauses && ncauses < MAX_CAUSES)
+            snprintf(causes[ncauses++], sizeof causes[0], "%s", cause);
+          if (j != g)
+            continue;
+          if (!any)
+            printf("\nDeviations above 0.1 %% and their causes:\n");
           any = 1;
           if (printed == 0) {
             printf("- %s:\n   ", g < MAX_CAUSES ? cause : "other causes");
@@ -671,20 +718,26 @@ static void print_deviations(const paper_table *t, int s) {
           printed++;
         }
     }
-    if (printed) printf("\n");
+    if (printed)
+      printf("\n");
   }
 }
 
 static void print_text_rows(const paper_table *t, note_list notes[PAPER_SETTINGS], tally tl[PAPER_SETTINGS]) {
   size_t i;
   int s;
-  if (t->ntext == 0) return;
-  printf("\n%-44s %9s  %-22s %-22s\n", "Values quoted in the text", "paper", "consistent", "as_published");
+  if (t->ntext == 0)
+    return;
+  printf("\n%-48s %9s  %-22s %-22s\n", "Values quoted in the text (and checks)", "paper", "consistent",
+         "as_published");
   for (i = 0; i < t->ntext; i++) {
     const paper_cell *c = &t->text[i];
     const double sc = t->text_scale[i];
     const int dec = t->text_decimals[i];
-    printf("%-44s %9.*f ", t->text_label[i], dec, c->paper * sc);
+    char label[96];
+    snprintf(label, sizeof label, "%s%s", t->text_kind[i] == PAPER_TEXT_CHECK ? "check: " : "",
+             t->text_label[i]);
+    printf("%-48s %9.*f ", label, dec, c->paper * sc);
     for (s = 0; s < PAPER_SETTINGS; s++) {
       char dev[24], flag[8], cellbuf[48];
       format_deviation(dev, sizeof dev, paper_deviation(c, s));
@@ -704,29 +757,66 @@ static void print_tally(const char *what, const tally *tl) {
     printf("%s %s reproduces %d of %d to 4 significant digits", s ? ";" : "", paper_setting_name(s),
            tl[s].reproduced, tl[s].published);
     if (s == PAPER_AS_PUBLISHED && tl[s].marked[0] + tl[s].marked[1] + tl[s].marked[2] > 0)
-      printf(" (the others: %d E, %d N, %d D, %d unmarked)", tl[s].marked[0], tl[s].marked[1], tl[s].marked[2],
+      printf(" (the others: %d E, %d N, %d D, %d unmarked)", tl[s].marked[0], tl[s].marked[1],
+             tl[s].marked[2],
              tl[s].published - tl[s].reproduced - tl[s].marked[0] - tl[s].marked[1] - tl[s].marked[2]);
   }
   printf(".\n");
 }
 
-void paper_print(const paper_table *t, int csv) {
-  note_list notes[PAPER_SETTINGS];
-  tally tl[PAPER_SETTINGS], tt[PAPER_SETTINGS];
+/* Counts over the table cells (tl) and the values quoted in the text (tt), per setting. */
+static void tally_table(const paper_table *t, tally tl[PAPER_SETTINGS], tally tt[PAPER_SETTINGS]) {
   size_t i, r, k;
   int s;
-  if (csv) {
+  memset(tl, 0, PAPER_SETTINGS * sizeof *tl);
+  memset(tt, 0, PAPER_SETTINGS * sizeof *tt);
+  for (s = 0; s < PAPER_SETTINGS; s++) {
     for (i = 0; i < t->nblocks; i++)
       for (r = 0; r < t->block[i]->nrows; r++)
         for (k = 0; k < t->block[i]->ncols; k++)
-          if (t->block[i]->cell[r][k].used) csv_cell(&t->block[i]->cell[r][k]);
+          if (t->block[i]->cell[r][k].used)
+            count_cell(&tl[s], &t->block[i]->cell[r][k], s);
     for (i = 0; i < t->ntext; i++)
-      if (t->text_csv[i]) csv_cell(&t->text[i]);
+      if (t->text_kind[i] != PAPER_TEXT_CHECK)
+        count_cell(&tt[s], &t->text[i], s);
+  }
+}
+
+static void summary_row(int number, const char *what, const tally *tl) {
+  const tally *p = &tl[PAPER_AS_PUBLISHED];
+  printf("%d,%s,%d,%d,%d,%d,%d,%d,%d\n", number, what, p->published, tl[PAPER_CONSISTENT].reproduced,
+         p->reproduced, p->marked[0], p->marked[1], p->marked[2],
+         p->published - p->reproduced - p->marked[0] - p->marked[1] - p->marked[2]);
+}
+
+void paper_print(const paper_table *t, const paper_args *a) {
+  note_list notes[PAPER_SETTINGS];
+  tally tl[PAPER_SETTINGS], tt[PAPER_SETTINGS], unused[PAPER_SETTINGS];
+  size_t i, r, k;
+  int s;
+  tally_table(t, tl, tt);
+  if (a->summary) {
+    printf("table,values,published,consistent_reproduced,as_published_reproduced,as_published_E,"
+           "as_published_N,as_published_D,as_published_unmarked\n");
+    summary_row(t->number, "table", tl);
+    if (t->ntext > 0)
+      summary_row(t->number, "text", tt);
+    return;
+  }
+  if (a->csv) {
+    csv_header();
+    for (i = 0; i < t->nblocks; i++)
+      for (r = 0; r < t->block[i]->nrows; r++)
+        for (k = 0; k < t->block[i]->ncols; k++)
+          if (t->block[i]->cell[r][k].used)
+            csv_cell(&t->block[i]->cell[r][k]);
+    for (i = 0; i < t->ntext; i++)
+      if (t->text_kind[i] == PAPER_TEXT_QUOTED_CSV)
+        csv_cell(&t->text[i]);
     return;
   }
   memset(notes, 0, sizeof notes);
-  memset(tl, 0, sizeof tl);
-  memset(tt, 0, sizeof tt);
+  memset(unused, 0, sizeof unused);
   printf("\nTable %d -- %s\n", t->number, t->title);
   printf("Per cell: the published value, the computed one, their relative deviation and a flag: '=' the\n"
          "published value is reproduced to 4 significant digits (or to its printed precision, if fewer);\n"
@@ -734,12 +824,15 @@ void paper_print(const paper_table *t, int csv) {
          "N no variant reproduces it; D it is computed from values marked E.\n");
   for (s = 0; s < PAPER_SETTINGS; s++) {
     printf("\n=== setting %s: %s\n", paper_setting_name(s), paper_setting_about(s));
-    for (i = 0; i < t->nblocks; i++) print_block(t->block[i], s, &notes[s], &tl[s]);
-    if (t->epilogue[s][0] != '\0') printf("\n%s", t->epilogue[s]);
+    for (i = 0; i < t->nblocks; i++)
+      print_block(t->block[i], s, &notes[s], &unused[s]);
+    if (t->epilogue[s][0] != '\0')
+      printf("\n%s", t->epilogue[s]);
   }
-  print_text_rows(t, notes, tt);
+  print_text_rows(t, notes, unused);
   for (s = 0; s < PAPER_SETTINGS; s++) {
-    if (notes[s].n > 0) printf("\nNotes (%s):\n", paper_setting_name(s));
+    if (notes[s].n > 0)
+      printf("\nNotes (%s):\n", paper_setting_name(s));
     for (i = 0; i < notes[s].n; i++)
       printf("  %c%u: %s\n", notes[s].note[i]->kind, (unsigned)(i + 1), notes[s].note[i]->text);
   }
@@ -749,7 +842,8 @@ void paper_print(const paper_table *t, int csv) {
   }
   printf("\nTable %d summary of the published values:\n", t->number);
   print_tally("table cells", tl);
-  if (t->ntext > 0) print_tally("values quoted in the text", tt);
+  if (t->ntext > 0)
+    print_tally("values quoted in the text", tt);
 }
 
 /* ---- crash tables --------------------------------------------------------------------------- */
@@ -758,22 +852,26 @@ static const double paper_speeds4[4] = {35.0, 45.0, 65.0, 85.0};
 int paper_crash_blocks(paper_table *t, const int *models, size_t nmodels, const double (*paper_x)[4],
                        const double (*paper_g)[4], const paper_args *a) {
   size_t iv, i, j, q;
-  if (nmodels > PAPER_MAX_ROWS || a->n_speeds > PAPER_MAX_COLS) return 1;
+  if (nmodels > PAPER_MAX_ROWS || a->n_speeds > PAPER_MAX_COLS)
+    return 1;
   for (iv = 0; iv < a->n_volts; iv++) {
     const double volts = a->volts[iv];
     char vtag[24] = "";
-    if (a->n_volts > 1) snprintf(vtag, sizeof vtag, " %g V", volts);
+    if (a->n_volts > 1)
+      snprintf(vtag, sizeof vtag, " %g V", volts);
     for (q = 0; q < 2; q++) {
       char title[128], tag[48];
       paper_block *b;
-      snprintf(title, sizeof title, "%s%s%.4g V", q == 0 ? "Maximum displacement (m)" : "Maximum deceleration (g)",
-               " at ", volts);
+      snprintf(title, sizeof title, "%s%s%.4g V",
+               q == 0 ? "Maximum displacement (m)" : "Maximum deceleration (g)", " at ", volts);
       snprintf(tag, sizeof tag, "%s%s", q == 0 ? "max displacement" : "max deceleration", vtag);
       b = paper_block_new(t, title, tag, 1.0, 4);
-      if (b == NULL) return 1;
+      if (b == NULL)
+        return 1;
       b->nrows = nmodels;
       b->ncols = a->n_speeds;
-      for (j = 0; j < a->n_speeds; j++) paper_speed_label(b->col[j], sizeof b->col[j], a->speeds[j]);
+      for (j = 0; j < a->n_speeds; j++)
+        paper_speed_label(b->col[j], sizeof b->col[j], a->speeds[j]);
       for (i = 0; i < nmodels; i++) {
         snprintf(b->row[i], sizeof b->row[i], "%s", paper_model_label(models[i]));
         for (j = 0; j < a->n_speeds; j++) {
@@ -799,12 +897,15 @@ int paper_position_at(int model, double kmh, double volts, int setting, double t
   size_t n = 0, index = 0;
   double *y;
   int rc;
-  if (paper_run_result(model, kmh, volts, setting, t, 0.0, &net, &res) != 0) return 1;
+  if (paper_run_result(model, kmh, volts, setting, t, 0.0, &net, &res) != 0)
+    return 1;
   (void)mrc_net_state_size(net, &n);
   y = malloc(n * sizeof *y);
   rc = y ? mrc_result_final_state(res, y, n) : MRC_ERR_NOMEM;
-  if (rc == MRC_OK) rc = mrc_net_state_index(net, MRC_VAR_NODE_X, node, &index);
-  if (rc == MRC_OK) *x = y[index];
+  if (rc == MRC_OK)
+    rc = mrc_net_state_index(net, MRC_VAR_NODE_X, node, &index);
+  if (rc == MRC_OK)
+    *x = y[index];
   free(y);
   mrc_result_free(res);
   mrc_net_free(net);
@@ -822,7 +923,8 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
   memset(&t, 0, sizeof t);
   t.number = number;
   t.title = title;
-  if (nmodels > PAPER_MAX_ROWS || 2 * ns > PAPER_MAX_COLS) return 1;
+  if (nmodels > PAPER_MAX_ROWS || 2 * ns > PAPER_MAX_COLS)
+    return 1;
   for (iv = 0; iv < a->n_volts && rc == 0; iv++) {
     const double volts = a->volts[iv];
     /* The published matrix belongs to the paper's four speeds at 2.25 V, in that order. */
@@ -835,11 +937,14 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
     double score[PAPER_MAX_ROWS];
     char head[128], tag[48], vlabel[24] = "";
     paper_block *bd, *ba, *bs;
-    if (a->n_volts > 1) snprintf(vlabel, sizeof vlabel, " at %g V", volts);
-    snprintf(head, sizeof head, "Weighted-normalized maximum displacement, w = %.4g%s", 0.6 / (double)ns, vlabel);
+    if (a->n_volts > 1)
+      snprintf(vlabel, sizeof vlabel, " at %g V", volts);
+    snprintf(head, sizeof head, "Weighted-normalized maximum displacement, w = %.4g%s", 0.6 / (double)ns,
+             vlabel);
     snprintf(tag, sizeof tag, "weighted displacement%s", vlabel);
     bd = paper_block_new(&t, head, tag, 1.0, 4);
-    snprintf(head, sizeof head, "Weighted-normalized maximum deceleration, w = %.4g%s", 0.4 / (double)ns, vlabel);
+    snprintf(head, sizeof head, "Weighted-normalized maximum deceleration, w = %.4g%s", 0.4 / (double)ns,
+             vlabel);
     snprintf(tag, sizeof tag, "weighted deceleration%s", vlabel);
     ba = paper_block_new(&t, head, tag, 1.0, 4);
     snprintf(head, sizeof head, "Weighted score%s", vlabel);
@@ -875,11 +980,13 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
         rc = paper_compute(ctx, c);
       }
     }
-    for (j = 0; j < 2 * ns; j++) w[j] = (j < ns ? 0.6 : 0.4) / (double)ns;
+    for (j = 0; j < 2 * ns; j++)
+      w[j] = (j < ns ? 0.6 : 0.4) / (double)ns;
     for (s = 0; s < PAPER_SETTINGS && rc == 0; s++) {
       int wrc;
       for (i = 0; i < nmodels; i++)
-        for (j = 0; j < 2 * ns; j++) x[i * 2 * ns + j] = src[i][j].value[s];
+        for (j = 0; j < 2 * ns; j++)
+          x[i * 2 * ns + j] = src[i][j].value[s];
       wrc = mrc_wpm(nmodels, 2 * ns, x, w, NULL, NULL, wx, score);
       if (wrc != MRC_OK) {
         fprintf(stderr, "mrc_wpm: %s\n", mrc_strerror(wrc));
@@ -893,7 +1000,8 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
           paper_cell *c = &b->cell[i][j % ns];
           size_t best = 0, m;
           for (m = 1; m < nmodels; m++)
-            if (src[m][j].value[s] < src[best][j].value[s]) best = m;
+            if (src[m][j].value[s] < src[best][j].value[s])
+              best = m;
           c->used = 1;
           c->table = number;
           c->model = models[i];
@@ -904,7 +1012,8 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
           c->value[s] = wx[i * 2 * ns + j];
           c->time[s] = NAN;
           /* r_ij depends on x_ij and on the column's best alternative. */
-          c->note[s] = (src[i][j].note[s] != NULL || src[best][j].note[s] != NULL) ? &paper_note_derived : NULL;
+          c->note[s] =
+              (src[i][j].note[s] != NULL || src[best][j].note[s] != NULL) ? &paper_note_derived : NULL;
           row_marked |= c->note[s] != NULL;
         }
         {
@@ -925,7 +1034,8 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
       {
         size_t order[PAPER_MAX_ROWS], u, v;
         size_t len = strlen(t.epilogue[s]);
-        for (u = 0; u < nmodels; u++) order[u] = u;
+        for (u = 0; u < nmodels; u++)
+          order[u] = u;
         for (u = 0; u < nmodels; u++)
           for (v = u + 1; v < nmodels; v++)
             if (score[order[v]] > score[order[u]]) {
@@ -940,7 +1050,8 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
                                   paper_model_label(models[order[u]]));
         if (published && len < sizeof t.epilogue[s]) {
           size_t po[PAPER_MAX_ROWS];
-          for (u = 0; u < nmodels; u++) po[u] = u;
+          for (u = 0; u < nmodels; u++)
+            po[u] = u;
           for (u = 0; u < nmodels; u++)
             for (v = u + 1; v < nmodels; v++)
               if (paper_score[po[v]] > paper_score[po[u]]) {
@@ -953,11 +1064,13 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
             len += (size_t)snprintf(t.epilogue[s] + len, sizeof t.epilogue[s] - len, "%s %s", u ? " >" : "",
                                     paper_model_label(models[po[u]]));
         }
-        if (len < sizeof t.epilogue[s]) snprintf(t.epilogue[s] + len, sizeof t.epilogue[s] - len, "\n");
+        if (len < sizeof t.epilogue[s])
+          snprintf(t.epilogue[s] + len, sizeof t.epilogue[s] - len, "\n");
       }
     }
   }
-  if (rc == 0) paper_print(&t, a->csv);
+  if (rc == 0)
+    paper_print(&t, a);
   paper_table_free(&t);
   return rc;
 }

@@ -44,6 +44,7 @@ const char *paper_model_label(int model);
 /* ---- command line --------------------------------------------------------------------------- */
 typedef struct paper_args {
   int csv;
+  int summary; /* --summary: only the counts of reproduced published values, as CSV */
   size_t n_speeds, n_volts;
   double speeds[PAPER_MAX_LIST]; /* km/h */
   double volts[PAPER_MAX_LIST];  /* V */
@@ -51,7 +52,7 @@ typedef struct paper_args {
   const char *out_dir;           /* first positional argument (fig_data only), else NULL */
 } paper_args;
 
-/* Parses --csv, --speeds LIST, --voltages LIST, --help (and, when want_dir, one folder).
+/* Parses --csv, --summary, --speeds LIST, --voltages LIST, --help (and, when want_dir, one folder).
  * Returns -1 to go on, or the exit status: 0 after --help, 2 after a bad argument (usage on stderr). */
 int paper_parse_args(int argc, char **argv, const char *about, const double *speeds, size_t n_speeds,
                      const double *volts, size_t n_volts, int want_dir, paper_args *a);
@@ -80,13 +81,13 @@ typedef struct paper_note {
 /* One cell: a quantity of a model at a condition. */
 typedef struct paper_cell {
   int used;
-  int table;     /* 7 ... 12 */
-  int model;     /* mrc_model */
-  double kmh;    /* impact speed, km/h; NAN for a score over speeds */
-  double volts;  /* commanded voltage, V */
-  int quantity;  /* paper_quantity */
-  double paper;  /* published value, NAN if none */
-  int sig;       /* significant digits to compare with (0 = 4) */
+  int table;    /* 7 ... 12 */
+  int model;    /* mrc_model */
+  double kmh;   /* impact speed, km/h; NAN for a score over speeds */
+  double volts; /* commanded voltage, V */
+  int quantity; /* paper_quantity */
+  double paper; /* published value, NAN if none */
+  int sig;      /* significant digits to compare with (0 = 4) */
   double value[PAPER_SETTINGS];
   double time[PAPER_SETTINGS]; /* time of the peak, s (NAN if not a peak) */
   const paper_note *note[PAPER_SETTINGS];
@@ -127,18 +128,21 @@ typedef struct paper_table {
   paper_cell text[16];
   double text_scale[16];
   int text_decimals[16];
-  int text_csv[16]; /* 1: the row is a CSV quantity too */
+  int text_kind[16];                  /* paper_text_kind */
   char epilogue[PAPER_SETTINGS][512]; /* extra lines printed after a setting's blocks */
 } paper_table;
 
 paper_block *paper_block_new(paper_table *t, const char *title, const char *tag, double scale, int decimals);
+/* What a text row is: a value quoted in the text (also a CSV row when its quantity is one of the
+ * CSV quantities), or a check that explains one (neither counted among the published values nor
+ * written as CSV). */
+enum paper_text_kind { PAPER_TEXT_QUOTED = 0, PAPER_TEXT_QUOTED_CSV = 1, PAPER_TEXT_CHECK = 2 };
 void paper_text_row(paper_table *t, const char *label, const paper_cell *c, double scale, int decimals,
-                    int csv);
+                    int kind);
 /* Prints the whole table (both settings, notes, deviations above 0.1 % with their causes and the
- * count of reproduced cells), or its CSV rows when csv. */
-void paper_print(const paper_table *t, int csv);
+ * count of reproduced cells), its CSV rows (a->csv, with the header), or the counts (a->summary). */
+void paper_print(const paper_table *t, const paper_args *a);
 void paper_table_free(paper_table *t);
-void paper_csv_header(void);
 
 /* Fills each block's cells with paper_compute. 0 on success. */
 int paper_compute_table(paper_ctx *ctx, paper_table *t);
