@@ -12,3 +12,12 @@ foreach(p table7 table8 table9 table10 table11 table12 fig_data)
     target_link_libraries(${p} PRIVATE mrc_paper)
   endif()
 endforeach()
+
+# docs/paper.md, the reproduction report, regenerated from the programs' output.
+find_program(MRC_BASH_FOR_DOCS bash)
+if(MRC_BASH_FOR_DOCS AND TARGET table7 AND TARGET table12)
+  add_custom_target(paper_md
+    COMMAND ${MRC_BASH_FOR_DOCS} "${PROJECT_SOURCE_DIR}/docs/make_paper_md.sh" "${PROJECT_BINARY_DIR}"
+    DEPENDS table7 table8 table9 table10 table11 table12
+    COMMENT "Writing docs/paper.md from the table programs" VERBATIM)
+endif()

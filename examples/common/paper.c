@@ -27,10 +27,10 @@ const char *paper_setting_name(int setting) {
 
 const char *paper_setting_about(int setting) {
   if (setting == PAPER_CONSISTENT)
-    return "u(0) = 0, x0 = 0.143 m, two MRAs, eq 3 as printed, maxima over 1.0 s; MRA energy = max of "
-           "the running integral of F d(stroke) (eq 17), per device";
-  return "u(0) = 0; 1-DoF: x0 = 0.143 m, maxima over 0.25 s; 2-DoF: x0 dropped, maxima over 0.2 s; "
-         "MRA energy = max of F*x (x: the mass the MRA drives), per device";
+    return "u(0) = 0, x0 = 0.143 m, two MRAs, eq 3 as printed, maxima over 1.0 s;\n"
+           "    MRA energy = max of the running integral of F d(stroke) (eq 17), per device";
+  return "u(0) = 0; 1-DoF: x0 = 0.143 m, maxima over 0.25 s; 2-DoF: x0 dropped, maxima over 0.2 s;\n"
+         "    MRA energy = max of F*x (x: the position of the mass the MRA drives), per device";
 }
 
 static const char *const model_labels[MRC_MODEL_COUNT] = {"Base model",    "Integrated",    "Extended",
