@@ -285,7 +285,8 @@ static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, dou
 typedef struct run_peaks {
   double occ_x, occ_x_t, occ_a, occ_a_t, front_x, front_x_t;
   double mra_energy, mra_energy_t, mra_stroke, mra_stroke_t, mra_force, mra_force_t;
-  double mra_fx, mra_fx_t; /* the paper's F*x (as_published runs only) */
+  int fx_done;             /* mra_fx located (only where a cell asks for it) */
+  double mra_fx, mra_fx_t; /* the paper's F*x */
 } run_peaks;
 
 typedef struct run_entry {
@@ -294,7 +295,7 @@ typedef struct run_entry {
   run_peaks p;
 } run_entry;
 
-#define PAPER_CACHE 512
+#define PAPER_CACHE 2048
 struct paper_ctx {
   size_t n;
   run_entry e[PAPER_CACHE];
@@ -327,35 +328,46 @@ static int run_peaks_of(int model, double kmh, double volts, int setting, run_pe
   rc |= peak(res, MRC_PEAK_NODE_MAX_ABS_A, occ, &p->occ_a, &p->occ_a_t);
   rc |= peak(res, MRC_PEAK_NODE_MAX_X, front, &p->front_x, &p->front_x_t);
   if (mra >= 0) {
-    int a = 0, b = 0;
     rc |= peak(res, MRC_PEAK_ELEM_MAX_ENERGY, mra, &p->mra_energy, &p->mra_energy_t);
     rc |= peak(res, MRC_PEAK_ELEM_MAX_ABS_D, mra, &p->mra_stroke, &p->mra_stroke_t);
     rc |= peak(res, MRC_PEAK_ELEM_MAX_ABS_F, mra, &p->mra_force, &p->mra_force_t);
     p->mra_energy /= count;
     p->mra_force /= count;
-    if (setting == PAPER_AS_PUBLISHED && rc == 0) {
-      double t_end, fx = 0.0, fx_t = 0.0;
-      mrc_model_options o;
-      paper_setting_options(setting, model, kmh, volts, &o, &t_end);
-      (void)mrc_net_element_nodes(net, mra, &a, &b);
-      if (max_force_times_x(net, mra, a, t_end, &fx, &fx_t) != MRC_OK) {
-        report_failure("the F*x search", model, kmh, volts, MRC_ERR_STATE, net);
-        rc = 1;
-      }
-      p->mra_fx = fx / count;
-      p->mra_fx_t = fx_t;
-    }
   }
   mrc_result_free(res);
   mrc_net_free(net);
   return rc != 0;
 }
 
-static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int setting,
-                      const run_peaks **out) {
+/* The paper's F*x of Table 11 for one device, over a setting's horizon. */
+static int run_fx_of(int model, double kmh, double volts, int setting, run_peaks *p) {
+  mrc_model_options o;
+  mrc_net *net = NULL;
+  double t_end, fx = 0.0, fx_t = 0.0;
+  int mra = -1, count = 1, a = 0, b = 0, rc;
+  paper_setting_options(setting, model, kmh, volts, &o, &t_end);
+  rc = mrc_model_build(model, &o, NULL, &net);
+  if (rc == MRC_OK)
+    rc = mrc_model_role_id(model, MRC_ROLE_MRA, &mra);
+  if (rc == MRC_OK)
+    rc = mrc_net_mra_count(net, mra, &count);
+  if (rc == MRC_OK)
+    rc = mrc_net_element_nodes(net, mra, &a, &b);
+  if (rc == MRC_OK)
+    rc = max_force_times_x(net, mra, a, t_end, &fx, &fx_t);
+  if (rc != MRC_OK)
+    report_failure("the F*x search", model, kmh, volts, rc, net);
+  mrc_net_free(net);
+  p->mra_fx = fx / count;
+  p->mra_fx_t = fx_t;
+  p->fx_done = rc == MRC_OK;
+  return rc != MRC_OK;
+}
+
+static int lookup_run(paper_ctx *ctx, int model, double kmh, double volts, int setting, run_peaks **out) {
   size_t i;
   for (i = 0; i < ctx->n; i++) {
-    const run_entry *e = &ctx->e[i];
+    run_entry *e = &ctx->e[i];
     if (e->model == model && e->setting == setting && e->kmh == kmh && e->volts == volts) {
       *out = &e->p;
       return 0;
@@ -439,8 +451,11 @@ int paper_compute(paper_ctx *ctx, paper_cell *c) {
         s == PAPER_AS_PUBLISHED ? paper_published_note(c->table, c->model, c->quantity) : NULL;
     /* A published value that rests on an error of the paper is shown with the consistent value. */
     const int run_setting = (note != NULL && note->kind == 'E') ? PAPER_CONSISTENT : s;
-    const run_peaks *p = NULL;
+    run_peaks *p = NULL;
     if (lookup_run(ctx, c->model, c->kmh, c->volts, run_setting, &p) != 0)
+      return 1;
+    if (c->quantity == PQ_MRA_ENERGY && run_setting == PAPER_AS_PUBLISHED && !p->fx_done &&
+        run_fx_of(c->model, c->kmh, c->volts, run_setting, p) != 0)
       return 1;
     if (value_of(p, c->quantity, run_setting, &c->value[s], &c->time[s]) != 0)
       return 1;
@@ -923,8 +938,10 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
   memset(&t, 0, sizeof t);
   t.number = number;
   t.title = title;
-  if (nmodels > PAPER_MAX_ROWS || 2 * ns > PAPER_MAX_COLS)
+  if (nmodels > PAPER_MAX_ROWS || 2 * ns > PAPER_MAX_COLS) {
+    fprintf(stderr, "table %d: at most %d speeds\n", number, PAPER_MAX_COLS / 2);
     return 1;
+  }
   for (iv = 0; iv < a->n_volts && rc == 0; iv++) {
     const double volts = a->volts[iv];
     /* The published matrix belongs to the paper's four speeds at 2.25 V, in that order. */
