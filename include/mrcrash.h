@@ -498,7 +498,9 @@ typedef struct mrc_model_options {
   double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
 } mrc_model_options;
 
-/*! mrc_model_options_init() : the defaults above into *o. Errors: MRC_ERR_NULL, MRC_ERR_SIZE. */
+/*! mrc_model_options_init() : the defaults above into *o; size = sizeof *o as the caller compiled
+ *  it (a later, larger struct is cleared and its known fields filled). Errors: MRC_ERR_NULL,
+ *  MRC_ERR_SIZE (smaller than this first version). */
 MRC_API int mrc_model_options_init(mrc_model_options *o, size_t size);
 /*! mrc_model_name() : "1dof_base", ..., "2dof_extended_m2"; NULL if unknown. */
 MRC_API const char *mrc_model_name(int model);
@@ -511,8 +513,8 @@ MRC_API const char *mrc_model_name(int model);
  *  where the series node s (s1, s2) replaces the vehicle-side end of the structure it is in series
  *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
  *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
- *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size), MRC_ERR_VALUE (a bad option),
- *  MRC_ERR_NOMEM. *out is NULL on failure. */
+ *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size below the first version's),
+ *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. *out is NULL on failure. */
 MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
 
 /* Roles of a model's nodes and elements (pinned). */

@@ -9,6 +9,7 @@
  * makes mrc_model_role_id a pure function of (model, role). */
 #include "internal.h"
 
+#include <stddef.h>
 #include <string.h>
 
 static const char *const model_names[MRC_MODEL_COUNT] = {
@@ -43,14 +44,18 @@ static model_mra_place model_place(int model) {
   }
 }
 
+/* Options structs only grow (fields are appended): a caller compiled against a later header passes
+ * a larger size, whose fields beyond this version's are left to it. This version is the first. */
+#define MODEL_OPTIONS_V1_SIZE (offsetof(mrc_model_options, c4) + sizeof(double))
+
 int mrc_model_options_init(mrc_model_options *o, size_t size) {
   double x0 = 0.0;
   if (o == NULL)
     return MRC_ERR_NULL;
-  if (size != sizeof *o)
+  if (size < MODEL_OPTIONS_V1_SIZE)
     return MRC_ERR_SIZE;
-  memset(o, 0, sizeof *o);
-  o->size = sizeof *o;
+  memset(o, 0, size);
+  o->size = size;
   o->speed = 35.0 / 3.6;
   o->voltage = 2.25;
   o->mra_count = 2;
@@ -216,7 +221,7 @@ static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_
 }
 
 int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out) {
-  mrc_model_options defaults;
+  mrc_model_options opts;
   mrc_net *net = NULL;
   mrc_mra *dev = NULL;
   model_mra_place place;
@@ -226,12 +231,15 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
   *out = NULL;
   if (model < 0 || model >= MRC_MODEL_COUNT)
     return MRC_ERR_MODEL;
-  if (o == NULL) {
-    (void)mrc_model_options_init(&defaults, sizeof defaults);
-    o = &defaults;
-  } else if (o->size != sizeof *o) {
-    return MRC_ERR_SIZE;
+  /* The known prefix of the caller's options over the defaults. */
+  (void)mrc_model_options_init(&opts, sizeof opts);
+  if (o != NULL) {
+    if (o->size < MODEL_OPTIONS_V1_SIZE)
+      return MRC_ERR_SIZE;
+    memcpy(&opts, o, o->size < sizeof opts ? o->size : sizeof opts);
+    opts.size = sizeof opts;
   }
+  o = &opts;
   rc = model_check_options(o);
   if (rc != MRC_OK)
     return rc;

@@ -95,6 +95,22 @@ static void test_options_defaults(void **state) {
   (void)state;
   assert_status(mrc_model_options_init(NULL, sizeof o), MRC_ERR_NULL);
   assert_status(mrc_model_options_init(&o, sizeof o - 1), MRC_ERR_SIZE);
+  assert_status(mrc_model_options_init(&o, 0), MRC_ERR_SIZE);
+  /* A caller compiled against a later, larger struct: the tail is cleared, the rest filled. */
+  {
+    struct {
+      mrc_model_options o;
+      double later[4];
+    } big;
+    mrc_net *net = NULL;
+    memset(&big, 0xff, sizeof big);
+    assert_ok(mrc_model_options_init(&big.o, sizeof big));
+    assert_int_equal(big.o.size, sizeof big);
+    assert_close(big.later[3], 0.0, 0.0, 0.0);
+    assert_close(big.o.c4, 11196.0, 0.0, 0.0);
+    assert_ok(mrc_model_build(MRC_MODEL_2DOF_BASE, &big.o, NULL, &net));
+    mrc_net_free(net);
+  }
   assert_ok(mrc_model_options_init(&o, sizeof o));
   assert_int_equal(o.size, sizeof o);
   assert_close(o.speed, 35.0 / 3.6, 1e-15, 0.0);
@@ -144,7 +160,9 @@ static void test_build_validation(void **state) {
   expect_build_error(d, -1, MRC_ERR_MODEL);
   expect_build_error(d, MRC_MODEL_COUNT, MRC_ERR_MODEL);
   o = d;
-  o.size = sizeof o + 8;
+  o.size = sizeof o - 1;
+  expect_build_error(o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE);
+  o.size = 0;
   expect_build_error(o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE);
   for (m = 0; m < MRC_MODEL_COUNT; m++) {
     /* Every field is checked whichever model is built. */
