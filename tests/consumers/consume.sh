@@ -56,7 +56,7 @@ install)
   ls "$prefix"/lib*/libmrcrash.so.* "$prefix"/lib*/libmrcrash.a >/dev/null 2>&1 ||
     ls "$prefix"/lib/*/libmrcrash.so.* "$prefix"/lib/*/libmrcrash.a >/dev/null ||
     fail "shared or static library missing under $prefix"
-  find "$prefix" -name mrcrashConfigVersion.cmake | grep -q . || fail "CMake package missing"
+  [ -n "$(find "$prefix" -name mrcrashConfigVersion.cmake)" ] || fail "CMake package missing"
   pc_dir "$prefix" >/dev/null
   ;;
 
@@ -72,8 +72,11 @@ pkgconfig)
   libdir="$("$PKG_CONFIG" --variable=libdir mrcrash)"
   # the program must load the installed shared library: nothing else is on its search path
   export LD_LIBRARY_PATH="$libdir"
-  ldd ./consumer | grep -q "libmrcrash.so.[0-9]* => $libdir/" ||
-    fail "consumer does not load libmrcrash from $libdir"
+  # (outputs are captured before grep: grep -q may stop reading early, and under pipefail the
+  # writer's broken pipe would then fail the pipeline whatever grep found)
+  loaded="$(ldd ./consumer)"
+  grep -q "libmrcrash.so.[0-9]* => $libdir/" <<<"$loaded" ||
+    fail "consumer does not load libmrcrash from $libdir: $loaded"
   run_consumer ./consumer
   ;;
 
@@ -86,9 +89,9 @@ static)
   # shellcheck disable=SC2046
   "$CC" -std=c99 -Wall -Wextra -Wpedantic -Werror -static -o consumer consumer.c \
     $("$PKG_CONFIG" --static --cflags --libs mrcrash)
-  if readelf -d consumer 2>/dev/null | grep -q NEEDED; then
-    readelf -d consumer >&2
-    fail "the static consumer needs shared libraries"
+  dynamic="$(readelf -d consumer 2>&1)"
+  if grep -q NEEDED <<<"$dynamic"; then
+    fail "the static consumer needs shared libraries: $dynamic"
   fi
   run_consumer ./consumer
   ;;
