@@ -1,0 +1,15 @@
+# The README's first C program must stay true: this test cuts the ```c block out of README.md at
+# build time, compiles it against the built shared library and runs it.
+set(_mrc_readme_src "${CMAKE_CURRENT_BINARY_DIR}/readme_first.c")
+file(READ "${PROJECT_SOURCE_DIR}/README.md" _mrc_readme)
+string(REGEX MATCH "```c\n([^`]*)```" _m "${_mrc_readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no ```c block for the readme_program test")
+endif()
+file(WRITE "${_mrc_readme_src}" "${CMAKE_MATCH_1}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+add_executable(readme_first "${_mrc_readme_src}")
+target_link_libraries(readme_first PRIVATE mrcrash)
+target_compile_options(readme_first PRIVATE ${MRC_WARNINGS})
+add_test(NAME readme_program COMMAND readme_first)
+set_tests_properties(readme_program PROPERTIES PASS_REGULAR_EXPRESSION "^mrcrash [0-9]+\\.[0-9]+\\.[0-9]+: F = -?[0-9]+\\.[0-9] N")
