@@ -3,7 +3,9 @@
  * weighted product tables, and the printed and CSV layouts. Every peak comes from the library's
  * exact extrema on the integrator's dense output (mrc_result_peak); the one metric the library
  * does not offer, the paper's max of F*x with x a mass position, is located here on the same
- * dense output. Runs use Dormand-Prince at rtol 1e-9, atol 1e-12, far below the 4 digits compared. */
+ * dense output. Crash runs use the hysteresis-exact method (Dormand-Prince with the Bouc-Wen
+ * variable in closed form) at rtol 1e-9, atol 1e-12, far below the 4 digits compared; the F*x
+ * probe integrates the plain network with Dormand-Prince at the same tolerances. */
 #include "paper.h"
 
 #include <math.h>
@@ -143,7 +145,7 @@ void paper_setting_options(int setting, int model, double kmh, double volts, mrc
 
 static void sim_options(mrc_sim_options *so, double t_end, double sample_dt) {
   (void)mrc_sim_options_init(so, sizeof *so);
-  so->ode.method = MRC_METHOD_RK45;
+  so->ode.method = MRC_METHOD_RK45_HYST;
   so->ode.rtol = PAPER_RTOL;
   so->ode.atol = PAPER_ATOL;
   so->t_end = t_end;
