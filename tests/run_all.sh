@@ -20,6 +20,6 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 
 # shellcheck disable=SC2086
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release ${MRC_CMAKE_ARGS:-}
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DMRC_REQUIRE_TESTS=ON ${MRC_CMAKE_ARGS:-}
 cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)"
 ctest --test-dir "$build" --output-on-failure -j "$(nproc 2>/dev/null || echo 2)"
