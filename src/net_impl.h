@@ -13,6 +13,7 @@ enum { MRC__VOLT_CONST = 0, MRC__VOLT_SCHED = 1, MRC__VOLT_CTRL = 2 };
 typedef struct mrc__node {
   int kind;       /* mrc_node_kind */
   double m;       /* mass, kg (mass nodes) */
+  double inv_m;   /* 1/m (mass nodes), 0 otherwise */
   double x0, v0;  /* initial position / velocity (fixed nodes: their position) */
   size_t ix, iv;  /* state indices of x and v, MRC__NONE if not states */
   int ml;         /* index among massless nodes, -1 otherwise */

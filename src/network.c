@@ -74,6 +74,7 @@ static int add_node(mrc_net *net, int kind, double m, double x0, double v0, int 
   memset(nd, 0, sizeof *nd);
   nd->kind = kind;
   nd->m = m;
+  nd->inv_m = kind == MRC_NODE_MASS ? 1.0 / m : 0.0;
   nd->x0 = x0;
   nd->v0 = v0;
   if (id != NULL) *id = net->nn;
@@ -377,6 +378,7 @@ int mrc_net_set_mass(mrc_net *net, int node, double m) {
     return mrc__fail(net->err, MRC_ERR_NODE, "node %d is %s, not a mass", node, node_kind_name[net->nodes[node].kind]);
   if (!(mrc__finite(m) && m > 0.0)) return mrc__fail(net->err, MRC_ERR_MASS, "node %d: mass %g kg", node, m);
   net->nodes[node].m = m;
+  net->nodes[node].inv_m = 1.0 / m;
   return MRC_OK;
 }
 
@@ -618,11 +620,12 @@ static int cholesky_solve(double *C, double *r, int n) {
 int mrc__net_kinematics(mrc_net *net, const double *y) {
   const int nn = net->nn, ne = net->ne, nml = net->n_ml;
   int i;
-  double *x = net->wx, *v = net->wv;
+  double *x = net->wx, *v = net->wv, *fs = net->wfs;
   for (i = 0; i < nn; i++) {
     const mrc__node *nd = &net->nodes[i];
     x[i] = nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
     v[i] = nd->iv != MRC__NONE ? y[nd->iv] : 0.0;
+    fs[i] = 0.0;
   }
   for (i = 0; i < ne; i++) {
     const mrc__element *e = &net->els[i];
@@ -656,6 +659,14 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
     net->wd[i] = d;
     net->wf0[i] = f0;
     net->wc[i] = c;
+    if (nml == 0) {
+      /* every velocity is known: finish the element in the same pass */
+      const double dd = v[e->a] - v[e->b], f = f0 + c * dd;
+      net->wdd[i] = dd;
+      net->wf[i] = f;
+      fs[e->a] -= f;
+      fs[e->b] += f;
+    }
   }
   if (nml > 0) {
     /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
@@ -693,16 +704,15 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
       const int j = net->nodes[i].ml;
       if (j >= 0) v[i] = r[j];
     }
-  }
-  memset(net->wfs, 0, (size_t)nn * sizeof *net->wfs);
-  for (i = 0; i < ne; i++) {
-    const mrc__element *e = &net->els[i];
-    const double dd = v[e->a] - v[e->b];
-    const double f = net->wf0[i] + net->wc[i] * dd;
-    net->wdd[i] = dd;
-    net->wf[i] = f;
-    net->wfs[e->a] -= f;
-    net->wfs[e->b] += f;
+    for (i = 0; i < ne; i++) {
+      const mrc__element *e = &net->els[i];
+      const double dd = v[e->a] - v[e->b];
+      const double f = net->wf0[i] + net->wc[i] * dd;
+      net->wdd[i] = dd;
+      net->wf[i] = f;
+      fs[e->a] -= f;
+      fs[e->b] += f;
+    }
   }
   return MRC_OK;
 }
@@ -755,7 +765,7 @@ int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
     const mrc__node *nd = &net->nodes[i];
     if (nd->kind == MRC_NODE_MASS) {
       dydt[nd->ix] = net->wv[i];
-      dydt[nd->iv] = net->wfs[i] / nd->m;
+      dydt[nd->iv] = net->wfs[i] * nd->inv_m;
     } else if (nd->kind == MRC_NODE_MASSLESS) {
       dydt[nd->ix] = net->wv[i];
     }
@@ -793,7 +803,7 @@ int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, 
   for (i = 0; i < net->nn; i++) {
     if (x != NULL) x[i] = net->wx[i];
     if (v != NULL) v[i] = net->wv[i];
-    if (a != NULL) a[i] = net->nodes[i].kind == MRC_NODE_MASS ? net->wfs[i] / net->nodes[i].m : 0.0;
+    if (a != NULL) a[i] = net->wfs[i] * net->nodes[i].inv_m;
   }
   for (i = 0; i < net->ne; i++) {
     if (d != NULL) d[i] = net->wd[i];

@@ -27,6 +27,7 @@ struct mrc_result {
   double *node;   /* NODE_SERIES x nn x ns */
   double *elem;   /* ELEM_SERIES x ne x ns */
   double *peak_v, *peak_t; /* monitors */
+  int64_t peaks;           /* the kinds located (mrc_sim_options.peaks) */
   double *y_end;
   int64_t stats[MRC_STAT_COUNT];
 };
@@ -42,6 +43,7 @@ int mrc_sim_options_init(mrc_sim_options *o, size_t size) {
   }
   o->t_end = 1.0;
   o->sample_dt = 1e-3;
+  o->peaks = MRC_PEAKS_ALL;
   return MRC_OK;
 }
 
@@ -67,13 +69,22 @@ typedef struct run {
   int64_t stats[MRC_STAT_COUNT]; /* totals of integrator segments already ended by reversals */
 } run;
 
+/* The mrc_peak kind that monitor k locates. */
+static int monitor_kind(const mrc_net *net, size_t k) {
+  const size_t nodes = (size_t)MON_NODE * (size_t)net->nn;
+  return k < nodes ? MRC_PEAK_NODE_MAX_X + (int)(k % MON_NODE)
+                   : MRC_PEAK_ELEM_MAX_ABS_F + (int)((k - nodes) % MON_ELEM);
+}
+
+static int kind_wanted(int64_t peaks, int kind) { return (int)((peaks >> kind) & 1); }
+
 /* Monitor values from the network's work arrays, after mrc__net_kinematics at state y. */
 static void monitor_values(const mrc_net *net, const double *y, double *g) {
   int i;
   for (i = 0; i < net->nn; i++) {
     const mrc__node *nd = &net->nodes[i];
     g[MON_NODE * i + 0] = net->wx[i];
-    g[MON_NODE * i + 1] = nd->kind == MRC_NODE_MASS ? fabs(net->wfs[i] / nd->m) : 0.0;
+    g[MON_NODE * i + 1] = fabs(net->wfs[i] * nd->inv_m);
     g[MON_NODE * i + 2] = fabs(net->wv[i]);
   }
   for (i = 0; i < net->ne; i++) {
@@ -331,6 +342,7 @@ static void settle(run *R, size_t k, int at_end) {
 static void watch(run *R, double t) {
   size_t k;
   for (k = 0; k < R->nmon; k++) {
+    if (R->pending[k] < 0) continue;
     if (R->g[k] > R->best[k]) {
       R->best[k] = R->g[k];
       R->best_t[k] = t;
@@ -361,7 +373,7 @@ static int store_sample(run *R, mrc_result *res, size_t j, double t, const doubl
     const mrc__node *nd = &net->nodes[i];
     node_series(res, 0, i)[j] = net->wx[i];
     node_series(res, 1, i)[j] = net->wv[i];
-    node_series(res, 2, i)[j] = nd->kind == MRC_NODE_MASS ? net->wfs[i] / nd->m : 0.0;
+    node_series(res, 2, i)[j] = net->wfs[i] * nd->inv_m;
   }
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
@@ -542,6 +554,13 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
     if (kind == MRC_NODE_FIXED) R.pending[MON_NODE * i] = R.pending[MON_NODE * i + 2] = 0;
     if (kind != MRC_NODE_MASS) R.pending[MON_NODE * i + 1] = 0;
   }
+  for (k = 0; k < R.nmon; k++) {
+    /* kinds not asked for are neither watched nor refined (-1: never pending, never rising) */
+    if (!kind_wanted(o->peaks, monitor_kind(net, k))) {
+      R.pending[k] = -1;
+      R.best[k] = HUGE_VAL;
+    }
+  }
   if (ns > 0) {
     rc = store_sample(&R, res, 0, 0.0, R.y);
     if (rc != MRC_OK) goto done;
@@ -606,7 +625,8 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
     if (t1 >= o->t_end) break;
   }
   for (k = 0; k < R.nmon; k++)
-    if (R.pending[k]) settle(&R, k, 1);
+    if (R.pending[k] > 0) settle(&R, k, 1);
+  res->peaks = o->peaks;
   for (k = 0; k < R.nmon; k++) {
     res->peak_v[k] = R.best[k];
     res->peak_t[k] = R.best_t[k];
@@ -693,6 +713,7 @@ int mrc_result_peak(const mrc_result *r, int peak, int item, double *value, doub
   } else {
     return MRC_ERR_KEY;
   }
+  if (!kind_wanted(r->peaks, peak)) return MRC_ERR_STATE;
   if (value != NULL) *value = r->peak_v[k];
   if (time != NULL) *time = r->peak_t[k];
   return MRC_OK;

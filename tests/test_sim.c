@@ -635,6 +635,39 @@ static void test_run_errors(void **state) {
   }
 }
 
+/* Locating only some extrema gives the same values for those, refuses the others. */
+static void test_peak_selection(void **state) {
+  mrc_mra *d = device(2.25);
+  massbook b = {0, {0}, {0}};
+  int m, e;
+  mrc_net *net = one_dof_mra(0, d, &b, &m, &e);
+  mrc_sim_options o;
+  mrc_result *all, *two;
+  double v1, t1, v2, t2;
+  (void)state;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  assert_true(o.peaks == MRC_PEAKS_ALL);
+  o.ode.method = MRC_METHOD_RK45_HYST;
+  o.sample_dt = 0.0;
+  o.t_end = 0.3;
+  assert_ok(mrc_sim_run(net, &o, &all));
+  o.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+  assert_ok(mrc_sim_run(net, &o, &two));
+  assert_ok(mrc_result_peak(all, MRC_PEAK_NODE_MAX_X, m, &v1, &t1));
+  assert_ok(mrc_result_peak(two, MRC_PEAK_NODE_MAX_X, m, &v2, &t2));
+  assert_close(v2, v1, 0, 0);
+  assert_close(t2, t1, 0, 0);
+  assert_ok(mrc_result_peak(all, MRC_PEAK_NODE_MAX_ABS_A, m, &v1, &t1));
+  assert_ok(mrc_result_peak(two, MRC_PEAK_NODE_MAX_ABS_A, m, &v2, &t2));
+  assert_close(v2, v1, 0, 0);
+  assert_status(mrc_result_peak(two, MRC_PEAK_ELEM_MAX_ABS_F, e, &v2, &t2), MRC_ERR_STATE);
+  assert_status(mrc_result_peak(two, MRC_PEAK_NODE_MAX_ABS_V, m, &v2, &t2), MRC_ERR_STATE);
+  mrc_result_free(all);
+  mrc_result_free(two);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
 static void test_result_accessors(void **state) {
   const kv p = kv_paper();
   massbook b = {0, {0}, {0}};
@@ -689,7 +722,8 @@ int main(void) {
       cmocka_unit_test(test_two_dof_modal),      cmocka_unit_test(test_series_equivalence),
       cmocka_unit_test(test_mra_energy_balance), cmocka_unit_test(test_mra_element_matches_device),
       cmocka_unit_test(test_hysteresis_exact),   cmocka_unit_test(test_hysteresis_exact_limits),
-      cmocka_unit_test(test_run_errors),         cmocka_unit_test(test_result_accessors),
+      cmocka_unit_test(test_peak_selection),     cmocka_unit_test(test_run_errors),
+      cmocka_unit_test(test_result_accessors),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
