@@ -1,0 +1,267 @@
+"""Networks of lumped elements: nodes (fixed, mass, massless) joined by springs, dashpots and MRAs.
+
+``Network`` wraps one ``mrc_net`` handle. Nodes and elements get consecutive integer ids from 0 in
+order of creation, as in the C API; an element joins node ``a`` (vehicle side) to node ``b``
+(barrier side), its compression is d = x_a - x_b and its force is positive in compression. After
+``finalize()`` the topology is frozen; initial conditions, coefficients and voltages may still
+change. An MRA element's commanded voltage is a constant, a piecewise-linear schedule or a Python
+controller ``fn(t, x, v) -> volts`` called with every node's position and velocity; an exception
+raised by the controller stops the library call and is raised again as ``CallbackError`` chained
+to it. The network holds every controller it installed for as long as the handle lives.
+"""
+
+import collections
+import ctypes
+from ctypes import byref, c_int, c_size_t
+
+from . import _arrays
+from ._core import (CallbackGuard, ElementKind, Handle, NodeKind, RejectStep, StateVar, check,
+                    enum_value, lib)
+from ._lib import VOLTAGE_FN, NetPtr
+from .mra import MRA, param_key
+
+#: Every node's x, v, a and every element's d, ddot, f at one state (arrays, SI units).
+NetEval = collections.namedtuple("NetEval", "x v a d ddot f")
+
+
+def _controller_callback(fn, guard):
+    """A C voltage controller calling ``fn(t, x, v)``; exceptions are trapped by ``guard``."""
+    from_pointer = _arrays.from_pointer
+
+    def callback(t, n_nodes, x, v, volts, user):
+        try:
+            volts[0] = float(fn(t, from_pointer(x, n_nodes), from_pointer(v, n_nodes)))
+            return 0
+        except BaseException as exc:  # noqa: B902 - nothing may unwind through the C frames
+            return guard.trap(exc)
+
+    return VOLTAGE_FN(callback)
+
+
+class Network(Handle):
+    """A network under construction or finalised. Use ``run()`` to simulate it."""
+
+    _kind = "network"
+    _free_fn = "mrc_net_free"
+    _errmsg_fn = "mrc_net_errmsg"
+
+    def __init__(self, _ptr=None, _finalized=False):
+        if _ptr is None:
+            _ptr = NetPtr()
+            check(lib.mrc_net_create(byref(_ptr), None))
+        super().__init__(_ptr)
+        self._guard = CallbackGuard()
+        self._callbacks = []  # every controller handed to C, alive as long as the handle
+        self._finalized = _finalized
+
+    def _call(self, code):
+        """Status of a call that may have run Python controllers: their exception first."""
+        self._guard.raise_pending(code, self.errmsg if code < 0 else None)
+        return self._check(code)
+
+    # ---- building ------------------------------------------------------------------------------
+    def _added(self, code, ident):
+        self._check(code)
+        return ident.value
+
+    def add_fixed(self, x=0.0):
+        """A node at prescribed position x (m), e.g. the rigid barrier. Returns its id."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_fixed(self._h, x, byref(ident)), ident)
+
+    def add_mass(self, m, x0=0.0, v0=0.0):
+        """A node of mass m (kg, > 0) starting at x0 (m) with velocity v0 (m/s). Returns its id."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_mass(self._h, m, x0, v0, byref(ident)), ident)
+
+    def add_massless(self, x0=0.0):
+        """A massless node starting at x0 (m); its velocity follows from the force balance."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_massless(self._h, x0, byref(ident)), ident)
+
+    def add_spring(self, a, b, k, d0=0.0):
+        """Spring f = k*(d - d0) from node a to node b, k in N/m (>= 0). Returns its id."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_spring(self._h, a, b, k, d0, byref(ident)), ident)
+
+    def add_dashpot(self, a, b, c):
+        """Dashpot f = c*ddot from node a to node b, c in N s/m (>= 0). Returns its id."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_dashpot(self._h, a, b, c, byref(ident)), ident)
+
+    def add_mra(self, a, b, device=None, count=1):
+        """``count`` identical MRAs in parallel from node a to node b, each a copy of ``device``
+        (parameters, commanded voltage and state; an MRA, or None for a Table 2 device at 0 V).
+        The element's force and energy are totals over its devices. Returns its id."""
+        own = device is None
+        if own:
+            device = MRA()
+        elif not isinstance(device, MRA):
+            raise TypeError("device must be an MRA or None, not %s" % type(device).__name__)
+        try:
+            ident = c_int()
+            return self._added(lib.mrc_net_add_mra(self._h, a, b, device._h, count, byref(ident)),
+                               ident)
+        finally:
+            if own:
+                device.close()
+
+    def finalize(self):
+        """Validates the network and sizes its work arrays; the topology is frozen after it."""
+        self._check(lib.mrc_net_finalize(self._h))
+        self._finalized = True
+        return self
+
+    @property
+    def finalized(self):
+        """True once ``finalize()`` succeeded (models are built finalised)."""
+        return self._finalized
+
+    # ---- queries -------------------------------------------------------------------------------
+    def _int_query(self, fn, *args):
+        out = c_int()
+        self._check(fn(self._h, *args, byref(out)))
+        return out.value
+
+    @property
+    def node_count(self):
+        """Number of nodes."""
+        return self._int_query(lib.mrc_net_node_count)
+
+    @property
+    def element_count(self):
+        """Number of elements."""
+        return self._int_query(lib.mrc_net_element_count)
+
+    def node_kind(self, node):
+        """NodeKind of a node."""
+        return NodeKind(self._int_query(lib.mrc_net_node_kind, node))
+
+    def element_kind(self, elem):
+        """ElementKind of an element."""
+        return ElementKind(self._int_query(lib.mrc_net_element_kind, elem))
+
+    def element_nodes(self, elem):
+        """(a, b): the element's vehicle-side and barrier-side nodes."""
+        a, b = c_int(), c_int()
+        self._check(lib.mrc_net_element_nodes(self._h, elem, byref(a), byref(b)))
+        return a.value, b.value
+
+    def mra_count(self, elem):
+        """Number of devices of an MRA element."""
+        return self._int_query(lib.mrc_net_mra_count, elem)
+
+    # ---- changing values (before and after finalisation) --------------------------------------
+    def set_initial(self, node, x0, v0=0.0):
+        """Initial x0 (m) and v0 (m/s) of a mass node, or x0 of another node (v0 must be 0)."""
+        self._check(lib.mrc_net_set_initial(self._h, node, x0, v0))
+
+    def set_mass(self, node, m):
+        """Mass (kg, > 0) of a mass node."""
+        self._check(lib.mrc_net_set_mass(self._h, node, m))
+
+    def set_coef(self, elem, value):
+        """k of a spring (N/m) or c of a dashpot (N s/m), >= 0."""
+        self._check(lib.mrc_net_set_coef(self._h, elem, value))
+
+    def set_mra_param(self, elem, param, value):
+        """A parameter (name or key) of every device of an MRA element."""
+        self._check(lib.mrc_net_set_mra_param(self._h, elem, param_key(param), value))
+
+    def get_mra_param(self, elem, param):
+        """A parameter (name or key) of an MRA element's devices."""
+        value = ctypes.c_double()
+        self._check(lib.mrc_net_get_mra_param(self._h, elem, param_key(param), byref(value)))
+        return value.value
+
+    def set_mra_state(self, elem, state):
+        """Initial (y, z, u) of an MRA element's devices."""
+        keep, ptr, _ = _arrays.doubles(state, "state (y, z, u)", 3)
+        self._check(lib.mrc_net_set_mra_state(self._h, elem, ptr))
+
+    # ---- voltage -------------------------------------------------------------------------------
+    def set_voltage(self, elem, volts):
+        """Constant commanded voltage (V, >= 0) of an MRA element."""
+        self._check(lib.mrc_net_set_voltage(self._h, elem, volts))
+
+    def set_voltage_schedule(self, elem, t, v):
+        """Commanded voltage piecewise linear through (t[i], v[i]) (s, V), held constant outside."""
+        tk, tp, n = _arrays.doubles(t, "t")
+        vk, vp, _ = _arrays.doubles(v, "v", n)
+        self._check(lib.mrc_net_set_voltage_schedule(self._h, elem, tp, vp, n))
+
+    def set_voltage_controller(self, elem, fn):
+        """Commanded voltage from a controller ``fn(t, x, v) -> volts``.
+
+        ``x`` and ``v`` are copies of every node's position (m) and velocity (m/s) in id order.
+        The return value must be finite and >= 0. Raise ``RejectStep`` to have an adaptive method
+        retry a smaller step; any other exception stops the run and is re-raised, chained, as
+        ``CallbackError``.
+        """
+        if not callable(fn):
+            raise TypeError("the controller must be callable, not %s" % type(fn).__name__)
+        callback = _controller_callback(fn, self._guard)
+        self._check(lib.mrc_net_set_voltage_controller(self._h, elem, callback, None))
+        self._callbacks.append(callback)
+
+    # ---- the flat state and the right-hand side -------------------------------------------------
+    @property
+    def state_size(self):
+        """Length of the flat state vector (finalised network)."""
+        n = c_size_t()
+        self._check(lib.mrc_net_state_size(self._h, byref(n)))
+        return n.value
+
+    def state_index(self, var, item):
+        """Position of a variable (StateVar or its name) of a node or element in the state."""
+        index = c_size_t()
+        var = enum_value(StateVar, var, "state variable")
+        self._check(lib.mrc_net_state_index(self._h, var, item, byref(index)))
+        return index.value
+
+    def initial_state(self):
+        """The initial flat state (array)."""
+        n = self.state_size
+        out, ptr = _arrays.new(n)
+        self._check(lib.mrc_net_initial_state(self._h, ptr, n))
+        return out
+
+    def rhs(self, t, y):
+        """dy/dt of the finalised network at time t (s) and flat state y (array).
+
+        A controller's rejection (> 0) raises RejectStep, so this can be called from the
+        right-hand side of an ``Ode`` and keeps its meaning there.
+        """
+        n = self.state_size
+        keep, yp, _ = _arrays.doubles(y, "y", n)
+        out, op = _arrays.new(n)
+        self._guard.error = None
+        code = lib.mrc_net_rhs(self._h, t, yp, op)
+        self._call(code)
+        if code > 0:
+            raise RejectStep(code)
+        return out
+
+    def eval(self, t, y):
+        """Every node's x, v, a and every element's d, ddot, f at state y, as a NetEval."""
+        n = self.state_size
+        keep, yp, _ = _arrays.doubles(y, "y", n)
+        nodes, elems = self.node_count, self.element_count
+        outs = [_arrays.new(nodes) for _ in range(3)] + [_arrays.new(elems) for _ in range(3)]
+        self._guard.error = None
+        code = lib.mrc_net_eval(self._h, t, yp, *[p for _, p in outs])
+        self._call(code)
+        if code > 0:
+            raise RejectStep(code)
+        return NetEval(*[a for a, _ in outs])
+
+    def run(self, **options):
+        """Simulates the network; see ``mrcrash.run`` for the options. Returns a Result."""
+        from .sim import run
+        return run(self, **options)
+
+    def __repr__(self):
+        if self.closed:
+            return "<Network (closed)>"
+        return "<Network %d nodes, %d elements%s>" % (
+            self.node_count, self.element_count, ", finalised" if self._finalized else "")

@@ -1,0 +1,189 @@
+"""The library's generic ODE integrators (RK4, Dormand-Prince RK45) over any right-hand side.
+
+``Ode(rhs, y0, t0=0.0, method="rk45", rtol=..., atol=...)`` wraps one ``mrc_ode`` handle. The
+right-hand side is either a Python callable ``rhs(t, y) -> dydt`` (``y`` a fresh array copy,
+``dydt`` any sequence of the same length) or a finalised ``Network``, whose C right-hand side is
+then called directly without passing through Python. Raising ``RejectStep`` in the callable rejects
+the step (adaptive methods retry smaller); any other exception stops the integration and is raised
+again as ``CallbackError`` chained to it. The callable's C wrapper lives as long as the Ode.
+"""
+
+import ctypes
+from ctypes import byref, c_double, c_int64, sizeof
+
+from . import _arrays
+from ._core import CallbackGuard, Handle, Method, Stat, check, enum_value, lib
+from ._lib import RHS_FN, OdeOptions, OdePtr
+from .network import Network
+
+
+def ode_options(method=None, rtol=None, atol=None, h=None, hmin=None, hmax=None, max_steps=None):
+    """A filled ``mrc_ode_options`` struct: library defaults, overridden by non-None arguments."""
+    o = OdeOptions()
+    check(lib.mrc_ode_options_init(byref(o), sizeof(o)))
+    if method is not None:
+        o.method = enum_value(Method, method, "integration method")
+    for name, value in (("rtol", rtol), ("atol", atol), ("h", h), ("hmin", hmin), ("hmax", hmax),
+                        ("max_steps", max_steps)):
+        if value is not None:
+            setattr(o, name, value)
+    return o
+
+
+def _python_rhs(fn, n, guard):
+    from_pointer = _arrays.from_pointer
+    np = _arrays.np
+
+    def callback(t, y, dydt, user):
+        try:
+            out = fn(t, from_pointer(y, n))
+            if np is not None:
+                out = np.asarray(out, dtype=np.float64)
+                if out.shape != (n,):
+                    raise ValueError("the right-hand side returned shape %r, expected (%d,)"
+                                     % (out.shape, n))
+                ctypes.memmove(dydt, out.ctypes.data, 8 * n)
+            else:
+                values = [float(v) for v in out]
+                if len(values) != n:
+                    raise ValueError("the right-hand side returned %d values, expected %d"
+                                     % (len(values), n))
+                for i in range(n):
+                    dydt[i] = values[i]
+            return 0
+        except BaseException as exc:  # noqa: B902 - nothing may unwind through the C frames
+            return guard.trap(exc)
+
+    return RHS_FN(callback)
+
+
+class Ode(Handle):
+    """An integrator of y' = rhs(t, y) for n = len(y0) components."""
+
+    _kind = "ODE integrator"
+    _free_fn = "mrc_ode_free"
+    _errmsg_fn = "mrc_ode_errmsg"
+
+    def __init__(self, rhs, y0, t0=0.0, *, method=None, rtol=None, atol=None, h=None, hmin=None,
+                 hmax=None, max_steps=None):
+        keep, y0p, n = _arrays.doubles(y0, "y0")
+        if n < 1:
+            raise ValueError("y0 must have at least one component")
+        o = ode_options(method, rtol, atol, h, hmin, hmax, max_steps)
+        ptr = OdePtr()
+        code = lib.mrc_ode_create(byref(ptr), n, byref(o), None)
+        if code < 0:
+            check(code)
+        super().__init__(ptr)
+        self._n = n
+        self._method = Method(o.method) if o.method in Method._value2member_map_ else o.method
+        if isinstance(rhs, Network):
+            if rhs.state_size != n:
+                self.close()
+                raise ValueError("y0 has %d values, the network's state has %d" % (n, rhs.state_size))
+            self._guard = rhs._guard
+            self._callback = RHS_FN(("mrc_net_rhs_callback", lib))
+            self._user = ctypes.cast(rhs._h, ctypes.c_void_p)
+            self._owner = rhs  # the network must outlive the integrator's use of it
+        elif callable(rhs):
+            self._guard = CallbackGuard()
+            self._callback = _python_rhs(rhs, n, self._guard)
+            self._user = None
+            self._owner = None
+        else:
+            self.close()
+            raise TypeError("rhs must be callable or a Network, not %s" % type(rhs).__name__)
+        self.reinit(t0, y0)
+
+    @property
+    def _hr(self):
+        """The handle, for calls that may evaluate the right-hand side: a network used as the
+        right-hand side must still be open, or C would read freed memory."""
+        if self._owner is not None:
+            self._owner._h
+        return self._h
+
+    def _call(self, code):
+        self._guard.raise_pending(code, self.errmsg if code < 0 else None)
+        return self._check(code)
+
+    @property
+    def n(self):
+        """Number of components."""
+        return self._n
+
+    @property
+    def method(self):
+        """The integration method (Method)."""
+        return self._method
+
+    def reinit(self, t0, y0):
+        """Restarts at (t0, y0) with the same right-hand side; statistics are zeroed."""
+        keep, y0p, _ = _arrays.doubles(y0, "y0", self._n)
+        self._guard.error = None
+        self._call(lib.mrc_ode_init(self._hr, self._callback, self._user, t0, y0p))
+
+    def step(self, t_stop):
+        """Takes one accepted step, never beyond t_stop; returns the new time (s)."""
+        self._guard.error = None
+        self._call(lib.mrc_ode_step(self._hr, t_stop))
+        return self.t
+
+    def evolve(self, t_out):
+        """Steps until the time is t_out exactly; returns y(t_out)."""
+        out, ptr = _arrays.new(self._n)
+        self._guard.error = None
+        self._call(lib.mrc_ode_evolve(self._hr, t_out, ptr))
+        return out
+
+    def solve(self, times):
+        """y at each of the given increasing times: a 2-D array (numpy) or a list of arrays."""
+        states = [self.evolve(t) for t in times]
+        np = _arrays.np
+        if np is not None:
+            return np.array(states).reshape(len(states), self._n)
+        return states
+
+    def dense(self, t):
+        """y(t) from the continuous extension of the last accepted step (t in [t_prev, t])."""
+        out, ptr = _arrays.new(self._n)
+        self._check(lib.mrc_ode_dense(self._h, t, ptr))
+        return out
+
+    @property
+    def t(self):
+        """Current time (s)."""
+        t = c_double()
+        self._check(lib.mrc_ode_time(self._h, byref(t)))
+        return t.value
+
+    @property
+    def y(self):
+        """Current state (array)."""
+        out, ptr = _arrays.new(self._n)
+        self._check(lib.mrc_ode_state(self._h, ptr))
+        return out
+
+    @property
+    def last_step(self):
+        """(t_prev, t, h_next) of the last accepted step."""
+        a, b, h = c_double(), c_double(), c_double()
+        self._check(lib.mrc_ode_last_step(self._h, byref(a), byref(b), byref(h)))
+        return a.value, b.value, h.value
+
+    def stat(self, key):
+        """One statistic (Stat member, name or key)."""
+        value = c_int64()
+        self._check(lib.mrc_ode_stat(self._h, enum_value(Stat, key, "statistic"), byref(value)))
+        return value.value
+
+    @property
+    def stats(self):
+        """Statistics {"steps", "accepted", "rejected", "rhs_calls"}."""
+        return {s.name.lower(): self.stat(s) for s in Stat}
+
+    def __repr__(self):
+        if self.closed:
+            return "<Ode (closed)>"
+        return "<Ode n=%d %s t=%g>" % (self._n, getattr(self._method, "name", self._method), self.t)
+

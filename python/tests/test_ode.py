@@ -1,0 +1,193 @@
+"""The generic integrators from Python: accuracy against closed forms, the fourth order of RK4,
+dense output, statistics, a network's C right-hand side, and the callback contract (exceptions
+chained, RejectStep, a wrong-sized answer, non-finite values), with every refusal's status."""
+
+import math
+import unittest
+
+import mrcrash
+from mrcrash import MrcrashError, Ode, Status
+
+from support import Case
+from test_network import one_dof
+
+
+def oscillator(t, y):
+    return [y[1], -y[0]]
+
+
+class Accuracy(Case):
+    def test_decay(self):
+        with Ode(lambda t, y: [-y[0]], [1.0], rtol=1e-10, atol=1e-14) as ode:
+            self.assertEqual(ode.n, 1)
+            self.assertEqual(ode.method, mrcrash.Method.RK45)
+            for t in (0.5, 1.0, 3.0):
+                self.assertClose(ode.evolve(t)[0], math.exp(-t), 1e-9)
+                self.assertEqual(ode.t, t)
+            self.assertClose(ode.y[0], math.exp(-3.0), 1e-9)
+
+    def test_rk4_is_fourth_order(self):
+        errors = []
+        for h in (0.1, 0.05, 0.025):
+            with Ode(oscillator, [0.0, 1.0], method="rk4", h=h) as ode:
+                y = ode.evolve(2.0)
+                errors.append(math.hypot(y[0] - math.sin(2.0), y[1] - math.cos(2.0)))
+                self.assertEqual(ode.stats["rhs_calls"], 4 * round(2.0 / h))
+        for coarse, fine in zip(errors, errors[1:]):
+            self.assertClose(coarse / fine, 16.0, 0.1)
+
+    def test_dense_output_and_steps(self):
+        with Ode(oscillator, [0.0, 1.0], rtol=1e-9, atol=1e-12) as ode:
+            with self.assertRaises(MrcrashError) as ctx:
+                ode.dense(0.0)
+            self.assertStatus(ctx, Status.ERR_STATE)
+            t = ode.step(10.0)
+            t_prev, t_now, h_next = ode.last_step
+            self.assertEqual((t_prev, t_now), (0.0, t))
+            self.assertGreater(h_next, 0.0)
+            while ode.t < 1.0:
+                ode.step(10.0)
+            t_prev, t_now, _ = ode.last_step
+            for s in (0.0, 0.3, 0.7, 1.0):
+                tm = t_prev + s * (t_now - t_prev)
+                self.assertAllClose(ode.dense(tm), (math.sin(tm), math.cos(tm)), 0, 1e-7)
+            with self.assertRaises(MrcrashError) as ctx:
+                ode.dense(t_now + 1.0)
+            self.assertStatus(ctx, Status.ERR_RANGE)
+            stats = ode.stats
+            self.assertEqual(stats["steps"], stats["accepted"] + stats["rejected"])
+            self.assertEqual(ode.stat("accepted"), stats["accepted"])
+
+    def test_step_stops_at_t_stop(self):
+        with Ode(oscillator, [0.0, 1.0]) as ode:
+            while ode.t < 0.25:
+                ode.step(0.25)
+            self.assertEqual(ode.t, 0.25)
+
+    def test_solve_and_reinit(self):
+        with Ode(oscillator, [0.0, 1.0], rtol=1e-10, atol=1e-13) as ode:
+            times = [0.5, 1.0, 1.5]
+            ys = ode.solve(times)
+            self.assertEqual(len(ys), 3)
+            for t, y in zip(times, ys):
+                self.assertAllClose(y, (math.sin(t), math.cos(t)), 0, 1e-8)
+            ode.reinit(1.0, [1.0, 0.0])
+            self.assertEqual(ode.t, 1.0)
+            self.assertEqual(ode.stats["steps"], 0)
+            y = ode.evolve(1.0 + math.pi / 2)
+            self.assertAllClose(y, (0.0, -1.0), 0, 1e-8)
+            with self.assertRaises(ValueError):
+                ode.reinit(0.0, [1.0])
+
+    def test_network_as_right_hand_side(self):
+        net, barrier, mass, spring, dashpot = one_dof()
+        with net:
+            with net.run(t_end=0.1, sample_dt=0.0, rtol=1e-10, atol=1e-12) as res:
+                want = res.final_state()
+            with Ode(net, net.initial_state(), rtol=1e-10, atol=1e-12) as ode:
+                got = ode.evolve(0.1)
+                self.assertAllClose(got, want, 1e-8, 1e-10)
+            with self.assertRaises(ValueError):
+                Ode(net, [0.0, 1.0])
+            ode = Ode(net, net.initial_state())
+        with self.assertRaises(mrcrash.ClosedError):
+            ode.evolve(0.1)  # the network is closed: never call into freed memory
+        ode.close()
+
+    def test_network_rhs_inside_a_python_rhs(self):
+        net, barrier, mass, spring, dashpot = one_dof()
+        with net, net.run(t_end=0.05, sample_dt=0.0, rtol=1e-10, atol=1e-12) as res:
+            with Ode(net.rhs, net.initial_state(), rtol=1e-10, atol=1e-12) as ode:
+                self.assertAllClose(ode.evolve(0.05), res.final_state(), 1e-8, 1e-10)
+
+
+class Callbacks(Case):
+    def test_exception_is_chained(self):
+        def rhs(t, y):
+            if t > 0.5:
+                raise KeyError("no such thing")
+            return [-y[0]]
+
+        with Ode(rhs, [1.0]) as ode:
+            with self.assertRaises(mrcrash.CallbackError) as ctx:
+                ode.evolve(1.0)
+            self.assertEqual(ctx.exception.code, Status.ERR_CALLBACK)
+            self.assertIsInstance(ctx.exception.__cause__, KeyError)
+            self.assertLess(ode.t, 1.0)  # stays at the last accepted step
+            self.assertGreaterEqual(ode.t, 0.0)
+
+    def test_reject_step(self):
+        seen = []
+
+        def rhs(t, y):
+            if t > 0.2 and len(seen) < 2:
+                seen.append(t)
+                raise mrcrash.RejectStep()
+            return [-y[0]]
+
+        with Ode(rhs, [1.0], rtol=1e-10, atol=1e-14) as ode:
+            self.assertClose(ode.evolve(1.0)[0], math.exp(-1.0), 1e-9)
+            self.assertGreaterEqual(ode.stats["rejected"], 2)
+        # a fixed-step method cannot retry: it fails, and no Python error is pending
+        with Ode(lambda t, y: (_ for _ in ()).throw(mrcrash.RejectStep(3)), [1.0], method="rk4",
+                 h=0.1) as ode:
+            with self.assertRaises(MrcrashError) as ctx:
+                ode.evolve(1.0)
+            self.assertNotIsInstance(ctx.exception, mrcrash.CallbackError)
+            self.assertStatus(ctx, Status.ERR_CALLBACK)
+        with self.assertRaises(ValueError):
+            mrcrash.RejectStep(0)
+
+    def test_wrong_size_answer(self):
+        with Ode(lambda t, y: [1.0, 2.0, 3.0], [1.0, 2.0]) as ode:
+            with self.assertRaises(mrcrash.CallbackError) as ctx:
+                ode.evolve(1.0)
+            self.assertIsInstance(ctx.exception.__cause__, ValueError)
+
+    def test_non_finite_state(self):
+        with Ode(lambda t, y: [math.nan], [1.0], method="rk4", h=0.1) as ode:
+            with self.assertRaises(MrcrashError) as ctx:
+                ode.evolve(1.0)
+            self.assertStatus(ctx, Status.ERR_NONFINITE)
+            self.assertIn(ctx.exception.message, ode.errmsg)
+
+    def test_keyboard_interrupt_passes_through(self):
+        def rhs(t, y):
+            raise KeyboardInterrupt
+
+        with Ode(rhs, [1.0]) as ode:
+            with self.assertRaises(KeyboardInterrupt):
+                ode.evolve(1.0)
+
+
+class Refusals(Case):
+    def test_options(self):
+        for kw, status in (({"method": "rk4"}, Status.ERR_VALUE),
+                           ({"method": 99}, Status.ERR_METHOD),
+                           ({"rtol": -1.0}, Status.ERR_VALUE),
+                           ({"atol": math.nan}, Status.ERR_VALUE)):
+            with self.assertRaises(MrcrashError) as ctx:
+                Ode(oscillator, [0.0, 1.0], **kw)
+            self.assertStatus(ctx, status)
+        with self.assertRaises(ValueError):
+            Ode(oscillator, [])
+        with self.assertRaises(TypeError):
+            Ode("not callable", [1.0])
+
+    def test_max_steps(self):
+        with Ode(oscillator, [0.0, 1.0], method="rk4", h=0.01, max_steps=10) as ode:
+            with self.assertRaises(MrcrashError) as ctx:
+                ode.evolve(1.0)
+            self.assertStatus(ctx, Status.ERR_MAX_STEPS)
+
+    def test_use_after_close(self):
+        ode = Ode(oscillator, [0.0, 1.0])
+        ode.close()
+        for use in (lambda: ode.evolve(1.0), lambda: ode.t, lambda: ode.step(1.0),
+                    lambda: ode.stats):
+            with self.assertRaises(mrcrash.ClosedError):
+                use()
+
+
+if __name__ == "__main__":
+    unittest.main()
