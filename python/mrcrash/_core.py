@@ -107,7 +107,9 @@ class CallbackGuard:
             return exc.code
         if self.error is None:
             self.error = exc
-        return -1
+        # MRC_ERR_CALLBACK rather than a bare -1, which would read as MRC_ERR_NULL wherever the
+        # library hands a callback's code back unchanged (mrc_net_rhs does).
+        return int(Status.ERR_CALLBACK)
 
     def raise_pending(self, code, message):
         """After a call returned ``code``: raises the stored exception chained, if there is one."""
@@ -117,7 +119,7 @@ class CallbackGuard:
         if not isinstance(exc, Exception):
             # KeyboardInterrupt, SystemExit: the user's intent wins over a library error.
             raise exc
-        raise CallbackError(code if code < 0 else Status.ERR_CALLBACK, message) from exc
+        raise CallbackError(Status.ERR_CALLBACK, message) from exc
 
 
 class Handle:
@@ -186,6 +188,7 @@ class Method(enum.IntEnum):
     """Integration methods (mrc_method)."""
     RK4 = 1
     RK45 = 2
+    RK45_HYST = 3  # crash runs only: Bouc-Wen z in closed form along the stroke (n = 2)
 
 
 class Interp(enum.IntEnum):

@@ -140,6 +140,7 @@ PROTOTYPES = {
     "mrc_mra_time": (_i, [MraPtr, _pd]),
     "mrc_mra_energy": (_i, [MraPtr, _pd]),
     "mrc_mra_get_stroke": (_i, [MraPtr, _pd, _pd]),
+    "mrc_mra_stat": (_i, [MraPtr, _i, _p64]),
     # networks
     "mrc_net_create": (_i, [POINTER(NetPtr), _alloc]),
     "mrc_net_free": (None, [NetPtr]),

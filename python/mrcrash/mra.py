@@ -9,10 +9,10 @@ co-simulation, where the device keeps its own time and state and ``advance`` mov
 step, integrating the stiff Bouc-Wen law inside with error control.
 """
 
-from ctypes import byref, c_double
+from ctypes import byref, c_double, c_int64
 
 from . import _arrays
-from ._core import Handle, Interp, check, enum_value, lib, text
+from ._core import Handle, Interp, Stat, check, enum_value, lib, text
 from ._lib import MraPtr
 
 
@@ -225,6 +225,17 @@ class MRA(Handle):
         e = c_double()
         self._check(lib.mrc_mra_energy(self._h, byref(e)))
         return e.value
+
+    def stat(self, key):
+        """A counter of the integrator inside ``advance`` since creation (Stat, name or key)."""
+        value = c_int64()
+        self._check(lib.mrc_mra_stat(self._h, enum_value(Stat, key, "statistic"), byref(value)))
+        return value.value
+
+    @property
+    def stats(self):
+        """Counters {"steps", "accepted", "rejected", "rhs_calls"} of ``advance``'s integrator."""
+        return {s.name.lower(): self.stat(s) for s in Stat}
 
     def drive(self, t, d, ddot):
         """Co-simulates a prescribed stroke history; returns the force (N) at every sample.
