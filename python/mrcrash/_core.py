@@ -137,7 +137,7 @@ class Handle:
     @property
     def closed(self):
         """True once the handle has been released."""
-        return not self._ptr
+        return not getattr(self, "_ptr", None)
 
     @property
     def _h(self):
@@ -148,7 +148,8 @@ class Handle:
 
     def close(self):
         """Releases the C handle now. Further use raises ClosedError; closing twice is harmless."""
-        ptr, self._ptr = self._ptr, None
+        ptr = getattr(self, "_ptr", None)  # None too when __init__ failed before owning one
+        self._ptr = None
         if ptr:
             self._free(ptr)
 

@@ -12,7 +12,7 @@ import collections
 from ctypes import byref, c_double, c_int, c_int64, c_size_t, sizeof
 
 from . import _arrays
-from ._core import Handle, Method, MrcrashError, Peak, Series, Stat, check, enum_value, lib
+from ._core import Handle, Method, Peak, Series, Stat, check, enum_value, lib
 from ._lib import ResultPtr, SimOptions
 
 #: An extremum and the time (s) it happens.
@@ -205,5 +205,3 @@ class Result(Handle):
         return "<Result %d samples, %d nodes, %d elements>" % (
             self.sample_count, self.node_count, self.element_count)
 
-
-__all__ = ["run", "Result", "PeakValue", "sim_options", "MrcrashError"]
