@@ -357,40 +357,47 @@ typedef struct mrc_ode_options {
   double h;          /* RK4: the fixed step (required, > 0); adaptive: first step (0 = automatic) */
   double hmin;       /* smallest allowed step, default 0 (= 1e-14 relative to t) */
   double hmax;       /* largest allowed step, default 0 (= unlimited) */
-  int64_t max_steps; /* per mrc_ode_evolve call and per run, default 10,000,000 */
+  int64_t max_steps; /* step attempts per run (counted from mrc_ode_init), default 10,000,000 */
 } mrc_ode_options;
 
 /*! mrc_ode_options_init() : defaults into *o; size = sizeof *o as the caller compiled it. */
 MRC_API int mrc_ode_options_init(mrc_ode_options *o, size_t size);
 
 typedef struct mrc_ode mrc_ode;
-/*! mrc_ode_create() : integrator for n >= 1 components. Errors: MRC_ERR_NULL, MRC_ERR_SIZE,
- *  MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance or step), MRC_ERR_NOMEM. */
+/*! mrc_ode_create() : integrator for n >= 1 components; opt NULL = the defaults. Errors:
+ *  MRC_ERR_NULL, MRC_ERR_ARG (n = 0), MRC_ERR_SIZE, MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance
+ *  or step), MRC_ERR_NOMEM. */
 MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc);
 MRC_API void mrc_ode_free(mrc_ode *ode);
 MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
-/*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. */
+/*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. Evaluates
+ *  f(t0, y0) (one RHS call) and, for RK45 with h = 0, one more for the starting step.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_VALUE (t0 or y0 not finite), MRC_ERR_CALLBACK, MRC_ERR_NONFINITE. */
 MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
-/*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time). On failure the
- *  time and state stay at the last accepted step: the time at which the failure happened.
- *  Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW, MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK. */
+/*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time; +inf = no
+ *  limit). On failure the time, state and dense output stay at the last accepted step: the time at
+ *  which the failure happened. Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW,
+ *  MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK, MRC_ERR_ARG (t_stop), MRC_ERR_STATE (not initialised). */
 MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
-/*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out). */
+/*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out).
+ *  Errors: those of mrc_ode_step; MRC_ERR_ARG (t_out not finite or before the current time). */
 MRC_API int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y);
 /*! mrc_ode_dense() : y(t) from the continuous extension of the last accepted step,
- *  t in [t_prev, t]. Errors: MRC_ERR_STATE (no step yet), MRC_ERR_RANGE. */
+ *  t in [t_prev, t] (a few ulps outside are clamped). Errors: MRC_ERR_STATE (no step yet),
+ *  MRC_ERR_RANGE. */
 MRC_API int mrc_ode_dense(const mrc_ode *ode, double t, double *y);
 /*! mrc_ode_time(), mrc_ode_state() : current time and state (n values). */
 MRC_API int mrc_ode_time(const mrc_ode *ode, double *t);
 MRC_API int mrc_ode_state(const mrc_ode *ode, double *y);
-/*! mrc_ode_last_step() : bounds of the last accepted step [t_prev, t] and the next step size. */
+/*! mrc_ode_last_step() : bounds of the last accepted step [t_prev, t] and the next step size
+ *  (t_prev = t before the first step); each output may be NULL. */
 MRC_API int mrc_ode_last_step(const mrc_ode *ode, double *t_prev, double *t, double *h_next);
 
 /* Statistics keys (pinned). */
 typedef enum mrc_stat {
   MRC_STAT_STEPS = 0,     /* steps attempted */
   MRC_STAT_ACCEPTED = 1,  /* steps accepted */
-  MRC_STAT_REJECTED = 2,  /* steps rejected (error test or callback > 0) */
+  MRC_STAT_REJECTED = 2,  /* steps not accepted (error test, callback > 0, non-finite, failure) */
   MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations */
   MRC_STAT_COUNT = 4
 } mrc_stat;
@@ -491,11 +498,21 @@ typedef struct mrc_model_options {
   double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
 } mrc_model_options;
 
+/*! mrc_model_options_init() : the defaults above into *o. Errors: MRC_ERR_NULL, MRC_ERR_SIZE. */
 MRC_API int mrc_model_options_init(mrc_model_options *o, size_t size);
 /*! mrc_model_name() : "1dof_base", ..., "2dof_extended_m2"; NULL if unknown. */
 MRC_API const char *mrc_model_name(int model);
-/*! mrc_model_build() : a new finalised network of the model. Errors: MRC_ERR_MODEL, MRC_ERR_SIZE,
- *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. */
+/*! mrc_model_build() : a new finalised network of the model (o = NULL: the defaults). Every node
+ *  starts at x = 0, every mass with v = speed toward the barrier; the MRA element holds mra_count
+ *  devices with the parameters of o->mra (or Table 2), x0 = o->x0, commanded voltage o->voltage and
+ *  state (y, z, u) = (0, 0, u0). Ids in creation order (what mrc_model_role_id returns):
+ *    1-DoF nodes   0 barrier, 1 M, 2 s (extended);        elements 0 k2, 1 c2, 2 MRA;
+ *    2-DoF nodes   0 barrier, 1 M1, 2 M2, 3 s1 or s2;     elements 0 k3, 1 c3, 2 k4, 3 c4, 4 MRA;
+ *  where the series node s (s1, s2) replaces the vehicle-side end of the structure it is in series
+ *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
+ *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
+ *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size), MRC_ERR_VALUE (a bad option),
+ *  MRC_ERR_NOMEM. *out is NULL on failure. */
 MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
 
 /* Roles of a model's nodes and elements (pinned). */
@@ -506,7 +523,9 @@ typedef enum mrc_model_role {
   MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
   MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
 } mrc_model_role;
-/*! mrc_model_role_id() : the node or element id that plays a role in a model. */
+/*! mrc_model_role_id() : the node or element id that plays a role in a model (see
+ *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the
+ *  model does not have). */
 MRC_API int mrc_model_role_id(int model, int role, int *id);
 
 /* ------------------------------------------------------------------------------------------------
