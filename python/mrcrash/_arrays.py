@@ -24,13 +24,17 @@ _DoublePtr = POINTER(c_double)
 
 
 def new(n):
-    """A zeroed output array of n doubles and a ``double *`` to its memory: (array, pointer)."""
+    """A zeroed output array of n doubles and a ``double *`` to its memory: (array, pointer).
+
+    For n = 0 the pointer is to a scratch double: the library refuses NULL even for no values.
+    """
+    if n == 0:
+        out = np.zeros(0) if np is not None else array("d")
+        return out, (c_double * 1)()
     if np is not None:
         out = np.zeros(n)
         return out, out.ctypes.data_as(_DoublePtr)
     out = array("d", bytes(8 * n))
-    if n == 0:
-        return out, None
     return out, (c_double * n).from_buffer(out)
 
 

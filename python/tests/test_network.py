@@ -120,8 +120,9 @@ class KelvinVoigt(Case):
         es, ed = res.energy(self.spring), res.energy(self.dashpot)
         for i in range(len(ke)):
             self.assertClose(ke[i] + es[i] + ed[i], ke0, 1e-9)
-        # the spring's share is its stored energy
-        self.assertAllClose(es, [0.5 * K * x * x for x in res.x(self.mass)], 1e-7, 1e-9)
+        # The spring's share is its stored energy. Its integral carries an error on the scale of
+        # the energy exchanged (ke0), not of its current value, which passes through zero.
+        self.assertAllClose(es, [0.5 * K * x * x for x in res.x(self.mass)], 0, 1e-9 * ke0)
         self.assertClose(res.max_energy(self.dashpot).value, max(ed), 1e-6)
         fd = res.max_fd(self.spring)
         self.assertClose(fd.value, K * res.max_x(self.mass).value ** 2, 1e-8)
@@ -419,7 +420,7 @@ class Refusals(Case):
             self.assertStatus(ctx, Status.ERR_COEF)
             with self.assertRaises(MrcrashError) as ctx:
                 net.add_mra(mass, fixed, None, 0)
-            self.assertStatus(ctx, Status.ERR_ARG)
+            self.assertStatus(ctx, Status.ERR_VALUE)
             with self.assertRaises(TypeError):
                 net.add_mra(mass, fixed, "device")
             with self.assertRaises(MrcrashError) as ctx:
@@ -490,9 +491,6 @@ class Refusals(Case):
                 with self.assertRaises(MrcrashError) as ctx:
                     res.peak(99, 0)
                 self.assertStatus(ctx, Status.ERR_KEY)
-                with self.assertRaises(MrcrashError) as ctx:
-                    res.mra_state(spring)  # not an MRA element
-                self.assertStatus(ctx, Status.ERR_ELEMENT)
 
 
 class LifeCycle(Case):

@@ -32,7 +32,8 @@ class Accuracy(Case):
             with Ode(oscillator, [0.0, 1.0], method="rk4", h=h) as ode:
                 y = ode.evolve(2.0)
                 errors.append(math.hypot(y[0] - math.sin(2.0), y[1] - math.cos(2.0)))
-                self.assertEqual(ode.stats["rhs_calls"], 4 * round(2.0 / h))
+                # four per step, and one at the start (mrc_ode_init evaluates f(t0, y0))
+                self.assertEqual(ode.stats["rhs_calls"], 4 * round(2.0 / h) + 1)
         for coarse, fine in zip(errors, errors[1:]):
             self.assertClose(coarse / fine, 16.0, 0.1)
 
@@ -129,31 +130,41 @@ class Callbacks(Case):
             self.assertClose(ode.evolve(1.0)[0], math.exp(-1.0), 1e-9)
             self.assertGreaterEqual(ode.stats["rejected"], 2)
         # a fixed-step method cannot retry: it fails, and no Python error is pending
-        with Ode(lambda t, y: (_ for _ in ()).throw(mrcrash.RejectStep(3)), [1.0], method="rk4",
-                 h=0.1) as ode:
+        def refuse_later(t, y):
+            if t > 0.25:
+                raise mrcrash.RejectStep(3)
+            return [-y[0]]
+
+        with Ode(refuse_later, [1.0], method="rk4", h=0.1) as ode:
             with self.assertRaises(MrcrashError) as ctx:
                 ode.evolve(1.0)
             self.assertNotIsInstance(ctx.exception, mrcrash.CallbackError)
             self.assertStatus(ctx, Status.ERR_CALLBACK)
+            self.assertClose(ode.t, 0.2, 1e-12)  # the last accepted step
         with self.assertRaises(ValueError):
             mrcrash.RejectStep(0)
 
     def test_wrong_size_answer(self):
-        with Ode(lambda t, y: [1.0, 2.0, 3.0], [1.0, 2.0]) as ode:
-            with self.assertRaises(mrcrash.CallbackError) as ctx:
-                ode.evolve(1.0)
-            self.assertIsInstance(ctx.exception.__cause__, ValueError)
+        # mrc_ode_init evaluates the right-hand side once: the error shows at construction
+        with self.assertRaises(mrcrash.CallbackError) as ctx:
+            Ode(lambda t, y: [1.0, 2.0, 3.0], [1.0, 2.0])
+        self.assertIsInstance(ctx.exception.__cause__, ValueError)
+        self.assertIn("initial", ctx.exception.message)
 
     def test_non_finite_state(self):
-        with Ode(lambda t, y: [math.nan], [1.0], method="rk4", h=0.1) as ode:
+        with Ode(lambda t, y: [math.nan if t > 0.35 else -y[0]], [1.0], method="rk4",
+                 h=0.1) as ode:
             with self.assertRaises(MrcrashError) as ctx:
                 ode.evolve(1.0)
             self.assertStatus(ctx, Status.ERR_NONFINITE)
-            self.assertIn(ctx.exception.message, ode.errmsg)
+            self.assertEqual(ctx.exception.message, ode.errmsg)
+            self.assertClose(ode.t, 0.3, 1e-12)
 
     def test_keyboard_interrupt_passes_through(self):
         def rhs(t, y):
-            raise KeyboardInterrupt
+            if t > 0.1:
+                raise KeyboardInterrupt
+            return [-y[0]]
 
         with Ode(rhs, [1.0]) as ode:
             with self.assertRaises(KeyboardInterrupt):
