@@ -156,3 +156,50 @@ class Options(Case):
             build_model("1dof_base", spead=10.0)
         with self.assertRaises(TypeError):
             build_model("1dof_base", mra="device")
+
+
+def consistent_peak(model, kmh, volts, quantity):
+    """A quantity of the C table programs' `consistent` setting, recomputed through the binding:
+    u(0) = 0, the paper's other options, Dormand-Prince at rtol 1e-9, atol 1e-12, maxima over 1 s."""
+    with build_model(model, speed=kmh / 3.6, voltage=volts, u0=0.0) as net:
+        with net.run(t_end=1.0, sample_dt=0.0, method="rk45", rtol=1e-9, atol=1e-12) as res:
+            if quantity == "max_displacement":
+                return res.max_x(net.occupant).value
+            if quantity == "max_deceleration":
+                return res.max_abs_a(net.occupant).value / mrcrash.G
+            if quantity == "front_max_displacement":
+                return res.max_x(net.front).value
+            if quantity == "mra_force_max":
+                return res.max_abs_force(net.mra).value / net.mra_count(net.mra)
+    raise KeyError(quantity)
+
+
+class ExamplePrograms(Case):
+    """The table programs' numbers (their --csv output) equal the binding's for the same runs."""
+
+    def compare(self, program, args, quantities, min_rows):
+        path = example_program(program)
+        if path is None:
+            self.skipTest("%s not built or not given (MRCRASH_%s)" % (program, program.upper()))
+        out = subprocess.run([path, "--csv"] + args, capture_output=True, text=True, timeout=300,
+                             check=True).stdout
+        rows = [r for r in csv.DictReader(io.StringIO(out))
+                if r["setting"] == "consistent" and r["quantity"] in quantities]
+        self.assertGreaterEqual(len(rows), min_rows)
+        for r in rows:
+            got = consistent_peak(r["model"], float(r["velocity_kmh"]), float(r["voltage_V"]),
+                                  r["quantity"])
+            # the CSV prints ten significant digits of the same computation
+            self.assertClose(got, float(r["computed"]), 2e-9, 0,
+                             "%s %s %s km/h" % (r["model"], r["quantity"], r["velocity_kmh"]))
+
+    def test_table7(self):
+        self.compare("table7", [], ("max_displacement", "max_deceleration"), 24)
+
+    def test_table9_at_35_kmh(self):
+        # (the text rows, front crush and MRA force, come only with the paper's full conditions)
+        self.compare("table9", ["--speeds", "35"], ("max_displacement", "max_deceleration"), 10)
+
+
+if __name__ == "__main__":
+    unittest.main()
