@@ -1,16 +1,25 @@
-# Python binding tests (python/tests, standard library unittest), registered with ctest against the
-# shared library just built. Three registrations, so that both array code paths run:
-#   python_binding           the default python3, numpy used if it has it;
-#   python_binding_no_numpy  the same interpreter with MRCRASH_NO_NUMPY=1 (array('d') path);
-#   python_binding_numpy     another interpreter with numpy (MRC_PYTHON_NUMPY), added only when
-#                            the default one lacks numpy and such an interpreter is found.
-# Skipped with a message when no python3 is found. Under sanitizers the sanitizer runtime is
-# preloaded into the interpreter (it must come first), leak detection off: Python itself keeps
-# memory until exit by design.
+# Python binding tests (python/tests/test_*.py, standard library unittest), registered with ctest
+# against the shared library just built, one ctest entry per test module and configuration, so
+# that both array code paths run:
+#   python_<module>           the default python3, numpy used if it has it;
+#   python_<module>_no_numpy  the same interpreter with MRCRASH_NO_NUMPY=1 (array('d') path);
+#   python_<module>_numpy     another interpreter with numpy (MRC_PYTHON_NUMPY), registered only
+#                             when the default one lacks numpy and such an interpreter is found.
+# All carry the ctest label `python`. Skipped with a message when no python3 is found. Under
+# sanitizers the sanitizer runtime is preloaded into the interpreter (it must come first), leak
+# detection off: Python itself keeps memory until exit by design.
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(NOT Python3_Interpreter_FOUND)
   message(STATUS "mrcrash: python3 not found, Python binding tests not registered")
   return()
+endif()
+
+# The interpreter itself, not a launcher script in front of it (pyenv's shims are shell scripts:
+# slow to start, and under a preloaded sanitizer runtime every process of theirs is instrumented).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sys; print(sys.executable)"
+  OUTPUT_VARIABLE _mrc_python OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _mrc_rc)
+if(NOT _mrc_rc EQUAL 0 OR NOT EXISTS "${_mrc_python}")
+  set(_mrc_python "${Python3_EXECUTABLE}")
 endif()
 
 set(_mrc_py_src "${PROJECT_SOURCE_DIR}/python")
@@ -19,13 +28,10 @@ set(_mrc_py_env
   "PYTHONPATH=${_mrc_py_src}"
   "PYTHONDONTWRITEBYTECODE=1"
   "MRCRASH_HEADER=${PROJECT_SOURCE_DIR}/include/mrcrash.h")
-# The C example programs the tests compare against, where they are built.
-foreach(_mrc_prog table7 table9 table11 table12 fig_data)
-  if(TARGET ${_mrc_prog})
-    string(TOUPPER "${_mrc_prog}" _mrc_up)
-    list(APPEND _mrc_py_env "MRCRASH_${_mrc_up}=$<TARGET_FILE:${_mrc_prog}>")
-  endif()
-endforeach()
+# The C example program the tests compare against, where it is built.
+if(TARGET table7)
+  list(APPEND _mrc_py_env "MRCRASH_TABLE7=$<TARGET_FILE:table7>")
+endif()
 
 if(MRC_SANITIZE)
   set(_mrc_rt "")
@@ -59,28 +65,35 @@ if(MRC_SANITIZE)
   list(APPEND _mrc_py_env "LD_PRELOAD=${_mrc_rt}" "ASAN_OPTIONS=detect_leaks=0")
 endif()
 
-function(mrc_python_test name interpreter)
-  add_test(NAME ${name}
-    COMMAND ${CMAKE_COMMAND} -E env ${_mrc_py_env} ${ARGN}
-            ${interpreter} -m unittest discover -s "${_mrc_py_src}/tests")
-  set_tests_properties(${name} PROPERTIES LABELS python)
+file(GLOB _mrc_py_tests CONFIGURE_DEPENDS "${_mrc_py_src}/tests/test_*.py")
+
+# Registers every test module, names ending in `suffix`, with an interpreter and extra environment (ARGN).
+function(mrc_python_tests suffix interpreter)
+  foreach(_mrc_file ${_mrc_py_tests})
+    get_filename_component(_mrc_mod "${_mrc_file}" NAME_WE)
+    set(_mrc_name "python_${_mrc_mod}${suffix}")
+    string(REPLACE "python_test_" "python_" _mrc_name "${_mrc_name}")
+    add_test(NAME ${_mrc_name}
+      COMMAND ${CMAKE_COMMAND} -E env ${_mrc_py_env} ${ARGN}
+              ${interpreter} -m unittest discover -s "${_mrc_py_src}/tests" -p "${_mrc_mod}.py")
+    set_tests_properties(${_mrc_name} PROPERTIES LABELS python)
+  endforeach()
 endfunction()
 
-execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy"
+execute_process(COMMAND ${_mrc_python} -c "import numpy"
   RESULT_VARIABLE _mrc_py_no_numpy OUTPUT_QUIET ERROR_QUIET)
 if(_mrc_py_no_numpy EQUAL 0)
-  mrc_python_test(python_binding ${Python3_EXECUTABLE} MRCRASH_EXPECT_NUMPY=1)
+  mrc_python_tests("" ${_mrc_python} MRCRASH_EXPECT_NUMPY=1)
 else()
-  mrc_python_test(python_binding ${Python3_EXECUTABLE} MRCRASH_EXPECT_NUMPY=0)
+  mrc_python_tests("" ${_mrc_python} MRCRASH_EXPECT_NUMPY=0)
 endif()
-mrc_python_test(python_binding_no_numpy ${Python3_EXECUTABLE} MRCRASH_NO_NUMPY=1
-  MRCRASH_EXPECT_NUMPY=0)
+mrc_python_tests("_no_numpy" ${_mrc_python} MRCRASH_NO_NUMPY=1 MRCRASH_EXPECT_NUMPY=0)
 
 if(NOT _mrc_py_no_numpy EQUAL 0)
   # The default interpreter lacks numpy: look for one that has it, so the numpy path runs too.
   if(NOT MRC_PYTHON_NUMPY)
     foreach(_mrc_cand /usr/bin/python3 /usr/local/bin/python3)
-      if(EXISTS "${_mrc_cand}" AND NOT _mrc_cand STREQUAL Python3_EXECUTABLE)
+      if(EXISTS "${_mrc_cand}" AND NOT _mrc_cand STREQUAL _mrc_python)
         execute_process(COMMAND ${_mrc_cand} -c "import numpy"
           RESULT_VARIABLE _mrc_cand_rc OUTPUT_QUIET ERROR_QUIET)
         if(_mrc_cand_rc EQUAL 0)
@@ -91,7 +104,7 @@ if(NOT _mrc_py_no_numpy EQUAL 0)
     endforeach()
   endif()
   if(MRC_PYTHON_NUMPY)
-    mrc_python_test(python_binding_numpy ${MRC_PYTHON_NUMPY} MRCRASH_EXPECT_NUMPY=1)
+    mrc_python_tests("_numpy" ${MRC_PYTHON_NUMPY} MRCRASH_EXPECT_NUMPY=1)
   else()
     message(STATUS "mrcrash: no python3 with numpy found, the numpy path of the binding is untested")
   endif()

@@ -20,6 +20,7 @@ PACKAGE = os.path.dirname(os.path.abspath(mrcrash.__file__))
 
 def python(code, env_update, cwd=None, path=None):
     env = {k: v for k, v in os.environ.items() if k not in ("MRCRASH_LIBRARY", "PYTHONPATH")}
+    env["MRCRASH_NO_NUMPY"] = "1"  # loading is the subject here; importing numpy only costs time
     env.update(env_update)
     if path is not None:
         env["PYTHONPATH"] = path
@@ -80,7 +81,9 @@ class Lookup(Case):
         with open(src, "w") as f:
             f.write("int mrc_abi_version(void) { return 99; }\n")
         lib = os.path.join(self.tmp, "libfake.so")
-        subprocess.run([cc, "-shared", "-fPIC", "-o", lib, src], check=True, timeout=120)
+        # the compiler runs without a sanitizer runtime the test run may preload
+        env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+        subprocess.run([cc, "-shared", "-fPIC", "-o", lib, src], check=True, timeout=120, env=env)
         r = python("import mrcrash", {"MRCRASH_LIBRARY": lib}, path=os.path.dirname(PACKAGE))
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("ImportError", r.stderr)

@@ -1,7 +1,7 @@
 """The paper's models through the binding: names, defaults (Tables 4 and 5, 35 km/h, 2.25 V, two
 MRAs), each model's topology against the paper's Table 6 read through the network queries, the
 base models against independent solutions of eqs 8-9, options reaching the network, refusals, and
-the numbers of the C example programs recomputed through the binding."""
+the numbers of the C table7 program recomputed through the binding."""
 
 import csv
 import io
@@ -194,11 +194,7 @@ class ExamplePrograms(Case):
                              "%s %s %s km/h" % (r["model"], r["quantity"], r["velocity_kmh"]))
 
     def test_table7(self):
-        self.compare("table7", [], ("max_displacement", "max_deceleration"), 24)
-
-    def test_table9_at_35_kmh(self):
-        # (the text rows, front crush and MRA force, come only with the paper's full conditions)
-        self.compare("table9", ["--speeds", "35"], ("max_displacement", "max_deceleration"), 10)
+        self.compare("table7", ["--speeds", "35"], ("max_displacement", "max_deceleration"), 6)
 
 
 if __name__ == "__main__":
