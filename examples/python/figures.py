@@ -99,15 +99,20 @@ def fig04(folder):
         if v == VOLTAGES[-1]:
             k = np.flatnonzero(last)[0] + int(0.1 / hz / dt)
             arrow_along(axes[1], d * 100, force / 1e3, k, c)
-            k = np.flatnonzero(last)[0] + int(0.35 / hz / dt)
+            # just past the stroke's turning point, where the loop is open
+            k = np.flatnonzero(last)[0] + int(0.262 / hz / dt)
             arrow_along(axes[2], ddot * 100, force / 1e3, k, c)
     axes[0].set(xlabel="time (s)", ylabel="force (kN)", title="(a) force vs time")
     axes[1].set(xlabel="displacement (cm)", ylabel="force (kN)",
                 title="(b) force vs displacement (clockwise)")
     axes[2].set(xlabel="velocity (cm/s)", ylabel="force (kN)",
                 title="(c) force vs velocity (anti-clockwise)")
+    lo, hi = axes[0].get_ylim()
+    axes[0].set_ylim(lo, hi + 0.3 * (hi - lo))  # room for the legend above the curves
+    axes[0].legend(loc="upper center", ncol=4, fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
+    for ax in axes[1:]:
         ax.legend(loc="best", fontsize=8)
     fig.suptitle("Fig. 4: MRA response to a 1.5 cm, 2.5 Hz sinusoidal stroke (Table 2 parameters)")
     fig.tight_layout()
@@ -225,11 +230,19 @@ def fig12(folder, t_end=1.0):
                     node = getattr(net, who)
                     peaks[who][0].append(res.max_x(node).value)
                     peaks[who][1].append(res.max_abs_a(node).value / G)
-        line, = axes[0].plot(speeds, peaks["occupant"][0], "-", label=LABEL[model] + ", M2")
+        # the base model drawn wide underneath, so that curves it coincides with stay visible
+        lw = 4.0 if model == "2dof_base" else 1.6
+        alpha = 0.45 if model == "2dof_base" else 1.0
+        style = dict(lw=lw, alpha=alpha)
+        line, = axes[0].plot(speeds, peaks["occupant"][0], "-", label=LABEL[model] + ", M2",
+                             **style)
         c = line.get_color()
-        axes[0].plot(speeds, peaks["front"][0], "--", color=c, label=LABEL[model] + ", M1")
-        axes[1].plot(speeds, peaks["occupant"][1], "-", color=c, label=LABEL[model] + ", M2")
-        axes[1].plot(speeds, peaks["front"][1], "--", color=c, label=LABEL[model] + ", M1")
+        axes[0].plot(speeds, peaks["front"][0], "--", color=c, label=LABEL[model] + ", M1",
+                     **style)
+        axes[1].plot(speeds, peaks["occupant"][1], "-", color=c, label=LABEL[model] + ", M2",
+                     **style)
+        axes[1].plot(speeds, peaks["front"][1], "--", color=c, label=LABEL[model] + ", M1",
+                     **style)
         disp, decel = TABLE9[model]
         axes[0].plot(SPEEDS_KMH, disp, "o", mfc="none", color=c)
         axes[1].plot(SPEEDS_KMH, decel, "o", mfc="none", color=c)
