@@ -140,6 +140,22 @@ class Options(Case):
                 with net.run(t_end=0.01, sample_dt=5e-3) as res:
                     self.assertAllClose(res.voltage(net.mra), [1.5] * 3, 0, 0)
 
+    def test_hysteresis_exact_method(self):
+        # The closed-form Bouc-Wen method follows the same trajectory with far fewer steps.
+        out = {}
+        for method in ("rk45", mrcrash.Method.RK45_HYST):
+            with build_model("1dof_integrated") as net:
+                with net.run(t_end=0.3, sample_dt=0.01, method=method, rtol=1e-9,
+                             atol=1e-12) as res:
+                    out[method] = (res.x(net.front), res.max_x(net.front), res.stats["steps"])
+        plain, hyst = out["rk45"], out[mrcrash.Method.RK45_HYST]
+        self.assertAllClose(hyst[0], plain[0], 0, 1e-7)
+        self.assertClose(hyst[1].value, plain[1].value, 1e-9)
+        self.assertLess(10 * hyst[2], plain[2])
+        with self.assertRaises(MrcrashError) as ctx:
+            mrcrash.Ode(lambda t, y: [0.0], [1.0], method="rk45_hyst")  # crash runs only
+        self.assertStatus(ctx, Status.ERR_METHOD)
+
     def test_refusals(self):
         for kw in ({"speed": -1.0}, {"speed": math.nan}, {"voltage": -0.5}, {"mra_count": 0},
                    {"m": 0.0}, {"k3": -1.0}):

@@ -253,6 +253,33 @@ class CoSimulation(Case):
                 m.set_stroke(math.inf, 0.0)
             self.assertStatus(ctx, Status.ERR_VALUE)
 
+    def test_integrator_counters(self):
+        with MRA(voltage=1.0) as m:
+            self.assertEqual(m.stats, {"steps": 0, "accepted": 0, "rejected": 0, "rhs_calls": 0})
+            m.set_stroke(0.0, 0.2)
+            m.advance(0.01, 0.002, 0.2)
+            stats = m.stats
+            self.assertGreater(stats["accepted"], 0)
+            self.assertEqual(stats["steps"], stats["accepted"] + stats["rejected"])
+            self.assertGreater(stats["rhs_calls"], 0)
+            self.assertEqual(m.stat(mrcrash.Stat.ACCEPTED), stats["accepted"])
+            with self.assertRaises(MrcrashError) as ctx:
+                m.stat(9)
+            self.assertStatus(ctx, Status.ERR_KEY)
+
+    def test_interpolation_keys(self):
+        with MRA() as m:
+            self.assertEqual(m.interp, mrcrash.Interp.HERMITE)
+            m.interp = mrcrash.Interp.LINEAR
+            self.assertEqual(m.interp, mrcrash.Interp.LINEAR)
+            with self.assertRaises(MrcrashError) as ctx:
+                m.interp = 7
+            self.assertStatus(ctx, Status.ERR_KEY)
+            self.assertEqual(m.interp, mrcrash.Interp.LINEAR)
+            with self.assertRaises(ValueError):
+                m.interp = "cubic"
+            self.assertIn("voltage=0 V", repr(m))
+
     def test_reset_clears_the_history(self):
         with MRA(voltage=2.0) as m:
             m.set_stroke(0.0, 0.2)
