@@ -272,7 +272,8 @@ def main(argv=None):
     chosen = [f for f in args.only.split(",") if f] or list(FIGURES)
     unknown = [f for f in chosen if f not in FIGURES]
     if unknown:
-        parser.error("unknown figure(s) %s; choose from %s" % (", ".join(unknown), ", ".join(FIGURES)))
+        parser.error("unknown figure(s) %s; choose from %s"
+                     % (", ".join(unknown), ", ".join(FIGURES)))
     os.makedirs(args.folder, exist_ok=True)
     for name in chosen:
         FIGURES[name](args.folder)

@@ -279,7 +279,8 @@ def enum_value(enum_type, value, what):
             return enum_type[value.upper()]
         except KeyError:
             raise ValueError("unknown %s %r; one of %s"
-                             % (what, value, ", ".join(m.name.lower() for m in enum_type))) from None
+                             % (what, value, ", ".join(m.name.lower() for m in enum_type))
+                             ) from None
     try:
         return enum_type(value)
     except ValueError:

@@ -46,7 +46,8 @@ def model_id(model):
         try:
             return MODEL_NAMES.index(model.lower())
         except ValueError:
-            raise ValueError("unknown model %r; one of %s" % (model, ", ".join(MODEL_NAMES))) from None
+            raise ValueError("unknown model %r; one of %s"
+                             % (model, ", ".join(MODEL_NAMES))) from None
     return int(model)
 
 
@@ -119,7 +120,8 @@ class Model(Network):
     def __repr__(self):
         if self.closed:
             return "<Model %s (closed)>" % self.name
-        return "<Model %s: %d nodes, %d elements>" % (self.name, self.node_count, self.element_count)
+        return "<Model %s: %d nodes, %d elements>" % (
+            self.name, self.node_count, self.element_count)
 
 
 def build_model(model, *, speed=None, voltage=None, mra_count=None, u0=None, x0=None, mra=None,

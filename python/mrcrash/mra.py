@@ -70,7 +70,8 @@ class MRA(Handle):
 
     ``MRA(voltage=2.25, x0=0.0, c0a=2100.0)`` creates a device with Table 2 parameters, overridden
     by the keyword arguments, and the given commanded voltage (V, default 0). Its state is reset:
-    y = 0, z = 0, u = the commanded voltage at creation (u stays a state: set ``state`` to change it).
+    y = 0, z = 0, u = the commanded voltage at creation (u stays a state: set ``state`` to change
+    it).
     Parameter values outside their physical range raise MrcrashError (MRC_ERR_VALUE) and leave
     the device unchanged.
     """
@@ -114,7 +115,11 @@ class MRA(Handle):
         """Every parameter as a {name: value} dict, in key order."""
         return {name: self.get(key) for key, name in enumerate(PARAM_NAMES)}
 
-    param_names = staticmethod(lambda: PARAM_NAMES)
+    @staticmethod
+    def param_names():
+        """Parameter names in key order."""
+        return PARAM_NAMES
+
     param_default = staticmethod(param_default)
     param_bounds = staticmethod(param_bounds)
 

@@ -76,11 +76,15 @@ class Ode(Handle):
             check(code)
         super().__init__(ptr)
         self._n = n
-        self._method = Method(o.method) if o.method in Method._value2member_map_ else o.method
+        try:
+            self._method = Method(o.method)
+        except ValueError:  # a method of a newer library than this binding
+            self._method = o.method
         if isinstance(rhs, Network):
             if rhs.state_size != n:
                 self.close()
-                raise ValueError("y0 has %d values, the network's state has %d" % (n, rhs.state_size))
+                raise ValueError("y0 has %d values, the network's state has %d"
+                                 % (n, rhs.state_size))
             self._guard = rhs._guard
             self._callback = RHS_FN(("mrc_net_rhs_callback", lib))
             self._user = ctypes.cast(rhs._h, ctypes.c_void_p)

@@ -80,7 +80,8 @@ class Result(Handle):
         self._check(lib.mrc_result_sample_count(self._h, byref(n)))
         return n.value
 
-    __len__ = lambda self: self.sample_count  # noqa: E731
+    def __len__(self):
+        return self.sample_count
 
     @property
     def node_count(self):

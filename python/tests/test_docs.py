@@ -1,6 +1,7 @@
 """The Python session of docs/python.md runs as written and prints what the page says it prints.
 Skipped where matplotlib (and so numpy) is not installed, or the page is not at hand."""
 
+import importlib.util
 import os
 import re
 import shutil
@@ -25,9 +26,7 @@ class Session(Case):
     def test_session_runs_and_prints_what_the_page_shows(self):
         if not os.path.exists(PAGE):
             self.skipTest("docs/python.md not at hand")
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
+        if importlib.util.find_spec("matplotlib") is None:
             self.skipTest("matplotlib not installed")
         if not mrcrash.HAVE_NUMPY:
             self.skipTest("the session uses numpy arrays")

@@ -74,7 +74,8 @@ class PrototypeTable(Case):
 
 class MirroredStructs(Case):
     def test_fields_in_header_order(self):
-        for cname, py in (("mrc_ode_options", _lib.OdeOptions), ("mrc_sim_options", _lib.SimOptions),
+        for cname, py in (("mrc_ode_options", _lib.OdeOptions),
+                          ("mrc_sim_options", _lib.SimOptions),
                           ("mrc_model_options", _lib.ModelOptions)):
             self.assertEqual([f for f, _ in py._fields_], header_struct_fields(cname), cname)
 

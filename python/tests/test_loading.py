@@ -107,6 +107,28 @@ class Version(Case):
         self.assertEqual(r.stdout.strip(), mrcrash.__version__)
 
 
+class InterpreterExit(Case):
+    def test_handles_alive_at_exit_are_released_quietly(self):
+        # Handles still referenced by module globals and by a reference cycle when the
+        # interpreter shuts down: their __del__ runs during teardown and must say nothing.
+        code = "\n".join([
+            "import mrcrash",
+            "m = mrcrash.MRA(voltage=1.0)",
+            "net = mrcrash.build_model('1dof_integrated')",
+            "res = net.run(t_end=0.01)",
+            "ode = mrcrash.Ode(lambda t, y: [-y[0]], [1.0])",
+            "ode.evolve(0.5)",
+            "net.set_voltage_controller(net.mra, lambda t, x, v: 1.0)",
+            "cycle = [mrcrash.MRA()]",
+            "cycle.append(cycle)",
+            "print('ok')",
+        ])
+        r = python(code, {"MRCRASH_LIBRARY": mrcrash.library_path}, path=os.path.dirname(PACKAGE))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stdout.strip(), "ok")
+        self.assertEqual(r.stderr, "")
+
+
 class NumpySwitch(Case):
     def test_array_type_of_this_run(self):
         want = expected_numpy()

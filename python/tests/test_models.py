@@ -176,7 +176,8 @@ class Options(Case):
 
 def consistent_peak(model, kmh, volts, quantity):
     """A quantity of the C table programs' `consistent` setting, recomputed through the binding:
-    u(0) = 0, the paper's other options, Dormand-Prince at rtol 1e-9, atol 1e-12, maxima over 1 s."""
+    u(0) = 0, the paper's other options, Dormand-Prince at rtol 1e-9, atol 1e-12, maxima over
+    1 s."""
     with build_model(model, speed=kmh / 3.6, voltage=volts, u0=0.0) as net:
         with net.run(t_end=1.0, sample_dt=0.0, method="rk45", rtol=1e-9, atol=1e-12) as res:
             if quantity == "max_displacement":

@@ -2,6 +2,7 @@
 dense output, statistics, a network's C right-hand side, and the callback contract (exceptions
 chained, RejectStep, a wrong-sized answer, non-finite values), with every refusal's status."""
 
+import gc
 import math
 import unittest
 
@@ -169,6 +170,18 @@ class Callbacks(Case):
         with Ode(rhs, [1.0]) as ode:
             with self.assertRaises(KeyboardInterrupt):
                 ode.evolve(1.0)
+
+
+class KeptAlive(Case):
+    def test_right_hand_side_outlives_its_references(self):
+        def make():
+            rate = [-2.0]
+            return Ode(lambda t, y: [rate[0] * y[0]], [1.0], rtol=1e-10, atol=1e-14)
+
+        ode = make()  # only the Ode holds the callable and its C wrapper now
+        gc.collect()
+        with ode:
+            self.assertClose(ode.evolve(1.0)[0], math.exp(-2.0), 1e-9)
 
 
 class Refusals(Case):
