@@ -15,8 +15,8 @@ import ctypes
 from ctypes import byref, c_int, c_size_t
 
 from . import _arrays
-from ._core import (CallbackGuard, ElementKind, Handle, NodeKind, RejectStep, StateVar, check,
-                    enum_value, lib)
+from ._core import (CallbackGuard, ElementKind, Handle, NodeKind, RejectStep, StateVar, Status,
+                    check, enum_value, lib)
 from ._lib import VOLTAGE_FN, NetPtr
 from .mra import MRA, param_key
 
@@ -237,6 +237,10 @@ class Network(Handle):
         out, op = _arrays.new(n)
         self._guard.error = None
         code = lib.mrc_net_rhs(self._h, t, yp, op)
+        if code == Status.ERR_NULL:
+            # Every pointer passed here is valid: the -1 is a controller's failure (a bad voltage)
+            # that mrc_net_rhs hands back as the raw -1 of its check.
+            code = int(Status.ERR_CALLBACK)
         self._call(code)
         if code > 0:
             raise RejectStep(code)

@@ -333,8 +333,14 @@ class Voltage(Case):
                 net.run(t_end=0.01)
             self.assertIsInstance(ctx.exception.__cause__, ValueError)
             net.set_voltage_controller(elem, lambda t, x, v: -1.0)
-            with self.assertRaises(MrcrashError):
+            with self.assertRaises(MrcrashError) as ctx:
                 net.run(t_end=0.01)
+            self.assertStatus(ctx, Status.ERR_CALLBACK)
+            with self.assertRaises(MrcrashError) as ctx:
+                net.rhs(0.0, net.initial_state())
+            self.assertStatus(ctx, Status.ERR_CALLBACK)
+            self.assertIn("-1 V", ctx.exception.message)
+            self.assertNotIsInstance(ctx.exception, mrcrash.CallbackError)  # no Python error
 
     def test_controller_may_reject_steps(self):
         net, mass, elem = mra_bench(volts=0.0)
