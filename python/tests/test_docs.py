@@ -1,5 +1,6 @@
-"""The Python session of docs/python.md runs as written and prints what the page says it prints.
-Skipped where matplotlib (and so numpy) is not installed, or the page is not at hand."""
+"""The Python session of docs/python.md runs as written and prints what the page says it prints,
+and the figures script still runs against the binding. Skipped where matplotlib (and so numpy) is
+not installed, or the files are not at hand."""
 
 import importlib.util
 import os
@@ -15,6 +16,21 @@ import mrcrash
 from support import REPO, Case
 
 PAGE = os.path.join(REPO, "docs", "python.md")
+FIGURES = os.path.join(REPO, "examples", "python", "figures.py")
+
+
+def env_for_children():
+    env = dict(os.environ)
+    env["MRCRASH_LIBRARY"] = mrcrash.library_path
+    env["PYTHONPATH"] = os.path.dirname(os.path.dirname(os.path.abspath(mrcrash.__file__)))
+    return env
+
+
+def need_plotting(case):
+    if importlib.util.find_spec("matplotlib") is None:
+        case.skipTest("matplotlib not installed")
+    if not mrcrash.HAVE_NUMPY:
+        case.skipTest("needs numpy arrays")
 
 
 def blocks(kind):
@@ -26,10 +42,7 @@ class Session(Case):
     def test_session_runs_and_prints_what_the_page_shows(self):
         if not os.path.exists(PAGE):
             self.skipTest("docs/python.md not at hand")
-        if importlib.util.find_spec("matplotlib") is None:
-            self.skipTest("matplotlib not installed")
-        if not mrcrash.HAVE_NUMPY:
-            self.skipTest("the session uses numpy arrays")
+        need_plotting(self)
         code = [b for b in blocks("python") if "build_model" in b]
         self.assertEqual(len(code), 1, "one session on the page")
         printed = [b for b in blocks("text") if "occupant:" in b]
@@ -39,15 +52,33 @@ class Session(Case):
         script = os.path.join(tmp, "session.py")
         with open(script, "w", encoding="utf-8") as f:
             f.write(code[0])
-        env = dict(os.environ)
-        env["MRCRASH_LIBRARY"] = mrcrash.library_path
-        env["PYTHONPATH"] = os.path.dirname(os.path.dirname(os.path.abspath(mrcrash.__file__)))
-        r = subprocess.run([sys.executable, script], cwd=tmp, env=env, capture_output=True,
-                           text=True, timeout=300)
+        r = subprocess.run([sys.executable, script], cwd=tmp, env=env_for_children(),
+                           capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(r.stdout.strip(), printed[0].strip())
         png = os.path.join(tmp, "occupant_deceleration.png")
         self.assertTrue(os.path.getsize(png) > 1000)
+
+
+
+class FiguresScript(Case):
+    def test_one_figure(self):
+        if not os.path.exists(FIGURES):
+            self.skipTest("examples/python/figures.py not at hand")
+        need_plotting(self)
+        tmp = tempfile.mkdtemp(prefix="mrcrash-fig-")
+        self.addCleanup(shutil.rmtree, tmp, True)
+        out = os.path.join(tmp, "new-folder")
+        name = "fig04_mra_characterisation.png"
+        r = subprocess.run([sys.executable, FIGURES, out, "--only", "fig04"],
+                           env=env_for_children(), capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(os.listdir(out), [name])
+        self.assertGreater(os.path.getsize(os.path.join(out, name)), 10000)
+        r = subprocess.run([sys.executable, FIGURES, out, "--only", "fig99"],
+                           env=env_for_children(), capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("unknown figure", r.stderr)
 
 
 if __name__ == "__main__":
