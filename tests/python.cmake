@@ -36,6 +36,11 @@ endif()
 if(MRC_SANITIZE)
   set(_mrc_rt "")
   foreach(_mrc_san address undefined)
+    # clang's AddressSanitizer runtime carries UBSan's too: preloading both would clash.
+    if(_mrc_san STREQUAL "undefined" AND MRC_SANITIZE MATCHES "address"
+       AND NOT CMAKE_C_COMPILER_ID STREQUAL "GNU")
+      continue()
+    endif()
     if(MRC_SANITIZE MATCHES "${_mrc_san}")
       if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
         if(_mrc_san STREQUAL "address")
