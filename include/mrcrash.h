@@ -196,6 +196,8 @@ MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, doub
 /*! mrc_mra_set_interp() : stroke interpolation across host steps (mrc_mra_interp).
  *  Errors: MRC_ERR_NULL, MRC_ERR_KEY (not an mrc_mra_interp value). */
 MRC_API int mrc_mra_set_interp(mrc_mra *m, int interp);
+/*! mrc_mra_get_interp() : the stroke interpolation in use (mrc_mra_interp). Errors: MRC_ERR_NULL. */
+MRC_API int mrc_mra_get_interp(const mrc_mra *m, int *interp);
 /*! mrc_mra_set_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time, the start
  *  of the next host step (after reset both are 0). Errors: MRC_ERR_NULL, MRC_ERR_VALUE. */
 MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
@@ -319,8 +321,10 @@ typedef enum mrc_state_var {
 MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index);
 /*! mrc_net_initial_state() : fills y[n] with the initial state (n = state size). */
 MRC_API int mrc_net_initial_state(const mrc_net *net, double *y, size_t n);
-/*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0, or the status of a failing
- *  controller (> 0 recoverable, < 0 abort) or MRC_ERR_SINGULAR. Allocates nothing. Not safe to
+/*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0; a controller's positive
+ *  return (reject the step) as it is; MRC_ERR_CALLBACK when a controller aborts or commands a
+ *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_SINGULAR;
+ *  MRC_ERR_STATE (not finalised); MRC_ERR_NULL. Allocates nothing. Not safe to
  *  call on one network from two threads at once (it uses the network's work arrays). */
 MRC_API int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt);
 /*! mrc_net_rhs_callback() : the same as an mrc_rhs_fn with user = the network. */
@@ -435,6 +439,8 @@ MRC_API int mrc_result_sample_count(const mrc_result *r, size_t *n);
 /*! mrc_result_node_count() / element_count() : sizes of the network that was run. */
 MRC_API int mrc_result_node_count(const mrc_result *r, int *n);
 MRC_API int mrc_result_element_count(const mrc_result *r, int *n);
+/*! mrc_result_state_size() : length of the flat state of the network that was run. */
+MRC_API int mrc_result_state_size(const mrc_result *r, size_t *n);
 /*! mrc_result_stat() : integrator statistics of the run (mrc_stat keys). */
 MRC_API int mrc_result_stat(const mrc_result *r, int key, int64_t *value);
 
@@ -454,7 +460,8 @@ typedef enum mrc_series {
   MRC_SERIES_MRA_VOLTAGE = 11 /* MRA commanded voltage, V */
 } mrc_series;
 /*! mrc_result_series() : copies the n stored samples of a series into out[n]; n must equal the
- *  sample count. Errors: MRC_ERR_KEY, MRC_ERR_NODE, MRC_ERR_ELEMENT, MRC_ERR_RANGE. */
+ *  sample count (out may be NULL when n is 0). MRA series need an MRA element.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_KEY, MRC_ERR_NODE, MRC_ERR_ELEMENT, MRC_ERR_RANGE. */
 MRC_API int mrc_result_series(const mrc_result *r, int series, int item, double *out, size_t n);
 
 /* Extrema over [0, t_end] (pinned ids), located on the integrator's continuous extension (not read

@@ -314,6 +314,12 @@ int mrc_mra_set_interp(mrc_mra *m, int interp) {
   return MRC_OK;
 }
 
+int mrc_mra_get_interp(const mrc_mra *m, int *interp) {
+  if (m == NULL || interp == NULL) return MRC_ERR_NULL;
+  *interp = m->interp;
+  return MRC_OK;
+}
+
 int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot) {
   if (m == NULL) return MRC_ERR_NULL;
   if (!mrc__finite(d)) return mrc__fail(m->err, MRC_ERR_VALUE, "stroke d = %g m is not finite", d);

@@ -733,17 +733,14 @@ static int voltages(mrc_net *net, double t) {
     default: {
       double volts = 0.0;
       const int rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
-      if (rc < 0) {
-        mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s", i, rc,
-                  t);
-        return rc;
-      }
+      if (rc < 0)
+        return mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s",
+                         i, rc, t);
       if (rc > 0) return rc;
       if (!(mrc__finite(volts) && volts >= 0.0)) {
-        mrc__fail(net->err, MRC_ERR_CALLBACK,
-                  "voltage controller of MRA element %d commanded %g V at t = %.9g s (must be finite, >= 0)", i, volts,
-                  t);
-        return -1;
+        return mrc__fail(net->err, MRC_ERR_CALLBACK,
+                         "voltage controller of MRA element %d commanded %g V at t = %.9g s (must be finite, >= 0)", i,
+                         volts, t);
       }
       net->wvolt[i] = volts;
       break;

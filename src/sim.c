@@ -28,6 +28,7 @@ struct mrc_result {
   double *elem;   /* ELEM_SERIES x ne x ns */
   double *peak_v, *peak_t; /* monitors */
   int64_t peaks;           /* the kinds located (mrc_sim_options.peaks) */
+  int *mra;                /* per element: 1 for an MRA */
   double *y_end;
   int64_t stats[MRC_STAT_COUNT];
 };
@@ -400,6 +401,7 @@ void mrc_result_free(mrc_result *r) {
   mrc__free(&a, r->elem);
   mrc__free(&a, r->peak_v);
   mrc__free(&a, r->y_end);
+  mrc__free(&a, r->mra);
   mrc__free(&a, r);
 }
 
@@ -434,9 +436,15 @@ static mrc_result *result_new(const mrc_net *net, size_t ns) {
   r->elem = (double *)mrc__calloc(&r->alloc, ELEM_SERIES * ((size_t)net->ne + 1) * (ns ? ns : 1), sizeof(double));
   r->peak_v = (double *)mrc__calloc(&r->alloc, 2 * nmon, sizeof(double));
   r->y_end = (double *)mrc__calloc(&r->alloc, net->n_state, sizeof(double));
-  if (r->t == NULL || r->node == NULL || r->elem == NULL || r->peak_v == NULL || r->y_end == NULL) {
+  r->mra = (int *)mrc__calloc(&r->alloc, (size_t)net->ne + 1, sizeof(int));
+  if (r->t == NULL || r->node == NULL || r->elem == NULL || r->peak_v == NULL || r->y_end == NULL ||
+      r->mra == NULL) {
     mrc_result_free(r);
     return NULL;
+  }
+  {
+    int i;
+    for (i = 0; i < net->ne; i++) r->mra[i] = net->els[i].kind == MRC_ELEMENT_MRA;
   }
   r->peak_t = r->peak_v + nmon;
   return r;
@@ -499,6 +507,7 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
     return mrc__fail(net->err, MRC_ERR_RANGE, "t_end / sample_dt = %g samples is too many", o->t_end / o->sample_dt);
 
   memset(&R, 0, sizeof R);
+  net->err[0] = '\0';
   R.net = net;
   R.n = net->n_state;
   oo = o->ode;
@@ -638,9 +647,15 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   goto done;
 
 ode_failed : {
+  /* the integrator says what and when; a failing controller or solve has said why in net->err */
   double tf = 0.0;
+  char why[MRC_ERRMSG_CAP];
+  memcpy(why, net->err, sizeof why);
   mrc_ode_time(R.ode, &tf);
-  snprintf(net->err, MRC_ERRMSG_CAP, "run stopped at t = %.9g s: %s", tf, mrc_ode_errmsg(R.ode));
+  if (why[0] != '\0' && rc == MRC_ERR_CALLBACK)
+    snprintf(net->err, MRC_ERRMSG_CAP, "run stopped at t = %.9g s: %.200s", tf, why);
+  else
+    snprintf(net->err, MRC_ERRMSG_CAP, "run stopped at t = %.9g s: %s", tf, mrc_ode_errmsg(R.ode));
 }
 done:
   net->hyst = 0;
@@ -682,9 +697,15 @@ int mrc_result_stat(const mrc_result *r, int key, int64_t *value) {
   return MRC_OK;
 }
 
+int mrc_result_state_size(const mrc_result *r, size_t *n) {
+  if (r == NULL || n == NULL) return MRC_ERR_NULL;
+  *n = r->n_state;
+  return MRC_OK;
+}
+
 int mrc_result_series(const mrc_result *r, int series, int item, double *out, size_t n) {
   const double *src;
-  if (r == NULL || out == NULL) return MRC_ERR_NULL;
+  if (r == NULL || (out == NULL && n > 0)) return MRC_ERR_NULL;
   if (n != r->ns) return MRC_ERR_RANGE;
   if (series == MRC_SERIES_TIME) {
     src = r->t;
@@ -693,6 +714,7 @@ int mrc_result_series(const mrc_result *r, int series, int item, double *out, si
     src = node_series(r, series - MRC_SERIES_NODE_X, item);
   } else if (series >= MRC_SERIES_ELEM_D && series <= MRC_SERIES_MRA_VOLTAGE) {
     if (item < 0 || item >= r->ne) return MRC_ERR_ELEMENT;
+    if (series >= MRC_SERIES_MRA_Y && !r->mra[item]) return MRC_ERR_ELEMENT;
     src = elem_series(r, series - MRC_SERIES_ELEM_D, item);
   } else {
     return MRC_ERR_KEY;

@@ -283,10 +283,10 @@ static void test_voltage_modes(void **state) {
   assert_int_equal(ctrl_calls, 1);
   assert_close(dy[iu], -eta * (0.25 - 0.5 * 4.0), 1e-14, 0);
   assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
-  assert_status(mrc_net_rhs(net, 0.0, y, dy), -3);
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_CALLBACK);
   assert_msg_contains(net, "returned -3");
   assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_nan, NULL));
-  assert_true(mrc_net_rhs(net, 0.0, y, dy) < 0);
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_CALLBACK);
   assert_msg_contains(net, "commanded nan V");
   assert_status(mrc_net_set_voltage(net, e, -1.0), MRC_ERR_VALUE);
   assert_ok(mrc_net_set_voltage(net, e, 0.75));

@@ -629,7 +629,8 @@ static void test_run_errors(void **state) {
     assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
     assert_ok(mrc_sim_options_init(&o, sizeof o));
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_CALLBACK);
-    assert_msg(net, "returned -1");
+    assert_msg(net, "run stopped at t = 0.0");
+    assert_msg(net, "voltage controller of MRA element 0 returned -1 at t = 0.01");
     mrc_net_free(net);
     mrc_mra_free(d);
   }
@@ -688,6 +689,13 @@ static void test_result_accessors(void **state) {
   assert_status(mrc_result_series(r, MRC_SERIES_NODE_X, 5, buf, n), MRC_ERR_NODE);
   assert_status(mrc_result_series(r, MRC_SERIES_ELEM_FORCE, 5, buf, n), MRC_ERR_ELEMENT);
   assert_status(mrc_result_series(r, 77, 0, buf, n), MRC_ERR_KEY);
+  assert_status(mrc_result_series(r, MRC_SERIES_MRA_Z, 0, buf, n), MRC_ERR_ELEMENT); /* a spring */
+  assert_status(mrc_result_series(r, MRC_SERIES_TIME, 0, NULL, n), MRC_ERR_NULL);
+  {
+    size_t ns;
+    assert_ok(mrc_result_state_size(r, &ns));
+    assert_int_equal(ns, 4);
+  }
   assert_status(mrc_result_peak(r, 77, 0, NULL, NULL), MRC_ERR_KEY);
   assert_status(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, 9, NULL, NULL), MRC_ERR_NODE);
   assert_status(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, 9, NULL, NULL), MRC_ERR_ELEMENT);

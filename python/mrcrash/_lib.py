@@ -70,6 +70,7 @@ class SimOptions(Structure):
         ("ode", OdeOptions),
         ("t_end", c_double),
         ("sample_dt", c_double),
+        ("peaks", c_int64),
     ]
 
 
@@ -135,6 +136,7 @@ PROTOTYPES = {
     "mrc_mra_force": (_i, [MraPtr, _pd, _d, _d, _pd]),
     "mrc_mra_derivs": (_i, [MraPtr, _pd, _d, _d, _pd]),
     "mrc_mra_set_interp": (_i, [MraPtr, _i]),
+    "mrc_mra_get_interp": (_i, [MraPtr, _pi]),
     "mrc_mra_set_stroke": (_i, [MraPtr, _d, _d]),
     "mrc_mra_advance": (_i, [MraPtr, _d, _d, _d, _pd]),
     "mrc_mra_time": (_i, [MraPtr, _pd]),
@@ -193,6 +195,7 @@ PROTOTYPES = {
     "mrc_result_sample_count": (_i, [ResultPtr, _pz]),
     "mrc_result_node_count": (_i, [ResultPtr, _pi]),
     "mrc_result_element_count": (_i, [ResultPtr, _pi]),
+    "mrc_result_state_size": (_i, [ResultPtr, _pz]),
     "mrc_result_stat": (_i, [ResultPtr, _i, _p64]),
     "mrc_result_series": (_i, [ResultPtr, _i, _i, _pd, _z]),
     "mrc_result_peak": (_i, [ResultPtr, _i, _i, _pd, _pd]),

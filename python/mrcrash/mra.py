@@ -9,7 +9,7 @@ co-simulation, where the device keeps its own time and state and ``advance`` mov
 step, integrating the stiff Bouc-Wen law inside with error control.
 """
 
-from ctypes import byref, c_double, c_int64
+from ctypes import byref, c_double, c_int, c_int64
 
 from . import _arrays
 from ._core import Handle, Interp, Stat, check, enum_value, lib, text
@@ -85,7 +85,6 @@ class MRA(Handle):
             _ptr = MraPtr()
             check(lib.mrc_mra_create(byref(_ptr), None))
         super().__init__(_ptr)
-        self._interp = Interp.HERMITE
         for name, value in params.items():
             if name not in _KEY_OF:
                 self.close()
@@ -157,7 +156,6 @@ class MRA(Handle):
         out = MraPtr()
         self._check(lib.mrc_mra_clone(self._h, byref(out), None))
         twin = MRA(_ptr=out)
-        twin._interp = self._interp
         return twin
 
     __copy__ = clone
@@ -192,13 +190,14 @@ class MRA(Handle):
     @property
     def interp(self):
         """How ``advance`` moves the stroke across a host step (Interp.HERMITE or LINEAR)."""
-        return self._interp
+        how = c_int()
+        self._check(lib.mrc_mra_get_interp(self._h, byref(how)))
+        return enum_value(Interp, how.value, "interpolation")
 
     @interp.setter
     def interp(self, how):
         how = enum_value(Interp, how, "interpolation")
         self._check(lib.mrc_mra_set_interp(self._h, how))
-        self._interp = how
 
     @property
     def stroke(self):

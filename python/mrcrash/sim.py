@@ -22,10 +22,16 @@ _ODE_FIELDS = ("rtol", "atol", "h", "hmin", "hmax", "max_steps")
 
 
 def sim_options(t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=None, hmin=None,
-                hmax=None, max_steps=None):
-    """A filled ``mrc_sim_options`` struct: library defaults, overridden by non-None arguments."""
+                hmax=None, max_steps=None, peaks=None):
+    """A filled ``mrc_sim_options`` struct: library defaults, overridden by non-None arguments.
+    ``peaks`` is an iterable of Peak members or names (the extrema to locate; default all)."""
     o = SimOptions()
     check(lib.mrc_sim_options_init(byref(o), sizeof(o)))
+    if peaks is not None:
+        mask = 0
+        for p in peaks:
+            mask |= 1 << int(enum_value(Peak, p, "peak"))
+        o.peaks = mask
     if t_end is not None:
         o.t_end = t_end
     if sample_dt is not None:
@@ -40,16 +46,17 @@ def sim_options(t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h
 
 
 def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=None, hmin=None,
-        hmax=None, max_steps=None):
+        hmax=None, max_steps=None, peaks=None):
     """Integrates a finalised Network from its initial state to ``t_end`` (s, default 1).
 
     ``sample_dt`` (s, default 1e-3; 0 stores no series, only peaks) spaces the stored samples;
-    ``method`` is "rk45" (default) or "rk4" (then ``h``, the fixed step, is required); ``rtol``,
+    ``method`` is "rk45" (default), "rk45_hyst" (crash runs with MRAs: the Bouc-Wen variable in
+    closed form, far fewer steps) or "rk4" (then ``h``, the fixed step, is required); ``rtol``,
     ``atol``, ``h``, ``hmin``, ``hmax`` and ``max_steps`` are the integrator's options
-    (``mrc_ode_options``). Errors raise MrcrashError with the network's message (what and when);
+    (``mrc_ode_options``); ``peaks`` limits the extrema located (e.g. ``["node_max_x"]``). Errors raise MrcrashError with the network's message (what and when);
     an exception in a Python voltage controller raises CallbackError chained to it.
     """
-    o = sim_options(t_end, sample_dt, method, rtol, atol, h, hmin, hmax, max_steps)
+    o = sim_options(t_end, sample_dt, method, rtol, atol, h, hmin, hmax, max_steps, peaks)
     out = ResultPtr()
     net._guard.error = None
     code = lib.mrc_sim_run(net._h, byref(o), byref(out))
@@ -57,8 +64,7 @@ def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=No
         if out:  # the contract says NULL on failure; never leak if it is not
             lib.mrc_result_free(out)
         net._call(code)
-    # The result cannot tell its state size; the network it came from can.
-    return Result(out, net.state_size)
+    return Result(out)
 
 
 class Result(Handle):
@@ -68,9 +74,11 @@ class Result(Handle):
     _free_fn = "mrc_result_free"
     _errmsg_fn = None  # results keep no message: failures carry the code's text
 
-    def __init__(self, ptr, state_size):
+    def __init__(self, ptr):
         super().__init__(ptr)
-        self._state_size = state_size
+        n = c_size_t()
+        self._check(lib.mrc_result_state_size(self._h, byref(n)))
+        self._state_size = n.value
 
     # ---- sizes and statistics ------------------------------------------------------------------
     @property
