@@ -1,5 +1,6 @@
 /* bench_network.c -- cost of a simulated crash: for each of the paper's eight models at 35 km/h
- * and 2.25 V, and each integration method, the steps, right-hand-side calls and microseconds of
+ * and 2.25 V, and each integration method (RK4 at a fixed step, RK45, the hysteresis-exact RK45),
+ * the steps, right-hand-side calls and microseconds of
  * CPU per crash (minimum over repeats), as CSV. Peaks only, no stored series, as a design sweep
  * would run. Usage: bench_network [--repeat N] [--rtol R] [--rk4-h H] [--t-end T] */
 #include "mrcrash.h"
@@ -19,8 +20,8 @@ static int usage(const char *prog) {
 int main(int argc, char **argv) {
   int repeat = 5, i, model;
   double rtol = 1e-6, rk4_h = 2e-6, t_end = 0.3;
-  const int methods[2] = {MRC_METHOD_RK4, MRC_METHOD_RK45};
-  const char *method_names[2] = {"rk4", "rk45"};
+  const int methods[3] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RK45_HYST};
+  const char *method_names[3] = {"rk4", "rk45", "rk45_hyst"};
   for (i = 1; i < argc; i++) {
     if (i + 1 < argc && strcmp(argv[i], "--repeat") == 0) {
       repeat = atoi(argv[++i]);
@@ -39,7 +40,7 @@ int main(int argc, char **argv) {
   printf("model,method,rtol,h,t_end,steps,rhs_calls,us_per_crash,max_displacement_m\n");
   for (model = 0; model < MRC_MODEL_COUNT; model++) {
     int k;
-    for (k = 0; k < 2; k++) {
+    for (k = 0; k < 3; k++) {
       mrc_model_options mo;
       mrc_sim_options so;
       mrc_net *net = NULL;
@@ -79,7 +80,7 @@ int main(int argc, char **argv) {
         mrc_result_free(r);
       }
       printf("%s,%s,%g,%g,%g,%lld,%lld,%.1f,%.6f\n", mrc_model_name(model), method_names[k],
-             methods[k] == MRC_METHOD_RK45 ? rtol : 0.0, methods[k] == MRC_METHOD_RK4 ? rk4_h : 0.0, t_end,
+             methods[k] != MRC_METHOD_RK4 ? rtol : 0.0, methods[k] == MRC_METHOD_RK4 ? rk4_h : 0.0, t_end,
              (long long)steps, (long long)calls, best * 1e6, xmax);
       mrc_net_free(net);
     }

@@ -354,6 +354,8 @@ static int run_mrcrash(const crash *c, int method, double rtol, double h, outcom
   so.ode.h = h;
   so.t_end = T_END;
   so.sample_dt = 0.0; /* peaks only, as a design sweep runs */
+  /* only the two extrema compared, as for the other solvers */
+  so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
   t0 = cpu_now();
   rc = mrc_sim_run(c->net, &so, &r);
   t1 = cpu_now();
