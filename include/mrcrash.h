@@ -214,9 +214,9 @@ MRC_API int mrc_mra_energy(const mrc_mra *m, double *joules);
 /*! mrc_mra_get_stroke() : stroke d (m) and rate ddot (m/s) at the device's current time. */
 MRC_API int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot);
 /*! mrc_mra_stat() : counters of the integrator inside mrc_mra_advance since creation, by mrc_stat
- *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS; defined with the integrators below),
- *  including the work of calls that failed; reset does not clear them. Errors: MRC_ERR_NULL,
- *  MRC_ERR_KEY. */
+ *  key (MRC_STAT_STEPS, _ACCEPTED, _REJECTED, _RHS_CALLS, _JACOBIANS, _LU; defined with the
+ *  integrators below), including the work of calls that failed; reset does not clear them. Errors:
+ *  MRC_ERR_NULL, MRC_ERR_KEY. */
 MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
 
 /* ------------------------------------------------------------------------------------------------
@@ -346,7 +346,15 @@ typedef enum mrc_method {
    * element taken in closed form along its relative stroke (the law is rate-independent; n = 2),
    * which removes the MRA's stiffness; reversals of the relative stroke rate are located as events
    * on the dense output. See docs/numerics.md. mrc_ode_create rejects it (MRC_ERR_METHOD). */
-  MRC_METHOD_RK45_HYST = 3
+  MRC_METHOD_RK45_HYST = 3,
+  /* Hairer-Wanner RODAS: 6-stage Rosenbrock method of order 4 with an embedded order-3 error
+   * estimate, stiffly accurate and L-stable, order-3 continuous extension; each step solves with
+   * one LU factorisation of W = I - h*gamma*J (gamma = 1/4). For stiff systems: its step follows
+   * the accuracy asked for, not the fastest decaying mode. J = df/dy from the callback set by
+   * mrc_ode_set_jacobian, else by finite differences (n + 1 RHS calls per Jacobian, df/dt
+   * included). Same tolerances, limits, statuses and dense output as RK45; a singular W is
+   * retried with a smaller step, then fails with MRC_ERR_SINGULAR. See docs/numerics.md. */
+  MRC_METHOD_RODAS = 4
 } mrc_method;
 
 typedef struct mrc_ode_options {
@@ -371,7 +379,8 @@ MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, 
 MRC_API void mrc_ode_free(mrc_ode *ode);
 MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
 /*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. Evaluates
- *  f(t0, y0) (one RHS call) and, for RK45 with h = 0, one more for the starting step.
+ *  f(t0, y0) (one RHS call) and, for RK45 and RODAS with h = 0, one more for the starting step.
+ *  A Jacobian set with mrc_ode_set_jacobian is kept.
  *  Errors: MRC_ERR_NULL, MRC_ERR_VALUE (t0 or y0 not finite), MRC_ERR_CALLBACK, MRC_ERR_NONFINITE. */
 MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
 /*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time; +inf = no
@@ -393,13 +402,30 @@ MRC_API int mrc_ode_state(const mrc_ode *ode, double *y);
  *  (t_prev = t before the first step); each output may be NULL. */
 MRC_API int mrc_ode_last_step(const mrc_ode *ode, double *t_prev, double *t, double *h_next);
 
+/*! Jacobian callback (MRC_METHOD_RODAS): at time t and state y[n], with f[n] = f(t, y) already
+ *  evaluated, writes dfdy[i*n + j] = d f_i / d y_j (row-major n x n) and dfdt[i] = d f_i / d t
+ *  (leave it for an autonomous system). Both arrays are zeroed before the call, so only the
+ *  nonzero entries need writing. Returns 0 ok, > 0 the step is rejected and retried smaller,
+ *  < 0 abort (MRC_ERR_CALLBACK); a non-finite entry is treated like a non-finite derivative. */
+typedef int (*mrc_jac_fn)(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user);
+/*! mrc_ode_set_jacobian() : the Jacobian callback and its user pointer, used by MRC_METHOD_RODAS
+ *  from the next Jacobian on (the explicit methods never call it); jac = NULL returns to finite
+ *  differences. Kept across mrc_ode_init. Errors: MRC_ERR_NULL (ode). */
+MRC_API int mrc_ode_set_jacobian(mrc_ode *ode, mrc_jac_fn jac, void *user);
+
 /* Statistics keys (pinned). */
 typedef enum mrc_stat {
   MRC_STAT_STEPS = 0,     /* steps attempted */
   MRC_STAT_ACCEPTED = 1,  /* steps accepted */
-  MRC_STAT_REJECTED = 2,  /* steps not accepted (error test, callback > 0, non-finite, failure) */
-  MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations */
-  MRC_STAT_COUNT = 4
+  MRC_STAT_REJECTED = 2,  /* steps not accepted (error test, callback > 0, non-finite, singular,
+                             failure) */
+  MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations (with those of difference Jacobians) */
+  MRC_STAT_JACOBIANS = 4, /* Jacobian evaluations (RODAS: callback or differences; else 0) */
+  MRC_STAT_LU = 5,        /* LU factorisations of the stage matrix (RODAS; else 0) */
+  /* Number of keys in this version of the header: a loop bound and array size for code compiled
+   * against it; it grows when keys are appended, so never store or exchange it. A library older
+   * than the header answers a key it does not know with MRC_ERR_KEY. */
+  MRC_STAT_COUNT = 6
 } mrc_stat;
 MRC_API int mrc_ode_stat(const mrc_ode *ode, int key, int64_t *value);
 

@@ -1,14 +1,17 @@
-/* ode.c -- the generic explicit integrators behind mrc_ode: classical fourth-order Runge-Kutta at a
- * fixed step, and Dormand-Prince 5(4) with first-same-as-last stages, a PI step-size controller,
- * Hairer's starting-step estimate and Hairer's fourth-order continuous extension. Both run over any
- * right-hand side callback and keep everything they need in work arrays sized at creation, so a
- * step never allocates. Every step is computed into scratch arrays and committed only when it is
- * accepted: on any failure the time, the state and the dense output of the last accepted step are
- * untouched. Two sets of stage arrays alternate between steps for that reason. Dense output is
- * evaluated on demand from the stored stages (nothing extra is computed per step), and the
- * crash-run layer reaches it through the private functions of ode_impl.h. The methods, their
- * sources and their properties are described in docs/numerics.md ("Explicit methods"). */
+/* ode.c -- the integrator object behind mrc_ode and its explicit methods: options, lifetime, the
+ * classical fourth-order Runge-Kutta at a fixed step, Dormand-Prince 5(4) with first-same-as-last
+ * stages and Hairer's fourth-order continuous extension, and what every adaptive method shares
+ * (the Rosenbrock method of rodas.c included): the step loop with its PI step-size controller,
+ * Hairer's starting-step estimate, the landing on stop times, and the failure statuses and
+ * messages. Every method runs over any right-hand side callback and keeps everything it needs in
+ * work arrays sized at creation, so a step never allocates. Every step is computed into scratch
+ * arrays and committed only when it is accepted: on any failure the time, the state and the dense
+ * output of the last accepted step are untouched. Two sets of stage arrays alternate between steps
+ * for that reason. Dense output is evaluated on demand from the stored stages (nothing extra is
+ * computed per step), and the crash-run layer reaches it through the private functions of
+ * ode_impl.h. The methods, their sources and their properties are described in docs/numerics.md. */
 #include "ode_impl.h"
+#include "ode_core_impl.h"
 
 #include <float.h>
 #include <inttypes.h>
@@ -18,14 +21,6 @@
 /* The first published layout of mrc_ode_options ends with max_steps; callers compiled against it
  * (or any later, longer layout) are accepted. */
 #define MRC__ODE_OPTIONS_V1_SIZE (offsetof(mrc_ode_options, max_steps) + sizeof(int64_t))
-
-/* Stage arrays per set: RK4 keeps k1..k4 and the end derivative; Dormand-Prince k1..k7 (k7 is the
- * derivative at the end of the step, the next step's k1). */
-#define MRC__RK4_STAGES 5
-#define MRC__DP_STAGES 7
-
-/* Steps below this fraction of |t| cannot advance the time meaningfully in double precision. */
-#define MRC__ROUNDOFF_STEP 1e-14
 
 /* ---- Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner, Solving
  * ODEs I, Table II.5.2). The nodes c6 = c7 = 1, so stages 6 and 7 are at the end of the step. ---- */
@@ -53,54 +48,7 @@ static const double CTRL_SAFETY = 0.9;
 static const double CTRL_FAC_MIN = 0.2;  /* a step shrinks at most 5x ... */
 static const double CTRL_FAC_MAX = 10.0; /* ... and grows at most 10x */
 static const double CTRL_BETA = 0.04;    /* weight of the previous error: damps step oscillations */
-static const double CTRL_ALPHA = 0.2 - 0.75 * 0.04; /* 0.2 - 0.75 beta, for a 4th-order estimate */
 static const double CTRL_ERR_FLOOR = 1e-4; /* remembered error never below this (no runaway growth) */
-
-/* Why the last attempt did not succeed, kept for the failure message. */
-enum ode_why { WHY_NONE = 0, WHY_ERROR_TEST, WHY_RHS_REJECT, WHY_RHS_ABORT, WHY_DYDT, WHY_STATE };
-
-/* Outcome of one right-hand side evaluation or one step attempt. */
-enum ode_outcome { OUT_OK = 0, OUT_REJECT, OUT_ABORT, OUT_NONFINITE };
-
-struct mrc_ode {
-  mrc_allocator alloc;
-  size_t n;
-  mrc_ode_options opt; /* validated copy, size = sizeof */
-  double hmax;         /* effective upper step limit: +inf when opt.hmax is 0 */
-  int stages;          /* arrays per stage set */
-  int kend;            /* index of the end-of-step derivative in a stage set */
-
-  mrc_rhs_fn f;
-  void *user;
-  int ready;    /* mrc_ode_init succeeded */
-  int has_step; /* a step was accepted since init: dense output is defined */
-
-  double t;        /* current time */
-  double t_prev;   /* start of the last accepted step */
-  double h_last;   /* size of the last accepted step, as used in its stages */
-  double h;        /* next step: the controller's proposal (RK45) or the fixed step (RK4) */
-  double log_err_prev; /* PI memory: log of the last accepted error norm, >= log(CTRL_ERR_FLOOR) */
-  int rejected;        /* a rejection happened since the last acceptance: do not grow h */
-  double grid_t0;      /* RK4: full steps land on grid_t0 + k*h, free of accumulated round-off */
-  int64_t grid_k;
-
-  int64_t stat[MRC_STAT_COUNT];
-
-  /* why the last attempt failed */
-  int why;
-  int why_rc;
-  size_t why_index;
-  double why_t;
-  double why_err;
-
-  double *y;       /* state at t */
-  double *y_prev;  /* state at t_prev */
-  double *y_new;   /* scratch: end state of the step being attempted */
-  double *y_stage; /* scratch: stage argument */
-  double *k[2][MRC__DP_STAGES]; /* k[cur]: stages of the last accepted step; k[cur ^ 1]: scratch */
-  int cur;
-  char err[MRC_ERRMSG_CAP];
-};
 
 /* ---- options ------------------------------------------------------------------------------- */
 int mrc_ode_options_init(mrc_ode_options *o, size_t size) {
@@ -129,13 +77,13 @@ static int ode_options_read(const mrc_ode_options *opt, mrc_ode_options *dst, ch
   mrc_ode_options_init(&o, sizeof o);
   memcpy(&o, opt, opt->size < sizeof o ? opt->size : sizeof o);
   o.size = sizeof o;
-  if (o.method != MRC_METHOD_RK4 && o.method != MRC_METHOD_RK45)
+  if (o.method != MRC_METHOD_RK4 && o.method != MRC_METHOD_RK45 && o.method != MRC_METHOD_RODAS)
     return mrc__fail(err, MRC_ERR_METHOD, "method id %d is not an mrc_method", o.method);
   if (!mrc__finite(o.rtol) || o.rtol < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "rtol = %g must be finite and >= 0", o.rtol);
   if (!mrc__finite(o.atol) || o.atol < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "atol = %g must be finite and >= 0", o.atol);
-  if (o.method == MRC_METHOD_RK45 && o.rtol == 0.0 && o.atol == 0.0)
+  if (o.method != MRC_METHOD_RK4 && o.rtol == 0.0 && o.atol == 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "rtol and atol are both 0: no error test is possible");
   if (!mrc__finite(o.h) || o.h < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "h = %g must be finite and >= 0", o.h);
@@ -161,12 +109,77 @@ int mrc__ode_check_options(const mrc_ode_options *opt, char *err) {
 }
 
 /* ---- lifetime ------------------------------------------------------------------------------ */
+/* Stage arrays per set of a method. */
+static size_t ode_stage_count(int method) {
+  switch (method) {
+  case MRC_METHOD_RK4: return MRC__RK4_STAGES;
+  case MRC_METHOD_RODAS: return MRC__RODAS_STAGES;
+  default: return MRC__DP_STAGES;
+  }
+}
+
+/* Bytes of the one block holding an integrator for n components with validated options o: the
+ * struct, then y, y_prev, y_new, y_stage and two stage sets, then the Rosenbrock work arrays and
+ * its pivots (size_t, last, so that every double array stays aligned). 0 if it would overflow. */
+static size_t ode_block_bytes(size_t n, const mrc_ode_options *o) {
+  const size_t arrays = 4 + 2 * ode_stage_count(o->method);
+  const size_t cap = ((size_t)-1 - sizeof(mrc_ode)) / 2;
+  size_t doubles, extra_doubles = 0, pivots = 0;
+  if (n > cap / sizeof(double) / arrays) return 0;
+  doubles = arrays * n;
+  if (o->method == MRC_METHOD_RODAS) {
+    /* 2 n^2 + n: guard n^2 first */
+    if (n > 46340u && n > cap / sizeof(double) / n) return 0;
+    extra_doubles = mrc__rodas_work_doubles(n);
+    if (extra_doubles > cap / sizeof(double) - doubles) return 0;
+    pivots = n;
+  }
+  doubles += extra_doubles;
+  if (pivots > (cap - doubles * sizeof(double)) / sizeof(size_t)) return 0;
+  return sizeof(mrc_ode) + doubles * sizeof(double) + pivots * sizeof(size_t);
+}
+
+/* Lays the integrator out in zeroed memory of ode_block_bytes(n, o) bytes. */
+static mrc_ode *ode_place(void *mem, size_t n, const mrc_ode_options *o, const mrc_allocator *a) {
+  mrc_ode *ode = (mrc_ode *)mem;
+  const size_t stages = ode_stage_count(o->method);
+  size_t s, j;
+  double *p;
+  ode->alloc = *a;
+  ode->n = n;
+  ode->opt = *o;
+  ode->hmax = o->hmax > 0.0 ? o->hmax : HUGE_VAL;
+  ode->hmin = o->hmin;
+  ode->stages = (int)stages;
+  ode->kend = (int)stages - 1;
+  ode->adaptive = o->method != MRC_METHOD_RK4;
+  /* Order of the propagated solution and of the error estimate (q): Dormand-Prince 5 and 4,
+   * RODAS 4 and 3. The PI controller's exponent of the current error is 1/(q+1) - 0.75 beta. */
+  ode->order = o->method == MRC_METHOD_RODAS ? 4 : 5;
+  ode->ctrl_alpha = 1.0 / (double)ode->order - 0.75 * CTRL_BETA;
+  p = (double *)(void *)(ode + 1);
+  ode->y = p;
+  ode->y_prev = p + n;
+  ode->y_new = p + 2 * n;
+  ode->y_stage = p + 3 * n;
+  p += 4 * n;
+  for (s = 0; s < 2; ++s)
+    for (j = 0; j < stages; ++j, p += n) ode->k[s][j] = p;
+  if (o->method == MRC_METHOD_RODAS) {
+    ode->jac_m = p;
+    ode->lu = p + n * n;
+    ode->dfdt = p + 2 * n * n;
+    p += mrc__rodas_work_doubles(n);
+    ode->piv = (size_t *)(void *)p;
+  }
+  return ode;
+}
+
 int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc) {
   mrc_allocator a;
   mrc_ode_options o;
   mrc_ode *ode;
-  size_t stages, arrays, bytes, s, j;
-  double *p;
+  size_t bytes;
   int rc;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
@@ -177,34 +190,42 @@ int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mr
     rc = ode_options_read(opt, &o, NULL);
     if (rc != MRC_OK) return rc;
   }
-  stages = o.method == MRC_METHOD_RK4 ? MRC__RK4_STAGES : MRC__DP_STAGES;
-  arrays = 4 + 2 * stages; /* y, y_prev, y_new, y_stage and two stage sets */
-  if (n > ((size_t)-1 - sizeof *ode) / sizeof(double) / arrays) return MRC_ERR_NOMEM;
-  bytes = sizeof *ode + arrays * n * sizeof(double);
+  bytes = ode_block_bytes(n, &o);
+  if (bytes == 0) return MRC_ERR_NOMEM;
   mrc__allocator_init(&a, alloc);
   /* One block: the struct's size is a multiple of its alignment, which covers double's. */
   ode = (mrc_ode *)mrc__calloc(&a, 1, bytes);
   if (ode == NULL) return MRC_ERR_NOMEM;
-  ode->alloc = a;
-  ode->n = n;
-  ode->opt = o;
-  ode->hmax = o.hmax > 0.0 ? o.hmax : HUGE_VAL;
-  ode->stages = (int)stages;
-  ode->kend = (int)stages - 1;
-  p = (double *)(void *)(ode + 1);
-  ode->y = p;
-  ode->y_prev = p + n;
-  ode->y_new = p + 2 * n;
-  ode->y_stage = p + 3 * n;
-  p += 4 * n;
-  for (s = 0; s < 2; ++s)
-    for (j = 0; j < stages; ++j, p += n) ode->k[s][j] = p;
-  *out = ode;
+  *out = ode_place(ode, n, &o, &a);
   return MRC_OK;
 }
 
+int mrc__ode_footprint(size_t n, const mrc_ode_options *opt, size_t *bytes, char *err) {
+  mrc_ode_options o;
+  int rc;
+  if (opt == NULL || bytes == NULL) return mrc__fail(err, MRC_ERR_NULL, "options or size pointer is NULL");
+  if (n == 0) return mrc__fail(err, MRC_ERR_ARG, "an integrator needs n >= 1 components");
+  rc = ode_options_read(opt, &o, err);
+  if (rc != MRC_OK) return rc;
+  *bytes = ode_block_bytes(n, &o);
+  if (*bytes == 0) return mrc__fail(err, MRC_ERR_NOMEM, "n = %zu components is too many", n);
+  return MRC_OK;
+}
+
+mrc_ode *mrc__ode_place(void *mem, size_t n, const mrc_ode_options *opt) {
+  mrc_ode_options o;
+  mrc_allocator none;
+  if (mem == NULL || ode_options_read(opt, &o, NULL) != MRC_OK) return NULL;
+  memset(mem, 0, ode_block_bytes(n, &o));
+  /* The owner frees the memory; mrc_ode_free must not be called on a placed integrator. */
+  none.alloc = NULL;
+  none.free = NULL;
+  none.ctx = NULL;
+  return ode_place(mem, n, &o, &none);
+}
+
 void mrc_ode_free(mrc_ode *ode) {
-  if (ode != NULL) {
+  if (ode != NULL && ode->alloc.free != NULL) {
     const mrc_allocator a = ode->alloc;
     mrc__free(&a, ode);
   }
@@ -212,53 +233,7 @@ void mrc_ode_free(mrc_ode *ode) {
 
 const char *mrc_ode_errmsg(const mrc_ode *ode) { return ode != NULL ? ode->err : ""; }
 
-/* ---- right-hand side ----------------------------------------------------------------------- */
-/* Index of the first non-finite entry, or n. The screening pass has no early exit, so that it
- * compiles to a branch-free (vectorisable) loop; the index is looked for only after a hit. */
-static inline size_t ode_first_nonfinite(const double *x, size_t n) {
-  size_t i;
-  int bad = 0;
-  for (i = 0; i < n; ++i) bad |= !(fabs(x[i]) <= DBL_MAX);
-  if (!bad) return n;
-  for (i = 0; i < n; ++i)
-    if (!isfinite(x[i])) break;
-  return i;
-}
-
-/* One counted evaluation; a non-finite output is caught here, where its component is known. */
-static inline int ode_eval(mrc_ode *ode, double t, const double *y, double *dydt) {
-  size_t i;
-  int rc;
-  ode->stat[MRC_STAT_RHS_CALLS]++;
-  rc = ode->f(t, y, dydt, ode->user);
-  if (rc != 0) {
-    ode->why = rc > 0 ? WHY_RHS_REJECT : WHY_RHS_ABORT;
-    ode->why_rc = rc;
-    ode->why_t = t;
-    return rc > 0 ? OUT_REJECT : OUT_ABORT;
-  }
-  i = ode_first_nonfinite(dydt, ode->n);
-  if (i < ode->n) {
-    ode->why = WHY_DYDT;
-    ode->why_index = i;
-    ode->why_t = t;
-    return OUT_NONFINITE;
-  }
-  return OUT_OK;
-}
-
-/* Screens a computed end state. */
-static int ode_check_state(mrc_ode *ode, const double *y, double t) {
-  const size_t i = ode_first_nonfinite(y, ode->n);
-  if (i < ode->n) {
-    ode->why = WHY_STATE;
-    ode->why_index = i;
-    ode->why_t = t;
-    return OUT_NONFINITE;
-  }
-  return OUT_OK;
-}
-
+/* ---- failures ------------------------------------------------------------------------------ */
 /* Text of the last failed attempt's cause, for messages. */
 static void ode_why_text(const mrc_ode *ode, char *buf, size_t cap) {
   switch (ode->why) {
@@ -278,6 +253,18 @@ static void ode_why_text(const mrc_ode *ode, char *buf, size_t cap) {
   case WHY_STATE:
     snprintf(buf, cap, "state component %zu is not finite after the step to %.12g", ode->why_index, ode->why_t);
     break;
+  case WHY_JAC_REJECT:
+    snprintf(buf, cap, "the Jacobian callback rejected the step (returned %d at time %.12g)", ode->why_rc, ode->why_t);
+    break;
+  case WHY_JAC_ABORT:
+    snprintf(buf, cap, "the Jacobian callback returned %d at time %.12g", ode->why_rc, ode->why_t);
+    break;
+  case WHY_JAC_VALUE:
+    snprintf(buf, cap, "the Jacobian has a non-finite entry in column %zu at time %.12g", ode->why_index, ode->why_t);
+    break;
+  case WHY_SINGULAR:
+    snprintf(buf, cap, "the stage matrix I/(h gamma) - J is singular (no usable pivot in column %zu)", ode->why_index);
+    break;
   default:
     snprintf(buf, cap, "no cause recorded");
     break;
@@ -287,7 +274,7 @@ static void ode_why_text(const mrc_ode *ode, char *buf, size_t cap) {
 /* The step-size floor at time t: the user's hmin, and never below the round-off level of t. */
 static inline double ode_hmin(const mrc_ode *ode, double t) {
   const double roundoff = MRC__ROUNDOFF_STEP * fabs(t);
-  return ode->opt.hmin > roundoff ? ode->opt.hmin : roundoff;
+  return ode->hmin > roundoff ? ode->hmin : roundoff;
 }
 
 static int ode_fail_max_steps(mrc_ode *ode) {
@@ -305,12 +292,12 @@ static int ode_plan(const mrc_ode *ode, double h, double t_stop, double *hstep, 
   const double r = t_stop - t;
   /* differences of this size are round-off in t itself (a grid point reached by summation) */
   const double slack = 16.0 * DBL_EPSILON * (fabs(t) + h);
-  if (r <= h + slack || (ode->opt.method == MRC_METHOD_RK45 && r <= 1.01 * h && r <= ode->hmax)) {
+  if (r <= h + slack || (ode->adaptive && r <= 1.01 * h && r <= ode->hmax)) {
     *hstep = r;
     *t_new = t_stop;
     return r < h;
   }
-  if (r < (ode->opt.method == MRC_METHOD_RK45 ? 2.0 * h : 1.01 * h)) {
+  if (r < (ode->adaptive ? 2.0 * h : 1.01 * h)) {
     *t_new = t + 0.5 * r;
     *hstep = *t_new - t;
     return 1;
@@ -338,6 +325,7 @@ static void ode_accept(mrc_ode *ode, double hstep, double t_new) {
   ode->t = t_new;
   ode->h_last = hstep;
   ode->has_step = 1;
+  ode->jac_valid = 0; /* RODAS: the Jacobian belongs to the point just left */
   ode->stat[MRC_STAT_ACCEPTED]++;
 }
 
@@ -366,22 +354,22 @@ static int rk4_step(mrc_ode *ode, double t_stop) {
     const double c = 0.5 * h;
     for (i = 0; i < n; ++i) ys[i] = y[i] + c * k1[i];
   }
-  out = ode_eval(ode, th, ys, k2);
+  out = mrc__ode_eval(ode, th, ys, k2);
   if (out == OUT_OK) {
     const double c = 0.5 * h;
     for (i = 0; i < n; ++i) ys[i] = y[i] + c * k2[i];
-    out = ode_eval(ode, th, ys, k3);
+    out = mrc__ode_eval(ode, th, ys, k3);
   }
   if (out == OUT_OK) {
     for (i = 0; i < n; ++i) ys[i] = y[i] + h * k3[i];
-    out = ode_eval(ode, t_new, ys, k4);
+    out = mrc__ode_eval(ode, t_new, ys, k4);
   }
   if (out == OUT_OK) {
     const double c = h / 6.0;
     for (i = 0; i < n; ++i) yn[i] = y[i] + c * ((k1[i] + k4[i]) + 2.0 * (k2[i] + k3[i]));
-    out = ode_check_state(ode, yn, t_new);
+    out = mrc__ode_check_state(ode, yn, t_new);
   }
-  if (out == OUT_OK) out = ode_eval(ode, t_new, yn, kend);
+  if (out == OUT_OK) out = mrc__ode_eval(ode, t_new, yn, kend);
   if (out != OUT_OK) {
     ode->stat[MRC_STAT_REJECTED]++;
     ode_why_text(ode, why, sizeof why);
@@ -420,33 +408,33 @@ static int dp_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
     const double a1 = h * DP_A21;
     for (i = 0; i < n; ++i) ys[i] = y[i] + a1 * k1[i];
   }
-  if ((out = ode_eval(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A31, a2 = h * DP_A32;
     for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i]);
   }
-  if ((out = ode_eval(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A41, a2 = h * DP_A42, a3 = h * DP_A43;
     for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
   }
-  if ((out = ode_eval(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A51, a2 = h * DP_A52, a3 = h * DP_A53, a4 = h * DP_A54;
     for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i]);
   }
-  if ((out = ode_eval(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A61, a2 = h * DP_A62, a3 = h * DP_A63, a4 = h * DP_A64, a5 = h * DP_A65;
     for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i] + a5 * k5[i]);
   }
-  if ((out = ode_eval(ode, t_new, ys, k6)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t_new, ys, k6)) != OUT_OK) return out;
   {
     const double b1 = h * DP_B1, b3 = h * DP_B3, b4 = h * DP_B4, b5 = h * DP_B5, b6 = h * DP_B6;
     for (i = 0; i < n; ++i) yn[i] = y[i] + (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
   }
-  if ((out = ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
-  if ((out = ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
+  if ((out = mrc__ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
   {
     const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
     for (i = 0; i < n; ++i) {
@@ -462,8 +450,13 @@ static int dp_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
   return OUT_OK;
 }
 
-static int rk45_step(mrc_ode *ode, double t_stop) {
+/* The step loop of the adaptive methods: attempts of the method until one passes the error test,
+ * then the PI controller's next step. A rejected attempt (failed error test, a callback asking for
+ * a smaller step, a non-finite value, a singular stage matrix) is retried smaller; a step at the
+ * floor that still fails ends the step with the status of its cause. */
+static int ode_adaptive_step(mrc_ode *ode, double t_stop) {
   const double h_wanted = ode->h;
+  const double alpha = ode->ctrl_alpha;
   double h = h_wanted;
   char why[160];
   for (;;) {
@@ -472,7 +465,8 @@ static int rk45_step(mrc_ode *ode, double t_stop) {
     if (ode->stat[MRC_STAT_STEPS] >= ode->opt.max_steps) return ode_fail_max_steps(ode);
     shortened = ode_plan(ode, h, t_stop, &hstep, &t_new);
     ode->stat[MRC_STAT_STEPS]++;
-    out = dp_attempt(ode, hstep, t_new, &errnorm);
+    out = ode->opt.method == MRC_METHOD_RODAS ? mrc__rodas_attempt(ode, hstep, t_new, &errnorm)
+                                              : dp_attempt(ode, hstep, t_new, &errnorm);
     if (out == OUT_ABORT) {
       ode->stat[MRC_STAT_REJECTED]++;
       ode_why_text(ode, why, sizeof why);
@@ -483,7 +477,7 @@ static int rk45_step(mrc_ode *ode, double t_stop) {
       double h_new;
       if (errnorm > 0.0) {
         const double log_err = log(errnorm);
-        fac = CTRL_SAFETY * exp(CTRL_BETA * ode->log_err_prev - CTRL_ALPHA * log_err);
+        fac = CTRL_SAFETY * exp(CTRL_BETA * ode->log_err_prev - alpha * log_err);
         ode->log_err_prev = errnorm > CTRL_ERR_FLOOR ? log_err : log(CTRL_ERR_FLOOR);
       } else {
         fac = CTRL_FAC_MAX;
@@ -503,14 +497,15 @@ static int rk45_step(mrc_ode *ode, double t_stop) {
       ode->h = h_new;
       return MRC_OK;
     }
-    /* rejected: error test failed, the right-hand side asked for a smaller step, or something
-     * was not finite (treated like a failed error test, with the largest reduction) */
+    /* rejected: error test failed, a callback asked for a smaller step, something was not finite
+     * or the stage matrix was singular (the last three carry no error information and get the
+     * largest reduction) */
     ode->stat[MRC_STAT_REJECTED]++;
     ode->rejected = 1;
     if (out == OUT_OK) {
       ode->why = WHY_ERROR_TEST;
       ode->why_err = errnorm;
-      fac = CTRL_SAFETY * exp(-CTRL_ALPHA * log(errnorm)); /* errnorm > 1 (or +inf) here */
+      fac = CTRL_SAFETY * exp(-alpha * log(errnorm)); /* errnorm > 1 (or +inf) here */
       if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
     } else {
       fac = CTRL_FAC_MIN;
@@ -519,18 +514,21 @@ static int rk45_step(mrc_ode *ode, double t_stop) {
     h = hstep * fac;
     if (h < floor_h) h = floor_h;
     if (hstep <= floor_h || !(ode->t + h > ode->t)) {
+      const int code = out == OUT_NONFINITE ? MRC_ERR_NONFINITE
+                       : out == OUT_SINGULAR ? MRC_ERR_SINGULAR
+                                             : MRC_ERR_STEP_UNDERFLOW;
       ode_why_text(ode, why, sizeof why);
-      return mrc__fail(ode->err, out == OUT_NONFINITE ? MRC_ERR_NONFINITE : MRC_ERR_STEP_UNDERFLOW,
-                       "at t = %.12g the step could not be reduced below h = %.3g (minimum %.3g): %s", ode->t, hstep,
-                       floor_h, why);
+      return mrc__fail(ode->err, code, "at t = %.12g the step could not be reduced below h = %.3g (minimum %.3g): %s",
+                       ode->t, hstep, floor_h, why);
     }
   }
 }
 
 /* Hairer's starting step (Solving ODEs I, II.4): h0 = 0.01 ||y0||/||f0||, corrected by a
  * difference estimate of the second derivative from one explicit Euler trial so that
- * h^5 max(||f0||, ||y''||) is about 0.01. Norms are the RMS norms of the error test. */
-static int rk45_initial_step(mrc_ode *ode, double *h_out) {
+ * h^p max(||f0||, ||y''||) is about 0.01, p the order of the method (5 for Dormand-Prince, 4 for
+ * RODAS). Norms are the RMS norms of the error test. */
+static int ode_initial_step(mrc_ode *ode, double *h_out) {
   const size_t n = ode->n;
   const double t0 = ode->t;
   const double *y0 = ode->y;
@@ -551,7 +549,7 @@ static int rk45_initial_step(mrc_ode *ode, double *h_out) {
   h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
   if (h0 > ode->hmax) h0 = ode->hmax;
   for (i = 0; i < n; ++i) y1[i] = y0[i] + h0 * f0[i];
-  out = ode_eval(ode, t0 + h0, y1, f1);
+  out = mrc__ode_eval(ode, t0 + h0, y1, f1);
   if (out == OUT_ABORT) return out;
   if (out != OUT_OK) {
     /* The trial point is unusable; start from h0 and let the error test take over. */
@@ -565,17 +563,18 @@ static int rk45_initial_step(mrc_ode *ode, double *h_out) {
   }
   d2 = sqrt(d2 / (double)n) / h0;
   dmax = d1 > d2 ? d1 : d2;
-  h1 = dmax <= 1e-15 ? (h0 * 1e-3 > 1e-6 ? h0 * 1e-3 : 1e-6) : pow(0.01 / dmax, 0.2);
+  h1 = dmax <= 1e-15 ? (h0 * 1e-3 > 1e-6 ? h0 * 1e-3 : 1e-6) : pow(0.01 / dmax, 1.0 / (double)ode->order);
   *h_out = h1 < 100.0 * h0 ? h1 : 100.0 * h0;
   return OUT_OK;
 }
 
 /* ---- public stepping ----------------------------------------------------------------------- */
-int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0) {
+/* mrc_ode_init with the first step h0 (0 = automatic; RK4: the fixed step) and the step floor
+ * hmin given explicitly. */
+static int ode_start(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0, double h0, double hmin) {
   size_t i;
   int out;
   char why[160];
-  if (ode == NULL) return MRC_ERR_NULL;
   ode->ready = 0;
   ode->has_step = 0;
   if (f == NULL) return mrc__fail(ode->err, MRC_ERR_NULL, "right-hand side callback is NULL");
@@ -597,9 +596,11 @@ int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double
   ode->log_err_prev = log(CTRL_ERR_FLOOR);
   ode->grid_t0 = t0;
   ode->grid_k = 0;
+  ode->jac_valid = 0;
+  ode->hmin = hmin;
   memcpy(ode->y, y0, ode->n * sizeof(double));
   memcpy(ode->y_prev, y0, ode->n * sizeof(double));
-  out = ode_eval(ode, t0, ode->y, ode->k[0][ode->kend]);
+  out = mrc__ode_eval(ode, t0, ode->y, ode->k[0][ode->kend]);
   if (out != OUT_OK) {
     ode_why_text(ode, why, sizeof why);
     return mrc__fail(ode->err, out == OUT_NONFINITE ? MRC_ERR_NONFINITE : MRC_ERR_CALLBACK,
@@ -607,11 +608,11 @@ int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double
   }
   memcpy(ode->k[1][0], ode->k[0][ode->kend], ode->n * sizeof(double));
   if (ode->opt.method == MRC_METHOD_RK4) {
-    ode->h = ode->opt.h;
+    ode->h = h0;
   } else {
-    double h = ode->opt.h, floor_h;
+    double h = h0, floor_h;
     if (h == 0.0) {
-      out = rk45_initial_step(ode, &h);
+      out = ode_initial_step(ode, &h);
       if (out != OUT_OK) {
         ode_why_text(ode, why, sizeof why);
         return mrc__fail(ode->err, MRC_ERR_CALLBACK, "%s, estimating the first step at t = %.12g", why, t0);
@@ -626,12 +627,25 @@ int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double
   return MRC_OK;
 }
 
+int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0) {
+  if (ode == NULL) return MRC_ERR_NULL;
+  return ode_start(ode, f, user, t0, y0, ode->opt.h, ode->opt.hmin);
+}
+
+int mrc__ode_restart(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0, double h0, double hmin) {
+  if (ode == NULL) return MRC_ERR_NULL;
+  if (!ode->adaptive) return mrc__fail(ode->err, MRC_ERR_METHOD, "a restart with a first step needs an adaptive method");
+  if (!(mrc__finite(h0) && h0 >= 0.0) || !(mrc__finite(hmin) && hmin >= 0.0))
+    return mrc__fail(ode->err, MRC_ERR_VALUE, "first step h0 = %g and floor hmin = %g must be finite and >= 0", h0, hmin);
+  return ode_start(ode, f, user, t0, y0, h0, hmin);
+}
+
 int mrc_ode_step(mrc_ode *ode, double t_stop) {
   if (ode == NULL) return MRC_ERR_NULL;
   if (!ode->ready) return mrc__fail(ode->err, MRC_ERR_STATE, "mrc_ode_init has not succeeded");
   if (!(t_stop > ode->t))
     return mrc__fail(ode->err, MRC_ERR_ARG, "t_stop = %.12g is not after the current time t = %.12g", t_stop, ode->t);
-  return ode->opt.method == MRC_METHOD_RK4 ? rk4_step(ode, t_stop) : rk45_step(ode, t_stop);
+  return ode->opt.method == MRC_METHOD_RK4 ? rk4_step(ode, t_stop) : ode_adaptive_step(ode, t_stop);
 }
 
 int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y) {
@@ -649,11 +663,13 @@ int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y) {
 }
 
 /* ---- dense output -------------------------------------------------------------------------- */
-/* Both methods use Hairer's nested form on theta = (t - t_prev)/(t_cur - t_prev):
+/* Every method uses Hairer's nested form on theta = (t - t_prev)/(t_cur - t_prev):
  *   y(theta) = r1 + theta (r2 + (1 - theta)(r3 + theta (r4 + (1 - theta) r5)))
- * with r1 = y_prev, r2 = y - y_prev, r3 = h f_prev - r2, r4 = r2 - h f - r3. With r5 = 0 this is
- * the cubic Hermite interpolant through (y, f) at both ends (RK4); Dormand-Prince adds
- * r5 = h sum_j d_j k_j, which raises the interpolant to fourth order. */
+ * with r1 = y_prev, r2 = y - y_prev. For the explicit methods r3 = h f_prev - r2 and
+ * r4 = r2 - h f - r3: with r5 = 0 this is the cubic Hermite interpolant through (y, f) at both
+ * ends (RK4); Dormand-Prince adds r5 = h sum_j d_j k_j, which raises the interpolant to fourth
+ * order. RODAS's continuous extension has the same shape with r5 = 0 and its own r3, r4
+ * (combinations of its stages, rodas.c), so the saved layout of RK4 serves it too. */
 static inline double dense_theta(double t_prev, double t_cur, double t) {
   const double span = t_cur - t_prev;
   return span > 0.0 ? (t - t_prev) / span : 0.0;
@@ -671,6 +687,11 @@ static inline void dense_coefs(const mrc_ode *ode, size_t i, double *r) {
   const double *k1 = k[0], *kend = k[ode->kend];
   r[0] = ode->y_prev[i];
   r[1] = ode->y[i] - ode->y_prev[i];
+  if (ode->opt.method == MRC_METHOD_RODAS) {
+    mrc__rodas_dense_coefs(ode, i, &r[2], &r[3]);
+    r[4] = 0.0;
+    return;
+  }
   r[2] = h * k1[i] - r[1];
   r[3] = r[1] - h * kend[i] - r[2];
   if (ode->opt.method == MRC_METHOD_RK45)
@@ -700,6 +721,7 @@ int mrc_ode_dense(const mrc_ode *ode, double t, double *y) {
   return MRC_OK;
 }
 
+/* Saved layout: [t_prev, t, r1..r4 (n each), r5 (Dormand-Prince only)]. */
 size_t mrc__ode_dense_size(const mrc_ode *ode) {
   if (ode == NULL) return 0;
   return 2 + (ode->opt.method == MRC_METHOD_RK45 ? 5 : 4) * ode->n;

@@ -1,10 +1,11 @@
-/* ode_impl.h -- private access to the generic integrators for the crash-run layer, which drives an
- * mrc_ode step by step and must keep the continuous extension of a step after the integrator has
- * moved on (to locate extrema between steps and to interpolate samples), and needs the derivative
- * at the current state without paying for another right-hand side evaluation. A saved step is a
- * flat array of doubles, [t_prev, t, then the method's interpolation coefficients], so the caller
- * can store as many steps as it likes without knowing the method's layout. Nothing here is part of
- * the public interface. */
+/* ode_impl.h -- private access to the generic integrators for the layers above them. The crash-run
+ * layer drives an mrc_ode step by step and must keep the continuous extension of a step after the
+ * integrator has moved on (to locate extrema between steps and to interpolate samples), and needs
+ * the derivative at the current state without paying for another right-hand side evaluation. A
+ * saved step is a flat array of doubles, [t_prev, t, then the method's interpolation
+ * coefficients], so the caller can store as many steps as it likes without knowing the method's
+ * layout. The MRA device owns an integrator inside its own allocation and restarts it once per
+ * host step with the step size it carries. Nothing here is part of the public interface. */
 #ifndef MRC_ODE_IMPL_H
 #define MRC_ODE_IMPL_H
 
@@ -16,7 +17,7 @@ size_t mrc__ode_dense_size(const mrc_ode *ode);
 void mrc__ode_dense_save(const mrc_ode *ode, double *buf);
 /* y(t) from a saved buffer, t inside that step; n = system size; method = the ode's method */
 void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, double *y);
-/* the derivative f(t, y) at the current time and state (RK45: FSAL stage; RK4: the end
+/* the derivative f(t, y) at the current time and state (RK45: FSAL stage; RK4 and RODAS: the end
    derivative already computed); pointer valid until the next step; NULL before mrc_ode_init
    (after it, f(t0, y0), which mrc_ode_init evaluates) */
 const double *mrc__ode_current_deriv(const mrc_ode *ode);
@@ -24,5 +25,16 @@ const double *mrc__ode_current_deriv(const mrc_ode *ode);
 /* validates an options struct as mrc_ode_create does, with the reason in err (MRC_ERRMSG_CAP
    bytes, may be NULL), so that a caller can report why its integrator could not be created */
 int mrc__ode_check_options(const mrc_ode_options *opt, char *err);
+
+/* Bytes of an integrator for n components with the options opt (validated as by mrc_ode_create,
+   with the reason in err), for an owner that keeps it inside its own allocation. */
+int mrc__ode_footprint(size_t n, const mrc_ode_options *opt, size_t *bytes, char *err);
+/* Builds that integrator in mem (mrc__ode_footprint bytes, aligned for double; zeroed here). The
+   owner frees mem itself; mrc_ode_free on the result does nothing. NULL if opt is invalid. */
+mrc_ode *mrc__ode_place(void *mem, size_t n, const mrc_ode_options *opt);
+/* mrc_ode_init for an adaptive method, with the first step h0 (0 = automatic) and the step floor
+   hmin (>= 0) given here instead of the options' h and hmin (which a later mrc_ode_init uses
+   again). Errors: those of mrc_ode_init, MRC_ERR_METHOD (RK4), MRC_ERR_VALUE (h0, hmin). */
+int mrc__ode_restart(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0, double h0, double hmin);
 
 #endif /* MRC_ODE_IMPL_H */

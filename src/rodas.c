@@ -1,0 +1,316 @@
+/* rodas.c -- the Rosenbrock method behind MRC_METHOD_RODAS: Hairer and Wanner's RODAS, six stages
+ * of order 4 with an embedded order-3 solution, both stiffly accurate, so that the method is
+ * L-stable; its order-3 continuous extension; the Jacobian df/dy (and df/dt) from a user callback
+ * or by finite differences; and the LU factorisation with partial pivoting of the stage matrix.
+ * A step costs one Jacobian (reused when the step is retried at the same point), one
+ * factorisation and six solves; the stage derivatives are five right-hand side calls, plus one at
+ * the new state once the step has passed the error test. Only the attempt of one step lives here:
+ * acceptance, step-size control, landing and the failure statuses are the loop that every
+ * adaptive method shares (ode.c), so RODAS behaves exactly like Dormand-Prince on rejections,
+ * callbacks, non-finite values and limits. All work arrays are part of the integrator's one
+ * allocation. The method, its source and its properties are described in docs/numerics.md
+ * ("Rosenbrock method (RODAS)"). */
+#include "ode_core_impl.h"
+
+#include <string.h>
+
+/* ---- the method ------------------------------------------------------------------------------
+ * Hairer & Wanner, Solving Ordinary Differential Equations II, 2nd ed., Springer 1996, Sec. IV.7,
+ * Table 7.2 and their code RODAS, in the transformed variables U_i = sum_j gamma_ij k_j, which
+ * need no matrix-vector products with J:
+ *   (I/(h gamma) - J) U_i = f(t + c_i h, y + sum_j a_ij U_j) + sum_j (c_ij/h) U_j + h d_i df/dt
+ * for i = 1..6, y_new = y + sum_j a_6j U_j + U_6. Stiff accuracy: stage 5's argument is
+ * y + sum_j a_5j U_j, stage 6's is that plus U_5 (the embedded order-3 solution), and y_new is
+ * stage 6's argument plus U_6, so U_6 is the difference of the two solutions: the error estimate.
+ * The coefficients were checked against the order conditions (order 4 for y_new, 3 for the
+ * embedded solution and for the continuous extension at every theta) after the change back to
+ * the untransformed form, and against R(-inf) = 0. */
+static const double RODAS_GAMMA = 0.25;
+static const double RODAS_C[6] = {0.0, 0.386, 0.21, 0.63, 1.0, 1.0};
+/* gamma_i = sum_j gamma_ij, the weights of h*df/dt of a non-autonomous system */
+static const double RODAS_D[6] = {0.25, -0.1043, 0.1035, -0.3620000000000023e-01, 0.0, 0.0};
+static const double RODAS_A[6][5] = {
+    {0.0, 0.0, 0.0, 0.0, 0.0},
+    {0.1544000000000000e+01, 0.0, 0.0, 0.0, 0.0},
+    {0.9466785280815826e+00, 0.2557011698983284e+00, 0.0, 0.0, 0.0},
+    {0.3314825187068521e+01, 0.2896124015972201e+01, 0.9986419139977817e+00, 0.0, 0.0},
+    {0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00, 0.0},
+    {0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00, 1.0},
+};
+static const double RODAS_CC[6][5] = {
+    {0.0, 0.0, 0.0, 0.0, 0.0},
+    {-0.5668800000000000e+01, 0.0, 0.0, 0.0, 0.0},
+    {-0.2430093356833875e+01, -0.2063599157091915e+00, 0.0, 0.0, 0.0},
+    {-0.1073529058151375e+00, -0.9594562251023355e+01, -0.2047028614809616e+02, 0.0, 0.0},
+    {0.7496443313967647e+01, -0.1024680431464352e+02, -0.3399990352819905e+02, 0.1170890893206160e+02, 0.0},
+    {0.8083246795921522e+01, -0.7981132988064893e+01, -0.3152159432874371e+02, 0.1631930543123136e+02,
+     -0.6058818238834054e+01},
+};
+/* Continuous extension of order 3: y(theta) = (1 - theta) y + theta (y_new + (1 - theta)(D2 +
+ * theta D3)), D2 = sum_j d2_j U_j, D3 = sum_j d3_j U_j (j = 1..5). */
+static const double RODAS_DENSE2[5] = {0.1012623508344586e+02, -0.7487995877610167e+01, -0.3480091861555747e+02,
+                                       -0.7992771707568823e+01, 0.1025137723295662e+01};
+static const double RODAS_DENSE3[5] = {-0.6762803392801253e+00, 0.6087714651680015e+01, 0.1643084320892478e+02,
+                                       0.2476722511418386e+02, -0.6594389125716872e+01};
+
+/* Work arrays beyond the stage sets: J (n x n), the LU factors (n x n), df/dt and the column
+ * magnitudes of the stage matrix (n each); the pivots are size_t (ode.c places them last). */
+size_t mrc__rodas_work_doubles(size_t n) { return 2 * n * n + 2 * n; }
+
+int mrc_ode_set_jacobian(mrc_ode *ode, mrc_jac_fn jac, void *user) {
+  if (ode == NULL) return MRC_ERR_NULL;
+  ode->jac = jac;
+  ode->jac_user = jac != NULL ? user : NULL;
+  ode->jac_valid = 0; /* the next step evaluates the new one */
+  return MRC_OK;
+}
+
+/* ---- linear algebra ------------------------------------------------------------------------- */
+/* LU factorisation with partial pivoting of the n x n row-major matrix a, in place (unit lower
+ * triangle L below the diagonal, U on and above it); piv[k] is the row swapped with row k at step
+ * k. colmax[k] is the largest magnitude in column k of the original matrix. A pivot within
+ * n*eps*colmax[k] of zero is indistinguishable from the rounding errors of the elimination
+ * (partial pivoting keeps the multipliers <= 1), so the matrix is singular to working precision:
+ * the column is returned. Returns n on success. */
+static size_t rodas_lu_factor(double *a, size_t *piv, const double *colmax, size_t n) {
+  size_t k, i, j;
+  for (k = 0; k < n; ++k) {
+    size_t p = k;
+    double big = fabs(a[k * n + k]);
+    for (i = k + 1; i < n; ++i) {
+      const double v = fabs(a[i * n + k]);
+      if (v > big) {
+        big = v;
+        p = i;
+      }
+    }
+    piv[k] = p;
+    if (!(big > (double)n * DBL_EPSILON * colmax[k]) || !(big <= DBL_MAX)) return k;
+    if (p != k) {
+      double *rk = a + k * n, *rp = a + p * n;
+      for (j = 0; j < n; ++j) {
+        const double tmp = rk[j];
+        rk[j] = rp[j];
+        rp[j] = tmp;
+      }
+    }
+    {
+      const double *restrict rk = a + k * n;
+      const double inv = 1.0 / rk[k];
+      for (i = k + 1; i < n; ++i) {
+        double *restrict ri = a + i * n;
+        const double l = ri[k] * inv;
+        ri[k] = l;
+        if (l != 0.0)
+          for (j = k + 1; j < n; ++j) ri[j] -= l * rk[j];
+      }
+    }
+  }
+  return n;
+}
+
+/* Solves (LU) x = P b in place. */
+static void rodas_lu_solve(const double *lu, const size_t *piv, size_t n, double *b) {
+  size_t k, i;
+  for (k = 0; k < n; ++k) {
+    const size_t p = piv[k];
+    if (p != k) {
+      const double tmp = b[k];
+      b[k] = b[p];
+      b[p] = tmp;
+    }
+  }
+  for (i = 1; i < n; ++i) {
+    const double *row = lu + i * n;
+    double s = b[i];
+    for (k = 0; k < i; ++k) s -= row[k] * b[k];
+    b[i] = s;
+  }
+  for (i = n; i-- > 0;) {
+    const double *row = lu + i * n;
+    double s = b[i];
+    for (k = i + 1; k < n; ++k) s -= row[k] * b[k];
+    b[i] = s / row[i];
+  }
+}
+
+/* ---- Jacobian ------------------------------------------------------------------------------- */
+/* Screens the Jacobian for non-finite entries. */
+static int rodas_check_jacobian(mrc_ode *ode) {
+  const size_t n = ode->n;
+  size_t i = mrc__ode_first_nonfinite(ode->jac_m, n * n);
+  if (i < n * n) {
+    ode->why_index = i % n;
+  } else {
+    i = mrc__ode_first_nonfinite(ode->dfdt, n);
+    if (i == n) return OUT_OK;
+    ode->why_index = n; /* the df/dt column */
+  }
+  ode->why = WHY_JAC_VALUE;
+  ode->why_t = ode->t;
+  return OUT_NONFINITE;
+}
+
+/* One difference quotient of f along one argument: *arg is a component of the state y or the
+ * time *tm, moved by the increment inc, and f(*tm, y) goes to fp. The forward increment is tried
+ * first, the backward one when the right-hand side refuses the forward point or gives a
+ * non-finite value there (a state at a physical bound). *step is the signed increment actually
+ * used, exactly representable; *arg is restored. */
+static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double *tm, const double *y, double *fp,
+                            double *step) {
+  const double base = *arg;
+  int out = OUT_OK, side;
+  for (side = 0; side < 2; ++side) {
+    const double moved = side == 0 ? base + inc : base - inc;
+    *step = moved - base;
+    *arg = moved;
+    out = mrc__ode_eval(ode, *tm, y, fp);
+    if (out == OUT_OK || out == OUT_ABORT) break;
+  }
+  *arg = base;
+  return out;
+}
+
+/* Relative increment of the difference Jacobian, 2^-21 = 32 sqrt(eps) (about 4.8e-7). The
+ * textbook sqrt(eps) balances truncation against rounding only when f is computed to a few ulps
+ * of its own size; where f is a small difference of large terms (the Bouc-Wen law near
+ * saturation, A - (gamma+beta) z^2 -> 0) its rounding is much larger, and the resulting noise in J
+ * made the error estimate jitter at tight tolerances (on the 1-DoF MRA crash at rtol 1e-11: 1384
+ * rejections in 7013 steps). A larger increment trades that noise for a smooth truncation error
+ * of order 1e-7 relative, which a Rosenbrock step tolerates: there 53 rejections in 4457 steps,
+ * and on van der Pol (mu = 1000), Robertson and a stiff scalar problem the same or fewer steps at
+ * rtol 1e-6 to 1e-11 (up to 100 sqrt(eps), which begins to cost steps on the crash). */
+static const double RODAS_FD_REL = 4.76837158203125e-07;
+
+/* The Jacobian at the current point (t, y), whose derivative f(t, y) is the scratch set's first
+ * stage. By differences, column j uses the increment RODAS_FD_REL * max(|y_j|, |h f_j|, atol/r)
+ * with r = max(rtol, RODAS_FD_REL): relative to the component, to its change over the step, or to
+ * the level below which the absolute tolerance rules (RODAS_FD_REL itself if all three vanish).
+ * df/dt uses the increment RODAS_FD_REL * max(|t|, h), which keeps its rounding error in the stage
+ * equations (where df/dt is weighted by h) small relative to the stages. n + 1 right-hand side
+ * calls. */
+static int rodas_jacobian(mrc_ode *ode, double h) {
+  const size_t n = ode->n;
+  const double t = ode->t;
+  const double *f0 = ode->k[ode->cur ^ 1][0];
+  double *J = ode->jac_m, *ft = ode->dfdt;
+  int out;
+  size_t i, j;
+  ode->stat[MRC_STAT_JACOBIANS]++;
+  memset(J, 0, n * n * sizeof(double));
+  memset(ft, 0, n * sizeof(double));
+  if (ode->jac != NULL) {
+    const int rc = ode->jac(t, ode->y, f0, J, ft, ode->jac_user);
+    if (rc != 0) {
+      ode->why = rc > 0 ? WHY_JAC_REJECT : WHY_JAC_ABORT;
+      ode->why_rc = rc;
+      ode->why_t = t;
+      return rc > 0 ? OUT_REJECT : OUT_ABORT;
+    }
+  } else {
+    const double rel = RODAS_FD_REL, sqeps = sqrt(DBL_EPSILON);
+    const double r = ode->opt.rtol > sqeps ? ode->opt.rtol : sqeps;
+    const double level = ode->opt.atol / r;
+    double *ys = ode->y_stage, *fp = ode->k[ode->cur ^ 1][6]; /* stage U6's array: free until then */
+    double tm = t, step;
+    memcpy(ys, ode->y, n * sizeof(double));
+    for (j = 0; j < n; ++j) {
+      double inc = fabs(ys[j]);
+      if (fabs(h * f0[j]) > inc) inc = fabs(h * f0[j]);
+      if (level > inc) inc = level;
+      inc = inc > 0.0 ? rel * inc : rel;
+      if ((out = rodas_difference(ode, &ys[j], inc, &tm, ys, fp, &step)) != OUT_OK) return out;
+      for (i = 0; i < n; ++i) J[i * n + j] = (fp[i] - f0[i]) / step;
+    }
+    if ((out = rodas_difference(ode, &tm, sqeps * (fabs(t) > h ? fabs(t) : h), &tm, ys, fp, &step)) != OUT_OK)
+      return out;
+    for (i = 0; i < n; ++i) ft[i] = (fp[i] - f0[i]) / step;
+  }
+  out = rodas_check_jacobian(ode);
+  if (out != OUT_OK) return out;
+  ode->jac_valid = 1;
+  return OUT_OK;
+}
+
+/* ---- one step ------------------------------------------------------------------------------- */
+int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
+  const size_t n = ode->n;
+  const double t = ode->t;
+  const double *restrict y = ode->y;
+  double *const *kw = ode->k[ode->cur ^ 1];
+  double *const *U = kw + 1; /* U[0..5] = U1..U6 */
+  double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
+  double *lu = ode->lu, *colmax = ode->dfdt + n;
+  const double *ft = ode->dfdt;
+  size_t i, j;
+  int s, out;
+
+  if (!ode->jac_valid && (out = rodas_jacobian(ode, h)) != OUT_OK) return out;
+
+  /* the stage matrix I/(h gamma) - J and its factors */
+  {
+    const double sigma = 1.0 / (h * RODAS_GAMMA);
+    const double *J = ode->jac_m;
+    for (j = 0; j < n; ++j) colmax[j] = 0.0;
+    for (i = 0; i < n; ++i) {
+      for (j = 0; j < n; ++j) {
+        const double w = (i == j ? sigma : 0.0) - J[i * n + j];
+        lu[i * n + j] = w;
+        if (fabs(w) > colmax[j]) colmax[j] = fabs(w);
+      }
+    }
+    ode->stat[MRC_STAT_LU]++;
+    j = rodas_lu_factor(lu, ode->piv, colmax, n);
+    if (j < n) {
+      ode->why = WHY_SINGULAR;
+      ode->why_index = j;
+      ode->why_t = t;
+      return OUT_SINGULAR;
+    }
+  }
+
+  /* the six stages */
+  for (s = 0; s < 6; ++s) {
+    double *restrict u = U[s];
+    const double hd = h * RODAS_D[s];
+    if (s == 0) {
+      memcpy(u, kw[0], n * sizeof(double)); /* f(t, y) */
+    } else {
+      const double ts = RODAS_C[s] == 1.0 ? t_new : t + RODAS_C[s] * h;
+      for (i = 0; i < n; ++i) {
+        double acc = y[i];
+        for (j = 0; j < (size_t)s; ++j) acc += RODAS_A[s][j] * U[j][i];
+        ys[i] = acc;
+      }
+      if ((out = mrc__ode_eval(ode, ts, ys, u)) != OUT_OK) return out;
+    }
+    for (i = 0; i < n; ++i) {
+      double acc = u[i] + hd * ft[i];
+      for (j = 0; j < (size_t)s; ++j) acc += (RODAS_CC[s][j] / h) * U[j][i];
+      u[i] = acc;
+    }
+    rodas_lu_solve(lu, ode->piv, n, u);
+  }
+
+  /* y_new = stage 6's argument (the embedded solution) + U6 */
+  for (i = 0; i < n; ++i) yn[i] = ys[i] + U[5][i];
+  if ((out = mrc__ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
+  *errnorm = mrc__ode_error_norm(ode, y, yn, U[5]);
+  /* the derivative at the new state: the next step's first stage, the Jacobian's base point and
+   * the crash-run layer's current derivative; only for a step that will be accepted */
+  if (*errnorm <= 1.0 && (out = mrc__ode_eval(ode, t_new, yn, kw[7])) != OUT_OK) return out;
+  return OUT_OK;
+}
+
+/* ---- continuous extension ------------------------------------------------------------------- */
+void mrc__rodas_dense_coefs(const mrc_ode *ode, size_t i, double *r3, double *r4) {
+  double *const *U = ode->k[ode->cur] + 1;
+  double d2 = 0.0, d3 = 0.0;
+  int j;
+  for (j = 0; j < 5; ++j) {
+    d2 += RODAS_DENSE2[j] * U[j][i];
+    d3 += RODAS_DENSE3[j] * U[j][i];
+  }
+  *r3 = d2;
+  *r4 = d3;
+}
