@@ -43,10 +43,16 @@ struct mrc_mra {
   double energy;                 /* absorbed energy since reset, J */
   int interp;                    /* mrc_mra_interp */
   char err[MRC_ERRMSG_CAP];
-  /* co-simulation integrator (mra.c): step size carried across host steps (0 = choose anew) and
-   * counters since creation */
+  /* co-simulation (mra.c): the integrator of mrc_mra_advance, which lives inside this handle's
+   * allocation (never freed on its own); the step size carried across host steps (0 = choose
+   * anew); its counters since creation, by mrc_stat key; and the host step being integrated: the
+   * stroke d(tau) = path[0] + path[1] tau + path[2] tau^2 + path[3] tau^3 and the scales of the
+   * integrated variables (y, z, u, E) */
+  mrc_ode *ode;
   double h_next;
-  int64_t n_steps, n_rejected, n_rhs;
+  int64_t stat[MRC_STAT_COUNT];
+  double path[4];
+  double scale[4];
 };
 
 /* Table 2 defaults, by key. */

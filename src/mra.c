@@ -10,43 +10,45 @@
  * The Bouc-Wen equation is stiff: its local eigenvalue is about
  * -(gamma+beta)*|xdot-ydot|*n*|z|^(n-1), near -8e5 1/s at 10 m/s with Table 2, while the host's
  * mechanics moves over milliseconds. Inside each host step the device integrates
- * Y = (y, z, u, E), E the energy absorbed in the step (dE/dt = F*ddot, a quadrature carried as a
- * fourth component), with Hairer and Wanner's RODAS (Solving ODEs II, sec. IV.7): a 6-stage
- * Rosenbrock method of order 4 with an embedded order-3 solution, both stiffly accurate, so the
- * method is L-stable (R(inf) = 0) and damps the fast Bouc-Wen mode in one step however large the
- * step. Rosenbrock methods need the exact Jacobian: it is analytic here, with the structure
- *     [ Jyy Jyz Jyu 0 ]     udot depends on u alone, and E on nothing of itself,
- *     [ Jzy Jzz Jzu 0 ]     so each stage solves one scalar equation for u, a 2x2 system for
- *     [  0   0  -eta 0 ]    (y, z) and back-substitutes E: no general factorisation is needed.
+ * Y = (y, z, u, E), E the absorbed energy (dE/dt = F*ddot, a quadrature carried as a fourth
+ * component), with the library's Rosenbrock method (MRC_METHOD_RODAS, rodas.c: Hairer and
+ * Wanner's RODAS, order 4 with an embedded order 3, stiffly accurate and L-stable, so the fast
+ * Bouc-Wen mode is damped in one step however large the step), through an mrc_ode the device owns
+ * inside its own allocation and restarts at every host step. Rosenbrock methods need the exact
+ * Jacobian: it is analytic here and given through mrc_ode_set_jacobian, with the structure
+ *     [ Jyy Jyz Jyu 0 ]     udot depends on u alone, and E on nothing of itself.
+ *     [ Jzy Jzz Jzu 0 ]
+ *     [  0   0  -eta 0 ]
  *     [ JEy JEz JEu 0 ]
  * The stroke d(t) is a known function inside the step (cubic Hermite through (d, ddot) at both
  * ends, or linear), so the explicit time dependence enters exactly through the df/dt term of the
  * non-autonomous Rosenbrock formulation, computed analytically from the stroke's acceleration.
- * Error control: the difference of the order-4 and order-3 solutions (the last stage) is measured
- * in the max norm, component i weighted by atol_i + rtol*|Y_i| (for E, |Y_i| is the total absorbed
- * energy), with rtol = MRC__MRA_TOL and
- * atol_i = MRC__MRA_TOL times a physical scale: the saturation amplitude
- * z_max = (A/(beta+gamma))^(1/n) for y and z, 1 V for u, and F_s*z_max for E, with
- * F_s = (alpha(u) + k0 + k1)*z_max the force scale of the hysteresis and the springs (u the larger
- * of the filtered and commanded voltage). The step size follows the standard
- * controller h_new = h * clamp(0.9*err^(-1/4), 0.2, 5) (no growth right after a rejection), is
- * never taken across the end of the host step, and the controller's proposal is carried from one
- * host step to the next. Where the relative rate w = xdot - ydot changes sign, the right-hand side
- * has a kink (|w|) that costs the method its order locally; the error control shortens the steps
- * around it. Cutting steps at the estimated crossing was tried and measured to change neither the
- * accuracy nor the number of steps (the fast z transient that follows a reversal already holds
- * the steps short there), so it is not done. The work is
- * done on a copy of the state: a failure (step-size underflow, too many steps) leaves the device
- * as it was. Nothing allocates. */
+ * Error control: each component i is measured against atol_i + rtol*|Y_i| (for E, |Y_i| is the
+ * total absorbed energy) with rtol = MRC__MRA_TOL and atol_i = MRC__MRA_TOL times a physical
+ * scale s_i: the saturation amplitude z_max = (A/(beta+gamma))^(1/n) for y and z, 1 V for u, and
+ * F_s*z_max for E, with F_s = (alpha(u) + k0 + k1)*z_max the force scale of the hysteresis and the
+ * springs (u the larger of the filtered and commanded voltage). The integrator works on Y_i/s_i,
+ * for which this is its uniform mixed tolerance, with both tolerances MRC__MRA_TOL/2: its RMS norm
+ * over the four components is then at most 1 only if every component's error is within its own
+ * tolerance (the max-norm test of the first version of this device). The step-size controller is
+ * the integrator's (docs/numerics.md); steps never cross the end of the host step, and the size
+ * the controller proposes at the end of one host step starts the next one. Where the relative
+ * rate w = xdot - ydot changes sign, the right-hand side has a kink (|w|) that costs the method
+ * its order locally; the error control shortens the steps around it. Cutting steps at the
+ * estimated crossing was tried and measured to change neither the accuracy nor the number of steps
+ * (the fast z transient that follows a reversal already holds the steps short there), so it is not
+ * done. The integrator works on its own copy of the state: a failure (step-size underflow, too
+ * many steps, a non-finite value) leaves the device as it was. Nothing allocates. */
 #include "internal.h"
+#include "ode_impl.h"
 
 #include <float.h>
 #include <string.h>
 
 /* Relative tolerance of the internal integration (and absolute, in units of each component's
- * physical scale). The embedded order-3 estimate overstates the order-4 error by two orders of
- * magnitude here; measured against a fixed-step reference (docs/mra.md) the force stays within
- * 1e-9 of its peak and the energy within 1e-11 at host steps from 1e-6 to 1e-2 s. */
+ * physical scale), per component. The embedded order-3 estimate overstates the order-4 error by
+ * two orders of magnitude here; measured against a fixed-step reference (docs/mra.md) the force
+ * stays within 1e-9 of its peak and the energy within 1e-11 at host steps from 1e-6 to 1e-2 s. */
 #define MRC__MRA_TOL 1e-10
 /* Internal steps allowed in one host step before the call fails. */
 #define MRC__MRA_MAX_STEPS 1000000
@@ -141,13 +143,44 @@ static void mrc__mra_reset_state(mrc_mra *m) {
   m->h_next = 0.0;
 }
 
+/* The integrator of mrc_mra_advance lives in the device's own allocation, after the struct at an
+ * offset rounded up to 16 bytes (the block is aligned for double, and so the integrator is). */
+#define MRC__MRA_ODE_OFFSET ((sizeof(mrc_mra) + 15u) / 16u * 16u)
+
+static int mrc__mra_ode_jac(double tau, const double *Yh, const double *fh, double *dfdy, double *dfdt, void *user);
+
+static void mrc__mra_ode_options(mrc_ode_options *o) {
+  mrc_ode_options_init(o, sizeof *o);
+  o->method = MRC_METHOD_RODAS;
+  o->rtol = 0.5 * MRC__MRA_TOL; /* RMS over 4 components <= 1 => each within MRC__MRA_TOL */
+  o->atol = 0.5 * MRC__MRA_TOL;
+  o->max_steps = MRC__MRA_MAX_STEPS;
+}
+
+/* A zeroed block holding a device and its integrator; NULL if out of memory. */
+static mrc_mra *mrc__mra_alloc(const mrc_allocator *a) {
+  mrc_ode_options o;
+  size_t ode_bytes = 0;
+  mrc__mra_ode_options(&o);
+  if (mrc__ode_footprint(4, &o, &ode_bytes, NULL) != MRC_OK) return NULL;
+  return (mrc_mra *)mrc__calloc(a, 1, MRC__MRA_ODE_OFFSET + ode_bytes);
+}
+
+/* Lays the integrator out in the block of device m, with the analytic Jacobian. */
+static void mrc__mra_attach_ode(mrc_mra *m) {
+  mrc_ode_options o;
+  mrc__mra_ode_options(&o);
+  m->ode = mrc__ode_place((char *)m + MRC__MRA_ODE_OFFSET, 4, &o);
+  mrc_ode_set_jacobian(m->ode, mrc__mra_ode_jac, m);
+}
+
 int mrc_mra_create(mrc_mra **out, const mrc_allocator *alloc) {
   mrc_allocator a;
   mrc_mra *m;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
   mrc__allocator_init(&a, alloc);
-  m = (mrc_mra *)mrc__calloc(&a, 1, sizeof *m);
+  m = mrc__mra_alloc(&a);
   if (m == NULL) return MRC_ERR_NOMEM;
   m->alloc = a;
   memcpy(m->p, mrc__mra_defaults, sizeof m->p);
@@ -155,6 +188,7 @@ int mrc_mra_create(mrc_mra **out, const mrc_allocator *alloc) {
   m->interp = MRC_INTERP_HERMITE;
   m->err[0] = '\0';
   mrc__mra_reset_state(m);
+  mrc__mra_attach_ode(m);
   *out = m;
   return MRC_OK;
 }
@@ -166,11 +200,14 @@ int mrc_mra_clone(const mrc_mra *m, mrc_mra **out, const mrc_allocator *alloc) {
   *out = NULL;
   if (m == NULL) return MRC_ERR_NULL;
   mrc__allocator_init(&a, alloc);
-  c = (mrc_mra *)mrc__alloc(&a, sizeof *c);
+  c = mrc__mra_alloc(&a);
   if (c == NULL) return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_NOMEM, "cloning the device");
+  /* The device's fields, not its integrator: between host steps the integrator holds nothing the
+   * next step uses (it restarts from the device's state and carried step size). */
   memcpy(c, m, sizeof *c);
   c->alloc = a;
   c->err[0] = '\0';
+  mrc__mra_attach_ode(c);
   *out = c;
   return MRC_OK;
 }
@@ -178,7 +215,7 @@ int mrc_mra_clone(const mrc_mra *m, mrc_mra **out, const mrc_allocator *alloc) {
 void mrc_mra_free(mrc_mra *m) {
   if (m != NULL) {
     mrc_allocator a = m->alloc;
-    mrc__free(&a, m);
+    mrc__free(&a, m); /* the integrator goes with the block */
   }
 }
 
@@ -349,49 +386,40 @@ int mrc_mra_get_stroke(const mrc_mra *m, double *d, double *ddot) {
 int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value) {
   if (m == NULL) return MRC_ERR_NULL;
   if (value == NULL) return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_NULL, "mrc_mra_stat: value is NULL");
-  switch (key) {
-  case MRC_STAT_STEPS: *value = m->n_steps; break;
-  case MRC_STAT_ACCEPTED: *value = m->n_steps - m->n_rejected; break;
-  case MRC_STAT_REJECTED: *value = m->n_rejected; break;
-  case MRC_STAT_RHS_CALLS: *value = m->n_rhs; break;
-  default: return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_KEY, "no statistic has key %d", key);
-  }
+  if (key < 0 || key >= MRC_STAT_COUNT) return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_KEY, "no statistic has key %d", key);
+  *value = m->stat[key];
   return MRC_OK;
 }
 
-/* The stroke inside one host step, as a function of the local time tau in [0, dt]. */
-typedef struct mrc__stroke_path {
-  double d0, v0; /* stroke and rate at tau = 0 */
-  double a2, a3; /* d = d0 + v0 tau + a2 tau^2 + a3 tau^3 (both 0 for linear; v0 is then the slope) */
-} mrc__stroke_path;
-
-static void mrc__path_init(mrc__stroke_path *path, int interp, double dt, double d0, double v0, double d1,
-                           double v1) {
-  const double slope = (d1 - d0) / dt;
-  path->d0 = d0;
-  if (interp == MRC_INTERP_LINEAR) {
-    path->v0 = slope;
-    path->a2 = 0.0;
-    path->a3 = 0.0;
+/* The stroke inside one host step, as a function of the local time tau in [0, dt]:
+ * d = path[0] + path[1] tau + path[2] tau^2 + path[3] tau^3 (path[2] = path[3] = 0 for linear;
+ * path[1] is then the slope). */
+static void mrc__path_init(mrc_mra *m, double dt, double d1, double v1) {
+  double *path = m->path;
+  const double d0 = m->d, v0 = m->ddot, slope = (d1 - d0) / dt;
+  path[0] = d0;
+  if (m->interp == MRC_INTERP_LINEAR) {
+    path[1] = slope;
+    path[2] = 0.0;
+    path[3] = 0.0;
   } else {
-    path->v0 = v0;
-    path->a2 = (3.0 * slope - 2.0 * v0 - v1) / dt;
-    path->a3 = (v0 + v1 - 2.0 * slope) / (dt * dt);
+    path[1] = v0;
+    path[2] = (3.0 * slope - 2.0 * v0 - v1) / dt;
+    path[3] = (v0 + v1 - 2.0 * slope) / (dt * dt);
   }
 }
 
-static void mrc__path_eval(const mrc__stroke_path *path, double tau, double *d, double *ddot, double *dddot) {
-  *d = path->d0 + tau * (path->v0 + tau * (path->a2 + tau * path->a3));
-  *ddot = path->v0 + tau * (2.0 * path->a2 + 3.0 * tau * path->a3);
-  *dddot = 2.0 * path->a2 + 6.0 * tau * path->a3;
+static void mrc__path_eval(const double *path, double tau, double *d, double *ddot, double *dddot) {
+  *d = path[0] + tau * (path[1] + tau * (path[2] + tau * path[3]));
+  *ddot = path[1] + tau * (2.0 * path[2] + 3.0 * tau * path[3]);
+  *dddot = 2.0 * path[2] + 6.0 * tau * path[3];
 }
 
 /* Right-hand side of Y = (y, z, u, E): the kernel's (ydot, zdot, udot) and dE/dt = F*ddot, with F
  * from eq 1 (c1*ydot + k1*(d - x0), identical to f0 + c*ddot). */
-static void mrc__mra_rhs(const mrc_mra *m, const mrc__stroke_path *path, double tau, const double *Y,
-                           double *f) {
+static void mrc__mra_rhs(const mrc_mra *m, double tau, const double *Y, double *f) {
   double d, ddot, dddot, alpha, c0, c1;
-  mrc__path_eval(path, tau, &d, &ddot, &dddot);
+  mrc__path_eval(m->path, tau, &d, &ddot, &dddot);
   mrc__mra_derivs(m->p, Y, d, ddot, m->volts, f);
   mrc__mra_coefs(m->p, Y[MRC_MRA_STATE_U], &alpha, &c0, &c1);
   f[3] = (c1 * f[MRC_MRA_STATE_Y] + m->p[MRC_MRA_K1] * (d - m->p[MRC_MRA_X0])) * ddot;
@@ -400,14 +428,13 @@ static void mrc__mra_rhs(const mrc_mra *m, const mrc__stroke_path *path, double 
 /* Analytic Jacobian of the right-hand side with respect to (y, z, u) (rows y, z, u, E; the E
  * column is zero), and the explicit time derivative ft along the stroke. The kink of |w| at
  * w = 0 is resolved with sign(0) = 0. */
-static void mrc__mra_jacobian(const mrc_mra *m, const mrc__stroke_path *path, double tau, const double *Y,
-                              double J[4][3], double ft[4]) {
+static void mrc__mra_jacobian(const mrc_mra *m, double tau, const double *Y, double J[4][3], double ft[4]) {
   const double *p = m->p;
   const double y = Y[MRC_MRA_STATE_Y], z = Y[MRC_MRA_STATE_Z], u = Y[MRC_MRA_STATE_U];
   const double k0 = p[MRC_MRA_K0], k1 = p[MRC_MRA_K1], n = p[MRC_MRA_N];
   const double gam = p[MRC_MRA_GAMMA], bet = p[MRC_MRA_BETA];
   double d, ddot, dddot, alpha, c0, c1;
-  mrc__path_eval(path, tau, &d, &ddot, &dddot);
+  mrc__path_eval(m->path, tau, &d, &ddot, &dddot);
   mrc__mra_coefs(p, u, &alpha, &c0, &c1);
   {
     const double inv = 1.0 / (c0 + c1);
@@ -442,60 +469,35 @@ static void mrc__mra_jacobian(const mrc_mra *m, const mrc__stroke_path *path, do
   }
 }
 
-/* RODAS coefficients (Hairer and Wanner's set, order 4 with embedded order 3) in the transformed
- * variables U_i: (1/(h*gamma) - J) U_i = f(t + c_i h, Y + sum_j a_ij U_j) + sum_j (c_ij/h) U_j
- * + h*d_i*ft. Stage 5 is the embedded solution's argument; Y1 = Y + sum a_5j U_j + U_5 + U_6. */
-static const double mrc__ro_gamma = 0.25;
-static const double mrc__ro_c[6] = {0.0, 0.386, 0.21, 0.63, 1.0, 1.0};
-static const double mrc__ro_d[6] = {0.25, -0.1043, 0.1035, -0.3620000000000023e-01, 0.0, 0.0};
-static const double mrc__ro_a[5][4] = {
-    {0.0, 0.0, 0.0, 0.0},
-    {0.1544000000000000e+01, 0.0, 0.0, 0.0},
-    {0.9466785280815826e+00, 0.2557011698983284e+00, 0.0, 0.0},
-    {0.3314825187068521e+01, 0.2896124015972201e+01, 0.9986419139977817e+00, 0.0},
-    {0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00},
-};
-static const double mrc__ro_cc[6][5] = {
-    {0.0, 0.0, 0.0, 0.0, 0.0},
-    {-0.5668800000000000e+01, 0.0, 0.0, 0.0, 0.0},
-    {-0.2430093356833875e+01, -0.2063599157091915e+00, 0.0, 0.0, 0.0},
-    {-0.1073529058151375e+00, -0.9594562251023355e+01, -0.2047028614809616e+02, 0.0, 0.0},
-    {0.7496443313967647e+01, -0.1024680431464352e+02, -0.3399990352819905e+02, 0.1170890893206160e+02, 0.0},
-    {0.8083246795921522e+01, -0.7981132988064893e+01, -0.3152159432874371e+02, 0.1631930543123136e+02,
-     -0.6058818238834054e+01},
-};
-
-/* The stage matrix sigma*I - J, factorised through its structure. */
-typedef struct mrc__stage_matrix {
-  double sigma;                /* 1/(h*gamma) */
-  double J[4][3];
-  double m11, m12, m21, m22;   /* the (y, z) block of sigma*I - J */
-  double inv_det, inv_u;
-} mrc__stage_matrix;
-
-static int mrc__stage_factor(mrc__stage_matrix *s) {
-  const double det_scale = fabs(s->m11 * s->m22) + fabs(s->m12 * s->m21);
-  const double det = s->m11 * s->m22 - s->m12 * s->m21;
-  if (!(fabs(det) > 1e-14 * det_scale) || !mrc__finite(det)) return 1;
-  s->inv_det = 1.0 / det;
-  s->inv_u = 1.0 / (s->sigma - s->J[2][2]);
+/* The integrator's view: Yh_i = Y_i / scale_i, local time tau. */
+static int mrc__mra_ode_rhs(double tau, const double *Yh, double *fh, void *user) {
+  const mrc_mra *m = (const mrc_mra *)user;
+  double Y[4], f[4];
+  int i;
+  for (i = 0; i < 4; ++i) Y[i] = Yh[i] * m->scale[i];
+  mrc__mra_rhs(m, tau, Y, f);
+  for (i = 0; i < 4; ++i) fh[i] = f[i] / m->scale[i];
   return 0;
 }
 
-/* Solves (sigma*I - J) x = r in place. */
-static void mrc__stage_solve(const mrc__stage_matrix *s, double *r) {
-  const double xu = r[2] * s->inv_u;
-  const double ry = r[0] + s->J[0][2] * xu, rz = r[1] + s->J[1][2] * xu;
-  const double xy = (s->m22 * ry - s->m12 * rz) * s->inv_det;
-  const double xz = (s->m11 * rz - s->m21 * ry) * s->inv_det;
-  r[0] = xy;
-  r[1] = xz;
-  r[2] = xu;
-  r[3] = (r[3] + s->J[3][0] * xy + s->J[3][1] * xz + s->J[3][2] * xu) / s->sigma;
+/* d(Yh_i)'/d(Yh_j) = J_ij s_j / s_i; the E column stays 0 (dfdy arrives zeroed). */
+static int mrc__mra_ode_jac(double tau, const double *Yh, const double *fh, double *dfdy, double *dfdt, void *user) {
+  const mrc_mra *m = (const mrc_mra *)user;
+  const double *s = m->scale;
+  double Y[4], J[4][3], ft[4];
+  int i, j;
+  (void)fh;
+  for (i = 0; i < 4; ++i) Y[i] = Yh[i] * s[i];
+  mrc__mra_jacobian(m, tau, Y, J, ft);
+  for (i = 0; i < 4; ++i) {
+    for (j = 0; j < 3; ++j) dfdy[4 * i + j] = J[i][j] * s[j] / s[i];
+    dfdt[i] = ft[i] / s[i];
+  }
+  return 0;
 }
 
-/* Absolute tolerances of (y, z, u, E) from the device's physical scales. */
-static void mrc__mra_atol(const mrc_mra *m, double *atol) {
+/* Physical scales of (y, z, u, E), see the top of this file. */
+static void mrc__mra_scales(mrc_mra *m) {
   const double *p = m->p;
   const double bg = p[MRC_MRA_BETA] + p[MRC_MRA_GAMMA];
   const double umax = m->volts > m->s[MRC_MRA_STATE_U] ? m->volts : m->s[MRC_MRA_STATE_U];
@@ -503,167 +505,60 @@ static void mrc__mra_atol(const mrc_mra *m, double *atol) {
   if (bg > 0.0 && p[MRC_MRA_A] > 0.0) zmax = pow(p[MRC_MRA_A] / bg, 1.0 / p[MRC_MRA_N]);
   if (!(zmax > 0.0) || !mrc__finite(zmax)) zmax = 1e-3;
   fs = (p[MRC_MRA_ALPHA_A] + p[MRC_MRA_ALPHA_B] * umax) * zmax + (p[MRC_MRA_K0] + p[MRC_MRA_K1]) * zmax;
-  if (!(fs > 0.0)) fs = 1.0;
-  atol[0] = MRC__MRA_TOL * zmax;
-  atol[1] = MRC__MRA_TOL * zmax;
-  atol[2] = MRC__MRA_TOL * 1.0;
-  atol[3] = MRC__MRA_TOL * fs * zmax;
+  if (!(fs > 0.0) || !mrc__finite(fs)) fs = 1.0;
+  m->scale[0] = zmax;
+  m->scale[1] = zmax;
+  m->scale[2] = 1.0;
+  m->scale[3] = fs * zmax;
 }
 
-/* Error of a step in the weighted max norm (components scaled by atol_i + rtol*max|Y_i|); inf if
- * anything is not finite. E_base is the energy before the host step, so that E is judged
- * relative to the total absorbed energy. */
-static double mrc__err_norm(const double *Y0, const double *Y1, const double *e, const double *atol,
-                            double E_base) {
-  double err = 0.0;
-  int i;
-  for (i = 0; i < 4; ++i) {
-    double a0 = fabs(Y0[i]), a1 = fabs(Y1[i]), sc, r;
-    if (i == 3) {
-      a0 = fabs(Y0[i] + E_base);
-      a1 = fabs(Y1[i] + E_base);
-    }
-    sc = atol[i] + MRC__MRA_TOL * (a0 > a1 ? a0 : a1);
-    r = fabs(e[i]) / sc;
-    if (!mrc__finite(Y1[i]) || !mrc__finite(r)) return INFINITY;
-    if (r > err) err = r;
+/* Adds the integrator's counters of this call to the device's. */
+static void mrc__mra_count(mrc_mra *m) {
+  int k;
+  for (k = 0; k < MRC_STAT_COUNT; ++k) {
+    int64_t v = 0;
+    mrc_ode_stat(m->ode, k, &v);
+    m->stat[k] += v;
   }
-  return err;
-}
-
-/* One RODAS step of size h from (tau, Y0). Writes Y1 and the weighted error estimate *err.
- * Returns 0, or 1 if the stage matrix was singular (the step is then retried smaller). */
-static int mrc__rodas_step(mrc_mra *m, const mrc__stroke_path *path, double tau, const double *Y0, double h,
-                           const double *atol, double E_base, double *Y1, double *err) {
-  mrc__stage_matrix S;
-  double ft[4], U[6][4], arg[4], f[4];
-  int i, j, k;
-  mrc__mra_jacobian(m, path, tau, Y0, S.J, ft);
-  S.sigma = 1.0 / (h * mrc__ro_gamma);
-  S.m11 = S.sigma - S.J[0][0];
-  S.m12 = -S.J[0][1];
-  S.m21 = -S.J[1][0];
-  S.m22 = S.sigma - S.J[1][1];
-  if (mrc__stage_factor(&S) != 0) return 1;
-  memcpy(arg, Y0, sizeof arg);
-  for (i = 0; i < 6; ++i) {
-    if (i > 0 && i < 5) {
-      for (k = 0; k < 4; ++k) {
-        double acc = Y0[k];
-        for (j = 0; j < i; ++j) acc += mrc__ro_a[i][j] * U[j][k];
-        arg[k] = acc;
-      }
-    } else if (i == 5) {
-      for (k = 0; k < 4; ++k) arg[k] += U[4][k]; /* the embedded (order 3) solution */
-    }
-    mrc__mra_rhs(m, path, tau + mrc__ro_c[i] * h, arg, f);
-    for (k = 0; k < 4; ++k) {
-      double acc = f[k] + h * mrc__ro_d[i] * ft[k];
-      for (j = 0; j < i; ++j) acc += mrc__ro_cc[i][j] / h * U[j][k];
-      U[i][k] = acc;
-    }
-    mrc__stage_solve(&S, U[i]);
-  }
-  m->n_rhs += 6;
-  for (k = 0; k < 4; ++k) Y1[k] = arg[k] + U[5][k];
-  *err = mrc__err_norm(Y0, Y1, U[5], atol, E_base);
-  return 0;
 }
 
 int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force) {
-  mrc__stroke_path path;
-  double Y[4], Y1[4], atol[4];
-  double tau = 0.0, h, h_carry, hmin;
-  int64_t steps = 0, rejected = 0;
-  int last_rejected = 0;
+  double Y[4];
+  int rc, i;
   if (m == NULL) return MRC_ERR_NULL;
   if (!mrc__finite(dt) || !(dt > 0.0))
     return mrc__fail(m->err, MRC_ERR_ARG, "host step dt = %g s must be finite and > 0", dt);
   if (!mrc__finite(d)) return mrc__fail(m->err, MRC_ERR_VALUE, "stroke d = %g m at the step's end is not finite", d);
   if (!mrc__finite(ddot))
     return mrc__fail(m->err, MRC_ERR_VALUE, "stroke rate ddot = %g m/s at the step's end is not finite", ddot);
-  mrc__path_init(&path, m->interp, dt, m->d, m->ddot, d, ddot);
-  memcpy(Y, m->s, sizeof m->s);
-  Y[3] = 0.0;
-  mrc__mra_atol(m, atol);
-  hmin = 64.0 * DBL_EPSILON * dt;
-
-  h = m->h_next;
-  if (!(h > 0.0)) {
-    /* No step to carry: Hairer, Norsett and Wanner's first guess 0.01*|Y|/|f| in the weighted
-     * norm (a too large guess only costs rejections). */
-    double f[4], ny = 0.0, nf = 0.0;
-    int k;
-    mrc__mra_rhs(m, &path, 0.0, Y, f);
-    m->n_rhs += 1;
-    for (k = 0; k < 4; ++k) {
-      const double sc = atol[k] + MRC__MRA_TOL * fabs(Y[k]);
-      if (fabs(Y[k]) / sc > ny) ny = fabs(Y[k]) / sc;
-      if (fabs(f[k]) / sc > nf) nf = fabs(f[k]) / sc;
-    }
-    h = (ny > 1e-5 && nf > 1e-5) ? 0.01 * ny / nf : 1e-6 * dt;
-  }
-  h_carry = h;
-
-  while (tau < dt) {
-    const double remaining = dt - tau;
-    const int truncated = h >= remaining * (1.0 - 1e-12);
-    const double h_try = truncated ? remaining : h;
-    double err, fac;
-    if (++steps > MRC__MRA_MAX_STEPS) {
-      m->n_steps += steps;
-      m->n_rejected += rejected;
-      return mrc__fail(m->err, MRC_ERR_CONVERGENCE,
-                       "more than %d internal steps in one host step (dt = %g s, at t = %g s)",
-                       MRC__MRA_MAX_STEPS, dt, m->t + tau);
-    }
-    if (mrc__rodas_step(m, &path, tau, Y, h_try, atol, m->energy, Y1, &err) != 0) err = INFINITY;
-    if (!(err <= 1.0)) {
-      ++rejected;
-      last_rejected = 1;
-      fac = mrc__finite(err) ? 0.9 * pow(err, -0.25) : 0.1;
-      h = h_try * (fac > 0.1 ? fac : 0.1);
-      if (h < hmin) {
-        m->n_steps += steps;
-        m->n_rejected += rejected;
-        return mrc__fail(m->err, MRC_ERR_CONVERGENCE,
-                         "internal step fell below %g s at t = %g s (dt = %g s): the Bouc-Wen state "
-                         "cannot be integrated to tolerance",
-                         hmin, m->t + tau, dt);
-      }
-      continue;
-    }
-    /* Next step from the error estimate; a step shortened to the host step's end keeps the
-     * planned size unless its own estimate asks for less. */
-    fac = err > 0.0 ? 0.9 * pow(err, -0.25) : 5.0;
-    if (fac < 0.2) fac = 0.2;
-    if (truncated) {
-      const double h_est = h_try * fac;
-      h_carry = h_est < h ? h_est : h;
-      tau = dt;
-    } else {
-      if (fac > 5.0) fac = 5.0;
-      if (last_rejected && fac > 1.0) fac = 1.0;
-      h = h_try * fac;
-      h_carry = h;
-      tau += h_try;
-    }
-    last_rejected = 0;
-    memcpy(Y, Y1, sizeof Y);
+  mrc__path_init(m, dt, d, ddot);
+  mrc__mra_scales(m);
+  for (i = 0; i < 3; ++i) Y[i] = m->s[i] / m->scale[i];
+  Y[3] = m->energy / m->scale[3];
+  /* local time from 0; no step below 64 ulps of the host step */
+  rc = mrc__ode_restart(m->ode, mrc__mra_ode_rhs, m, 0.0, Y, m->h_next, 64.0 * DBL_EPSILON * dt);
+  if (rc == MRC_OK) rc = mrc_ode_evolve(m->ode, dt, Y);
+  mrc__mra_count(m);
+  if (rc != MRC_OK) {
+    double tau = 0.0;
+    mrc_ode_time(m->ode, &tau);
+    return mrc__fail(m->err, MRC_ERR_CONVERGENCE,
+                     "the Bouc-Wen state could not be integrated over the host step dt = %g s from t = %g s (stopped "
+                     "%g s into it): %s",
+                     dt, m->t, tau, mrc_ode_errmsg(m->ode));
   }
 
   /* Commit. */
   {
-    double f0, c, rate_end = ddot;
+    double f0, c, rate_end = ddot, h_next = 0.0;
     if (m->interp == MRC_INTERP_LINEAR) rate_end = (d - m->d) / dt;
-    memcpy(m->s, Y, sizeof m->s);
-    m->energy += Y[3];
+    mrc_ode_last_step(m->ode, NULL, NULL, &h_next);
+    for (i = 0; i < 3; ++i) m->s[i] = Y[i] * m->scale[i];
+    m->energy = Y[3] * m->scale[3];
     m->t += dt;
     m->d = d;
     m->ddot = ddot;
-    m->h_next = h_carry;
-    m->n_steps += steps;
-    m->n_rejected += rejected;
+    m->h_next = h_next;
     if (force != NULL) {
       mrc__mra_affine(m->p, m->s, d, &f0, &c);
       *force = f0 + c * rate_end;
