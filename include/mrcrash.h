@@ -352,8 +352,9 @@ typedef enum mrc_method {
    * one LU factorisation of W = I - h*gamma*J (gamma = 1/4). For stiff systems: its step follows
    * the accuracy asked for, not the fastest decaying mode. J = df/dy from the callback set by
    * mrc_ode_set_jacobian, else by finite differences (n + 1 RHS calls per Jacobian, df/dt
-   * included). Same tolerances, limits, statuses and dense output as RK45; a singular W is
-   * retried with a smaller step, then fails with MRC_ERR_SINGULAR. See docs/numerics.md. */
+   * included). Same tolerances, step control, limits and statuses as RK45; a singular W is
+   * retried with a smaller step, then fails with MRC_ERR_SINGULAR. Any system size; the work per
+   * step grows as n^3. See docs/numerics.md. */
   MRC_METHOD_RODAS = 4
 } mrc_method;
 

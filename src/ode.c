@@ -128,8 +128,8 @@ static size_t ode_block_bytes(size_t n, const mrc_ode_options *o) {
   if (n > cap / sizeof(double) / arrays) return 0;
   doubles = arrays * n;
   if (o->method == MRC_METHOD_RODAS) {
-    /* 2 n^2 + n: guard n^2 first */
-    if (n > 46340u && n > cap / sizeof(double) / n) return 0;
+    /* 2 n^2 + 2 n <= 4 n^2 doubles: guard that first, without forming n^2 */
+    if (n > cap / (4 * sizeof(double)) / n) return 0;
     extra_doubles = mrc__rodas_work_doubles(n);
     if (extra_doubles > cap / sizeof(double) - doubles) return 0;
     pivots = n;
@@ -169,6 +169,7 @@ static mrc_ode *ode_place(void *mem, size_t n, const mrc_ode_options *o, const m
     ode->jac_m = p;
     ode->lu = p + n * n;
     ode->dfdt = p + 2 * n * n;
+    ode->colscale = ode->dfdt + n;
     p += mrc__rodas_work_doubles(n);
     ode->piv = (size_t *)(void *)p;
   }
@@ -318,8 +319,9 @@ static void ode_accept(mrc_ode *ode, double hstep, double t_new) {
   ode->y = ode->y_new;
   ode->y_new = old;
   ode->cur ^= 1;
-  /* The new step's first stage is this step's end derivative (FSAL for RK45, the reuse for RK4).
-   * It is copied, not aliased, so the stages of this step survive a failed next attempt. */
+  /* The new step's first stage is this step's end derivative (FSAL for RK45, the reuse for RK4,
+   * f(t, y) for RODAS). It is copied, not aliased, so the stages of this step survive a failed
+   * next attempt. */
   memcpy(ode->k[ode->cur ^ 1][0], ode->k[ode->cur][ode->kend], ode->n * sizeof(double));
   ode->t_prev = ode->t;
   ode->t = t_new;

@@ -90,6 +90,7 @@ struct mrc_ode {
   double *jac_m; /* n x n row-major df/dy at (t, y) */
   double *dfdt;  /* n, df/dt at (t, y) */
   double *lu;    /* n x n LU factors of the stage matrix, row-major, rows permuted */
+  double *colscale; /* n, magnitudes that make up each column of the stage matrix */
   size_t *piv;   /* n, row permutation of the factors */
   char err[MRC_ERRMSG_CAP];
 };
@@ -157,8 +158,8 @@ static inline double mrc__ode_error_norm(const mrc_ode *ode, const double *y, co
 }
 
 /* ---- RODAS (rodas.c) ----------------------------------------------------------------------- */
-/* Doubles of the Rosenbrock work arrays beyond the stage sets (Jacobian, df/dt, LU factors), and
- * size_t entries of the pivot array, for an n-component system. */
+/* Doubles of the Rosenbrock work arrays beyond the stage sets, for an n-component system: the
+ * Jacobian, the LU factors, df/dt and the column scales (ode.c places the n pivots after them). */
 size_t mrc__rodas_work_doubles(size_t n);
 /* One attempt of size h from (t, y) to t_new into the scratch stage set, with the error norm in
  * *errnorm when the outcome is OUT_OK; when the step passes the error test, the derivative at the

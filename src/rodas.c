@@ -15,8 +15,8 @@
 #include <string.h>
 
 /* ---- the method ------------------------------------------------------------------------------
- * Hairer & Wanner, Solving Ordinary Differential Equations II, 2nd ed., Springer 1996, Sec. IV.7,
- * Table 7.2 and their code RODAS, in the transformed variables U_i = sum_j gamma_ij k_j, which
+ * Hairer & Wanner, Solving Ordinary Differential Equations II, 2nd ed., Springer 1996, Secs. IV.7
+ * and VI.3, and their code RODAS, in the transformed variables U_i = sum_j gamma_ij k_j, which
  * need no matrix-vector products with J:
  *   (I/(h gamma) - J) U_i = f(t + c_i h, y + sum_j a_ij U_j) + sum_j (c_ij/h) U_j + h d_i df/dt
  * for i = 1..6, y_new = y + sum_j a_6j U_j + U_6. Stiff accuracy: stage 5's argument is
@@ -24,7 +24,8 @@
  * stage 6's argument plus U_6, so U_6 is the difference of the two solutions: the error estimate.
  * The coefficients were checked against the order conditions (order 4 for y_new, 3 for the
  * embedded solution and for the continuous extension at every theta) after the change back to
- * the untransformed form, and against R(-inf) = 0. */
+ * the untransformed form, and against the stability function: R(-inf) = 0, |R| <= 1 in the left
+ * half-plane (docs/numerics.md). */
 static const double RODAS_GAMMA = 0.25;
 static const double RODAS_C[6] = {0.0, 0.386, 0.21, 0.63, 1.0, 1.0};
 /* gamma_i = sum_j gamma_ij, the weights of h*df/dt of a non-autonomous system */
@@ -68,10 +69,11 @@ int mrc_ode_set_jacobian(mrc_ode *ode, mrc_jac_fn jac, void *user) {
 /* ---- linear algebra ------------------------------------------------------------------------- */
 /* LU factorisation with partial pivoting of the n x n row-major matrix a, in place (unit lower
  * triangle L below the diagonal, U on and above it); piv[k] is the row swapped with row k at step
- * k. colmax[k] is the largest magnitude in column k of the original matrix. A pivot within
- * n*eps*colmax[k] of zero is indistinguishable from the rounding errors of the elimination
- * (partial pivoting keeps the multipliers <= 1), so the matrix is singular to working precision:
- * the column is returned. Returns n on success. */
+ * k. colmax[k] bounds the magnitudes that make up column k (for W = sigma I - J, the largest
+ * |J_ik|, with sigma added on the diagonal), so that a column cancelled while W was formed counts
+ * as what it is. A pivot within n*eps*colmax[k] of zero is indistinguishable from the rounding
+ * errors of forming and eliminating the matrix (partial pivoting keeps the multipliers <= 1), so
+ * the matrix is singular to working precision: the column is returned. Returns n on success. */
 static size_t rodas_lu_factor(double *a, size_t *piv, const double *colmax, size_t n) {
   size_t k, i, j;
   for (k = 0; k < n; ++k) {
@@ -184,10 +186,12 @@ static const double RODAS_FD_REL = 4.76837158203125e-07;
 
 /* The Jacobian at the current point (t, y), whose derivative f(t, y) is the scratch set's first
  * stage. By differences, column j uses the increment RODAS_FD_REL * max(|y_j|, |h f_j|, atol/r)
- * with r = max(rtol, RODAS_FD_REL): relative to the component, to its change over the step, or to
+ * with r = max(rtol, sqrt(eps)): relative to the component, to its change over the step, or to
  * the level below which the absolute tolerance rules (RODAS_FD_REL itself if all three vanish).
- * df/dt uses the increment RODAS_FD_REL * max(|t|, h), which keeps its rounding error in the stage
- * equations (where df/dt is weighted by h) small relative to the stages. n + 1 right-hand side
+ * df/dt uses sqrt(eps) * max(|t|, h): weighted by h in the stage equations, its rounding error
+ * stays about sqrt(eps) relative to the stages, and its truncation error grows with |t| rather
+ * than with the solution's own time scale, so the larger relative increment is not used there
+ * (it cost steps on the Prothero-Robinson problem at tight tolerances). n + 1 right-hand side
  * calls. */
 static int rodas_jacobian(mrc_ode *ode, double h) {
   const size_t n = ode->n;
@@ -240,7 +244,7 @@ int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
   double *const *kw = ode->k[ode->cur ^ 1];
   double *const *U = kw + 1; /* U[0..5] = U1..U6 */
   double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
-  double *lu = ode->lu, *colmax = ode->dfdt + n;
+  double *lu = ode->lu, *colmax = ode->colscale;
   const double *ft = ode->dfdt;
   size_t i, j;
   int s, out;
@@ -254,9 +258,10 @@ int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
     for (j = 0; j < n; ++j) colmax[j] = 0.0;
     for (i = 0; i < n; ++i) {
       for (j = 0; j < n; ++j) {
-        const double w = (i == j ? sigma : 0.0) - J[i * n + j];
-        lu[i * n + j] = w;
-        if (fabs(w) > colmax[j]) colmax[j] = fabs(w);
+        const double jij = J[i * n + j];
+        const double size = i == j ? sigma + fabs(jij) : fabs(jij);
+        lu[i * n + j] = (i == j ? sigma : 0.0) - jij;
+        if (size > colmax[j]) colmax[j] = size;
       }
     }
     ode->stat[MRC_STAT_LU]++;

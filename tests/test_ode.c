@@ -1,11 +1,15 @@
 /* test_ode.c -- the generic integrators against independent truth: closed-form solutions of
  * y' = lambda y, the harmonic oscillator and the logistic equation; RK4's exact amplification
  * polynomial and its fourth-order convergence of both the solution and the Hermite dense output;
- * RK45's global error tracking its tolerance and its continuous extension between steps; the
- * right-hand side call pattern of FSAL; the statistics; every failure path with its status code,
- * the time it reports and the state it leaves; option validation and versioning; exact landing on
- * output times; no allocation after creation; and the private dense save/eval functions used by
- * the crash-run layer. */
+ * RK45's global error tracking its tolerance and its continuous extension between steps; RODAS on
+ * stiff problems (Prothero-Robinson in closed form, Robertson against Dormand-Prince, van der Pol
+ * at mu = 1000 against a tight reference), its L-stability, its convergence orders (solution,
+ * local step, continuous extension, and the extension's lower order in the stiff limit), its
+ * difference Jacobian against the analytic one, singular stage matrices and the Jacobian
+ * callback's return codes; the right-hand side call pattern of each method; the statistics; every
+ * failure path with its status code, the time it reports and the state it leaves; option
+ * validation and versioning; exact landing on output times; no allocation after creation; and the
+ * private dense save/eval functions used by the crash-run layer. */
 #include "mrc_test.h"
 
 #include "ode_impl.h"
@@ -93,6 +97,9 @@ static int rhs_huge(double t, const double *y, double *dydt, void *user) {
 }
 
 /* ---- helpers ------------------------------------------------------------------------------- */
+/* The methods mrc_ode runs, in id order: RK4, RK45, RODAS (RK45_HYST, 3, needs a network). */
+static int next_method(int method) { return method == MRC_METHOD_RK45 ? MRC_METHOD_RODAS : method + 1; }
+
 static mrc_ode *make(int method, double rtol, double atol, double h, size_t n) {
   mrc_ode_options o;
   mrc_ode *ode = NULL;
@@ -197,6 +204,7 @@ static void test_create_rejects_bad_options(void **state) {
       {"rtol < 0", MRC_METHOD_RK45, -1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"atol < 0", MRC_METHOD_RK45, 1e-6, -1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"both tolerances 0", MRC_METHOD_RK45, 0, 0, 0, 0, 0, 10, MRC_ERR_VALUE},
+      {"RODAS, both tolerances 0", MRC_METHOD_RODAS, 0, 0, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"rtol NaN", MRC_METHOD_RK45, NAN, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"atol inf", MRC_METHOD_RK45, 1e-6, INFINITY, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"RK4 without h", MRC_METHOD_RK4, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
@@ -670,11 +678,11 @@ static void test_rk45_nonfinite_retries(void **state) {
 /* RK45 approaching a time beyond which the right-hand side always fails: the steps shrink until the
  * round-off level of t, then the step fails with `code`, at a time just below the wall, and the
  * state and dense output of the last accepted step are intact. */
-static void fail_at_wall(int rhs_code, int expected, const char *what) {
+static void fail_at_wall(int method, int rhs_code, int expected, const char *what) {
   const double wall = 0.3;
   faulty_ctx c = {wall, rhs_code, 0};
   double y = 1.0, t, yd, t_prev;
-  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-8, 1e-12, 0.0, 1);
+  mrc_ode *ode = make(method, 1e-8, 1e-12, 0.0, 1);
   assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
   t = time_of(ode);
@@ -693,12 +701,14 @@ static void fail_at_wall(int rhs_code, int expected, const char *what) {
 
 static void test_rk45_nonfinite_fails_at_hmin(void **state) {
   (void)state;
-  fail_at_wall(0, MRC_ERR_NONFINITE, "not finite");
+  fail_at_wall(MRC_METHOD_RK45, 0, MRC_ERR_NONFINITE, "not finite");
+  fail_at_wall(MRC_METHOD_RODAS, 0, MRC_ERR_NONFINITE, "not finite");
 }
 
 static void test_rk45_persistent_reject_underflows(void **state) {
   (void)state;
-  fail_at_wall(1, MRC_ERR_STEP_UNDERFLOW, "rejected");
+  fail_at_wall(MRC_METHOD_RK45, 1, MRC_ERR_STEP_UNDERFLOW, "rejected");
+  fail_at_wall(MRC_METHOD_RODAS, 1, MRC_ERR_STEP_UNDERFLOW, "rejected");
 }
 
 static void test_rk45_underflow_at_hmin(void **state) {
@@ -727,7 +737,7 @@ static void test_rk45_underflow_at_hmin(void **state) {
 static void test_callback_abort(void **state) {
   int method;
   (void)state;
-  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RODAS; method = next_method(method)) {
     faulty_ctx c = {0.5, -7, 0};
     double y = 1.0;
     mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.1 : 0.0, 1);
@@ -783,7 +793,7 @@ static void test_max_steps(void **state) {
   mrc_ode *ode;
   int method;
   (void)state;
-  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RODAS; method = next_method(method)) {
     assert_ok(mrc_ode_options_init(&o, sizeof o));
     o.method = method;
     o.h = 0.01;
@@ -896,7 +906,7 @@ static void test_evolve_lands_exactly(void **state) {
   size_t i;
   int method;
   (void)state;
-  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RK45; ++method) {
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RODAS; method = next_method(method)) {
     mrc_ode *ode = make(method, 1e-9, 1e-9, method == MRC_METHOD_RK4 ? 1e-3 : 0.0, 2);
     y[0] = 1.0;
     y[1] = 0.0;
@@ -941,6 +951,598 @@ static void test_rk4_grid(void **state) {
   mrc_ode_free(ode);
 }
 
+/* ---- RODAS ----------------------------------------------------------------------------------- */
+#include "ode_core_impl.h" /* white-box: the Jacobian the method used, for the difference tests */
+
+/* Prothero-Robinson: y' = lambda (y - cos t) - sin t, y(0) = 1 gives y = cos t for every lambda;
+ * lambda << 0 makes it as stiff as one likes while the solution stays smooth. */
+static int rhs_pr(double t, const double *y, double *dydt, void *user) {
+  const double lambda = *(const double *)user;
+  dydt[0] = lambda * (y[0] - cos(t)) - sin(t);
+  return 0;
+}
+
+static int jac_pr(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  const double lambda = *(const double *)user;
+  (void)y;
+  (void)f;
+  dfdy[0] = lambda;
+  dfdt[0] = lambda * sin(t) - cos(t);
+  return 0;
+}
+
+/* y' = -2 t y^2, y(0) = 1: y = 1/(1 + t^2); nonlinear and non-autonomous */
+static int rhs_quad(double t, const double *y, double *dydt, void *user) {
+  (void)user;
+  dydt[0] = -2.0 * t * y[0] * y[0];
+  return 0;
+}
+
+static int jac_quad(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  (void)f;
+  (void)user;
+  dfdy[0] = -4.0 * t * y[0];
+  dfdt[0] = -2.0 * y[0] * y[0];
+  return 0;
+}
+
+/* y' = lambda y with its exact Jacobian (lambda from the linear_ctx). */
+static int jac_linear(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  const linear_ctx *c = (const linear_ctx *)user;
+  size_t i, n = 0;
+  (void)t;
+  (void)y;
+  (void)f;
+  (void)dfdt;
+  while (c->lambda[n] != 0.0) ++n;
+  for (i = 0; i < n; ++i) dfdy[i * n + i] = c->lambda[i];
+  return 0;
+}
+
+/* Robertson's chemical kinetics (Hairer & Wanner II, IV.10): stiff, and y1 + y2 + y3 = 1. */
+static int rhs_robertson(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)user;
+  dydt[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
+  dydt[2] = 3e7 * y[1] * y[1];
+  dydt[1] = -dydt[0] - dydt[2];
+  return 0;
+}
+
+static int jac_robertson(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  (void)t;
+  (void)f;
+  (void)dfdt;
+  (void)user;
+  dfdy[0] = -0.04;
+  dfdy[1] = 1e4 * y[2];
+  dfdy[2] = 1e4 * y[1];
+  dfdy[3] = 0.04;
+  dfdy[4] = -1e4 * y[2] - 6e7 * y[1];
+  dfdy[5] = -1e4 * y[1];
+  dfdy[7] = 6e7 * y[1];
+  return 0;
+}
+
+/* Van der Pol, x'' = mu (1 - x^2) x' - x + a sin(t), as (x, x'); a = 0 for the classic problem. */
+typedef struct {
+  double mu, a;
+} vdp_ctx;
+
+static int rhs_vdp(double t, const double *y, double *dydt, void *user) {
+  const vdp_ctx *c = (const vdp_ctx *)user;
+  dydt[0] = y[1];
+  dydt[1] = c->mu * (1.0 - y[0] * y[0]) * y[1] - y[0] + c->a * sin(t);
+  return 0;
+}
+
+static int jac_vdp(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  const vdp_ctx *c = (const vdp_ctx *)user;
+  (void)f;
+  dfdy[1] = 1.0;
+  dfdy[2] = -2.0 * c->mu * y[0] * y[1] - 1.0;
+  dfdy[3] = c->mu * (1.0 - y[0] * y[0]);
+  dfdt[1] = c->a * cos(t);
+  return 0;
+}
+
+/* RODAS at a fixed step h: the error test is made unfailable (tolerances of 1) and hmax = h. */
+static mrc_ode *make_rodas_fixed(double h, size_t n) {
+  mrc_ode_options o;
+  mrc_ode *ode = NULL;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = MRC_METHOD_RODAS;
+  o.rtol = 1.0;
+  o.atol = 1.0;
+  o.h = h;
+  o.hmax = h;
+  assert_ok(mrc_ode_create(&ode, n, &o, NULL));
+  return ode;
+}
+
+/* A stiff problem with a closed form, at lambda = -1e3 and -1e6: the error at every step stays
+ * within 10x the tolerance (the Prothero-Robinson problem is where Rosenbrock methods lose order
+ * and their error estimate runs a little short: measured 5x where cos t passes 0 and only atol
+ * holds), the steps are far beyond the explicit stability limit (|h lambda| <= 3.3 for
+ * Dormand-Prince) and rejections are few. The continuous extension is not error-controlled and in
+ * the stiff regime its order drops (test_rodas_dense_stiff_order): with the step limited to
+ * hmax = 0.02 it is within the tolerance between steps too. */
+static void test_rodas_stiff_closed_form(void **state) {
+  const double lambdas[2] = {-1e3, -1e6}, tol = 1e-6;
+  int j, limited;
+  (void)state;
+  for (j = 0; j < 2; ++j) {
+    for (limited = 0; limited < 2; ++limited) {
+      double lambda = lambdas[j], y = 1.0, t_prev, t, max_err = 0.0, max_dense = 0.0, max_h = 0.0;
+      mrc_ode_options o;
+      mrc_ode *ode;
+      int64_t acc, rej;
+      assert_ok(mrc_ode_options_init(&o, sizeof o));
+      o.method = MRC_METHOD_RODAS;
+      o.rtol = tol;
+      o.atol = tol;
+      o.hmax = limited ? 0.02 : 0.0;
+      assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+      assert_ok(mrc_ode_set_jacobian(ode, jac_pr, &lambda));
+      assert_ok(mrc_ode_init(ode, rhs_pr, &lambda, 0.0, &y));
+      while (time_of(ode) < 10.0) {
+        int k;
+        assert_ok(mrc_ode_step(ode, 10.0));
+        assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+        assert_ok(mrc_ode_state(ode, &y));
+        max_err = fmax(max_err, fabs(y - cos(t)));
+        max_h = fmax(max_h, t - t_prev);
+        for (k = 1; k < 8; ++k) {
+          const double tk = t_prev + (t - t_prev) * k / 8.0;
+          double yd;
+          assert_ok(mrc_ode_dense(ode, tk, &yd));
+          max_dense = fmax(max_dense, fabs(yd - cos(tk)));
+        }
+      }
+      acc = stat_of(ode, MRC_STAT_ACCEPTED);
+      rej = stat_of(ode, MRC_STAT_REJECTED);
+      print_message("RODAS, lambda %g, hmax %g: %lld accepted, %lld rejected, largest h*|lambda| %.3g, error %.2e at "
+                    "steps, %.2e between\n",
+                    lambda, o.hmax, (long long)acc, (long long)rej, max_h * fabs(lambda), max_err, max_dense);
+      assert_true(max_err < 10.0 * tol);
+      assert_true(max_h * fabs(lambda) > 3.3 * (limited ? 5.0 : 50.0));
+      assert_true(10 * rej < acc);
+      if (limited) {
+        assert_true(max_dense < tol);
+        assert_true(acc < 600); /* 500 steps of hmax */
+      } else {
+        assert_true(acc < 500);
+      }
+      mrc_ode_free(ode);
+    }
+  }
+}
+
+/* The order of the continuous extension, one step of the Prothero-Robinson problem from exact
+ * data: non-stiff (lambda = -1) its error at theta = 1/4 falls by 16 per halving of h (order 3);
+ * in the stiff limit (lambda = -1e9) by 8 (order 2), independently of lambda, while the step's own
+ * error is damped by the stiffness (stiff accuracy) to over a thousand times below the continuous
+ * extension's (measured: 1e5 to 1e7 times). */
+static void test_rodas_dense_stiff_order(void **state) {
+  const double lambdas[2] = {-1.0, -1e9}, t0 = 2.0;
+  int j, k;
+  (void)state;
+  for (j = 0; j < 2; ++j) {
+    double lambda = lambdas[j], quarter[3], end[3];
+    for (k = 0; k < 3; ++k) {
+      const double h = 0.1 / (double)(1 << k);
+      double y = cos(t0), yd;
+      mrc_ode *ode = make_rodas_fixed(h, 1);
+      assert_ok(mrc_ode_set_jacobian(ode, jac_pr, &lambda));
+      assert_ok(mrc_ode_init(ode, rhs_pr, &lambda, t0, &y));
+      assert_ok(mrc_ode_step(ode, 10.0));
+      assert_ok(mrc_ode_state(ode, &y));
+      end[k] = fabs(y - cos(t0 + h));
+      assert_ok(mrc_ode_dense(ode, t0 + 0.25 * h, &yd));
+      quarter[k] = fabs(yd - cos(t0 + 0.25 * h));
+      mrc_ode_free(ode);
+    }
+    print_message("Prothero-Robinson lambda %g: dense at 1/4 %.3e %.3e %.3e (ratios %.2f %.2f), step end %.3e %.3e "
+                  "%.3e\n",
+                  lambda, quarter[0], quarter[1], quarter[2], quarter[0] / quarter[1], quarter[1] / quarter[2], end[0],
+                  end[1], end[2]);
+    for (k = 0; k < 2; ++k) {
+      const double r = quarter[k] / quarter[k + 1];
+      if (j == 0)
+        assert_true(r > 13.0 && r < 19.0);
+      else
+        assert_true(r > 7.0 && r < 9.0);
+    }
+    if (j == 1)
+      for (k = 0; k < 3; ++k) assert_true(end[k] < 1e-3 * quarter[k]);
+  }
+}
+
+/* L-stability: on y' = lambda y one step of any size multiplies y by R(h lambda), and R -> 0 as
+ * h lambda -> -inf (stiffly accurate: R(z) ~ c/z). A-stability on the imaginary axis: one step of
+ * the rotation x' = -w y, y' = w x never increases the norm. Fixed steps, exact Jacobian. */
+static void test_rodas_l_stability(void **state) {
+  const double zs[4] = {-1e3, -1e6, -1e9, -1e12};
+  int j;
+  (void)state;
+  for (j = 0; j < 4; ++j) {
+    double lambda[2] = {zs[j], 0.0}, y = 1.0, prev = 1.0;
+    linear_ctx c = {lambda, 0};
+    mrc_ode *ode = make_rodas_fixed(1.0, 1);
+    int s;
+    assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+    assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+    for (s = 1; s <= 3; ++s) {
+      assert_ok(mrc_ode_step(ode, (double)s));
+      assert_ok(mrc_ode_state(ode, &y));
+      /* |R(z)| < 10/|z|, the same factor every step */
+      assert_true(fabs(y) < 10.0 / fabs(zs[j]) * fabs(prev));
+      prev = y;
+    }
+    assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+    mrc_ode_free(ode);
+  }
+  {
+    const double hw[3] = {1.0, 10.0, 1000.0};
+    for (j = 0; j < 3; ++j) {
+      double w = hw[j], y[2] = {1.0, 0.0};
+      mrc_ode *ode = make_rodas_fixed(1.0, 2);
+      assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+      assert_ok(mrc_ode_step(ode, 1.0));
+      assert_ok(mrc_ode_state(ode, y));
+      /* the oscillator in (x, v) with v = w * (rotation coordinate): compare in rotated units */
+      assert_true(y[0] * y[0] + (y[1] / w) * (y[1] / w) <= 1.0 + 1e-12);
+      mrc_ode_free(ode);
+    }
+  }
+}
+
+/* Convergence order at fixed steps on y' = -2 t y^2 (exact Jacobian and df/dt): the global error
+ * at t = 2 falls by 2^4 = 16 per halving of h (order 4). From exact data at t = 0.5, the local
+ * error of one step falls by 2^5 = 32 (order 4), the continuous extension's at mid-step by 2^4 = 16
+ * (order 3). */
+static void test_rodas_order(void **state) {
+  double glob[3], loc[3], mid[3];
+  int j;
+  (void)state;
+  for (j = 0; j < 3; ++j) {
+    const double h = 0.025 / (double)(1 << j), t0 = 0.5;
+    double y = 1.0, yd;
+    mrc_ode *ode = make_rodas_fixed(h, 1);
+    assert_ok(mrc_ode_set_jacobian(ode, jac_quad, NULL));
+    assert_ok(mrc_ode_init(ode, rhs_quad, NULL, 0.0, &y));
+    assert_ok(mrc_ode_evolve(ode, 2.0, &y));
+    assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+    glob[j] = fabs(y - 1.0 / (1.0 + 4.0));
+    /* one step of 2h from exact data, so that the local errors stand well above rounding */
+    mrc_ode_free(ode);
+    ode = make_rodas_fixed(2.0 * h, 1);
+    assert_ok(mrc_ode_set_jacobian(ode, jac_quad, NULL));
+    y = 1.0 / (1.0 + t0 * t0);
+    assert_ok(mrc_ode_init(ode, rhs_quad, NULL, t0, &y));
+    assert_ok(mrc_ode_step(ode, 10.0));
+    assert_ok(mrc_ode_state(ode, &y));
+    loc[j] = fabs(y - 1.0 / (1.0 + (t0 + 2.0 * h) * (t0 + 2.0 * h)));
+    assert_ok(mrc_ode_dense(ode, t0 + h, &yd));
+    mid[j] = fabs(yd - 1.0 / (1.0 + (t0 + h) * (t0 + h)));
+    mrc_ode_free(ode);
+  }
+  print_message("RODAS global errors %.3e %.3e %.3e, ratios %.2f %.2f\n", glob[0], glob[1], glob[2], glob[0] / glob[1],
+                glob[1] / glob[2]);
+  print_message("RODAS local errors %.3e %.3e %.3e, ratios %.2f %.2f; dense at mid-step %.3e %.3e %.3e, ratios "
+                "%.2f %.2f\n",
+                loc[0], loc[1], loc[2], loc[0] / loc[1], loc[1] / loc[2], mid[0], mid[1], mid[2], mid[0] / mid[1],
+                mid[1] / mid[2]);
+  for (j = 0; j < 2; ++j) {
+    assert_true(glob[j] / glob[j + 1] > 14.0 && glob[j] / glob[j + 1] < 18.5);
+    assert_true(loc[j] / loc[j + 1] > 26.0 && loc[j] / loc[j + 1] < 38.0);
+    assert_true(mid[j] / mid[j + 1] > 13.0 && mid[j] / mid[j + 1] < 19.5);
+  }
+}
+
+/* Robertson over [0, 40] against Dormand-Prince at a tight tolerance (an independent method,
+ * which this mildly stiff range still allows): agreement to the tolerance, and the linear
+ * invariant y1 + y2 + y3 = 1 kept to rounding, which a Rosenbrock method does exactly when the
+ * Jacobian's columns sum to zero (the analytic one; the differences up to rounding). */
+static void test_rodas_robertson(void **state) {
+  const double y0[3] = {1.0, 0.0, 0.0}, atol = 1e-14, rtol = 1e-8;
+  double ref[3], y[3];
+  int use_jac, i;
+  mrc_ode *ode = make(MRC_METHOD_RK45, 1e-12, 1e-18, 0.0, 3);
+  (void)state;
+  memcpy(ref, y0, sizeof ref);
+  assert_ok(mrc_ode_init(ode, rhs_robertson, NULL, 0.0, ref));
+  assert_ok(mrc_ode_evolve(ode, 40.0, ref));
+  mrc_ode_free(ode);
+  for (use_jac = 0; use_jac < 2; ++use_jac) {
+    ode = make(MRC_METHOD_RODAS, rtol, atol, 0.0, 3);
+    if (use_jac) assert_ok(mrc_ode_set_jacobian(ode, jac_robertson, NULL));
+    memcpy(y, y0, sizeof y);
+    assert_ok(mrc_ode_init(ode, rhs_robertson, NULL, 0.0, y));
+    while (time_of(ode) < 40.0) {
+      assert_ok(mrc_ode_step(ode, 40.0));
+      assert_ok(mrc_ode_state(ode, y));
+      assert_close(y[0] + y[1] + y[2], 1.0, 1e-14, 0.0);
+    }
+    print_message("Robertson, %s Jacobian: %lld steps, y = %.12g %.12g %.12g, RK45 reference %.12g %.12g %.12g\n",
+                  use_jac ? "analytic" : "difference", (long long)stat_of(ode, MRC_STAT_STEPS), y[0], y[1], y[2],
+                  ref[0], ref[1], ref[2]);
+    for (i = 0; i < 3; ++i) assert_close(y[i], ref[i], 10.0 * rtol, 10.0 * atol);
+    assert_true(stat_of(ode, MRC_STAT_ACCEPTED) < 1000);
+    mrc_ode_free(ode);
+  }
+}
+
+/* Van der Pol at mu = 1000 over [0, 3000], which holds two relaxation jumps: RODAS with the
+ * difference Jacobian and with the analytic one against RODAS at a tolerance 10^4 times tighter
+ * with the analytic Jacobian (the stiffness rules out an explicit reference here: Dormand-Prince
+ * would need millions of steps). Both agree with the reference to the tolerance, with each other
+ * closely, and take the same number of steps within a few percent. */
+static void test_rodas_van_der_pol(void **state) {
+  vdp_ctx c = {1000.0, 0.0};
+  const double tol = 1e-7, t_end = 3000.0;
+  double ref[2] = {2.0, 0.0}, y[2][2];
+  int64_t steps[2];
+  int use_jac;
+  mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-11, 1e-11, 0.0, 2);
+  (void)state;
+  assert_ok(mrc_ode_set_jacobian(ode, jac_vdp, &c));
+  assert_ok(mrc_ode_init(ode, rhs_vdp, &c, 0.0, ref));
+  assert_ok(mrc_ode_evolve(ode, t_end, ref));
+  mrc_ode_free(ode);
+  for (use_jac = 0; use_jac < 2; ++use_jac) {
+    ode = make(MRC_METHOD_RODAS, tol, tol, 0.0, 2);
+    if (use_jac) assert_ok(mrc_ode_set_jacobian(ode, jac_vdp, &c));
+    y[use_jac][0] = 2.0;
+    y[use_jac][1] = 0.0;
+    assert_ok(mrc_ode_init(ode, rhs_vdp, &c, 0.0, y[use_jac]));
+    assert_ok(mrc_ode_evolve(ode, t_end, y[use_jac]));
+    steps[use_jac] = stat_of(ode, MRC_STAT_STEPS);
+    /* the Jacobian is reused across the rejections at one point */
+    assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), stat_of(ode, MRC_STAT_ACCEPTED));
+    assert_int_equal(stat_of(ode, MRC_STAT_LU), steps[use_jac]);
+    mrc_ode_free(ode);
+    print_message("van der Pol mu 1000, %s Jacobian: %lld steps, x(3000) = %.10g, reference %.10g\n",
+                  use_jac ? "analytic" : "difference", (long long)steps[use_jac], y[use_jac][0], ref[0]);
+    assert_close(y[use_jac][0], ref[0], 100.0 * tol, 0.0);
+    assert_close(y[use_jac][1], ref[1], 100.0 * tol, 100.0 * tol);
+  }
+  assert_close(y[0][0], y[1][0], 10.0 * tol, 0.0);
+  assert_true(llabs(steps[0] - steps[1]) * 20 < steps[1]);
+}
+
+/* The difference Jacobian against the analytic one at a generic point of a forced van der Pol
+ * oscillator (non-autonomous, so df/dt is differenced too): agreement to about 1e-6 of the
+ * largest entry, the accuracy the increments are chosen for. */
+static void test_rodas_difference_jacobian(void **state) {
+  vdp_ctx c = {50.0, 3.0};
+  const double t0 = 0.7;
+  double y[2] = {1.3, -0.4}, J[4] = {0, 0, 0, 0}, ft[2] = {0, 0}, f[2], jmax = 0.0;
+  mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-6, 1e-9, 0.0, 2);
+  int i;
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_vdp, &c, t0, y));
+  assert_ok(mrc_ode_step(ode, 10.0)); /* the first attempt differences the Jacobian at (t0, y) */
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), 1);
+  rhs_vdp(t0, y, f, &c);
+  jac_vdp(t0, y, f, J, ft, &c);
+  for (i = 0; i < 4; ++i) jmax = fmax(jmax, fabs(J[i]));
+  for (i = 0; i < 4; ++i) assert_close(ode->jac_m[i], J[i], 0.0, 1e-6 * jmax);
+  assert_close(ode->dfdt[0], 0.0, 0.0, 1e-12);
+  assert_close(ode->dfdt[1], ft[1], 1e-6, 0.0);
+  /* 1 (init) + 1 (start step) + n + 1 (Jacobian) + 5 stages + 1 end derivative per accepted step */
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS),
+                   2 + 3 * stat_of(ode, MRC_STAT_JACOBIANS) + 5 * stat_of(ode, MRC_STAT_STEPS) +
+                       stat_of(ode, MRC_STAT_ACCEPTED));
+  mrc_ode_free(ode);
+}
+
+/* A state at a physical bound: the right-hand side refuses y > 1, and the integration starts at
+ * y = 1. The forward difference is refused, the backward one is used instead; no step is lost. */
+static int rhs_bounded_decay(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)user;
+  if (y[0] > 1.0) return 1;
+  dydt[0] = -y[0];
+  return 0;
+}
+
+static void test_rodas_difference_at_bound(void **state) {
+  double y = 1.0;
+  mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-8, 1e-12, 0.0, 1);
+  (void)state;
+  assert_ok(mrc_ode_init(ode, rhs_bounded_decay, NULL, 0.0, &y));
+  assert_ok(mrc_ode_step(ode, 2.0));
+  assert_close(ode->jac_m[0], -1.0, 1e-6, 0.0);
+  assert_ok(mrc_ode_evolve(ode, 2.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
+  assert_close(y, exp(-2.0), 1e-6, 0.0);
+  mrc_ode_free(ode);
+}
+
+/* Call pattern and statistics: with a user Jacobian, f(t0) at init, 5 stage calls per attempt and
+ * one at the new state per accepted step; one Jacobian per accepted step (reused across
+ * rejections), one factorisation per attempt. A far too large first step forces rejections. */
+static void test_rodas_call_pattern(void **state) {
+  double lambda[2] = {-50.0, 0.0}, y = 1.0;
+  linear_ctx c = {lambda, 0};
+  mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-8, 1e-12, 1.0, 1);
+  int64_t steps, acc;
+  (void)state;
+  assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1);
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), 0);
+  assert_ok(mrc_ode_evolve(ode, 2.0, &y));
+  steps = stat_of(ode, MRC_STAT_STEPS);
+  acc = stat_of(ode, MRC_STAT_ACCEPTED);
+  assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
+  assert_int_equal(acc + stat_of(ode, MRC_STAT_REJECTED), steps);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc);
+  assert_int_equal(c.calls, 1 + 5 * steps + acc);
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
+  assert_int_equal(stat_of(ode, MRC_STAT_LU), steps);
+  assert_close(y, exp(-100.0), 1e-6, 1e-12);
+  /* back to differences: n + 1 more calls per Jacobian */
+  assert_ok(mrc_ode_set_jacobian(ode, NULL, NULL));
+  y = 1.0;
+  c.calls = 0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_ok(mrc_ode_evolve(ode, 2.0, &y));
+  steps = stat_of(ode, MRC_STAT_STEPS);
+  acc = stat_of(ode, MRC_STAT_ACCEPTED);
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc + 2 * acc);
+  assert_close(y, exp(-100.0), 1e-6, 1e-12);
+  /* the explicit methods count neither */
+  mrc_ode_free(ode);
+  ode = make(MRC_METHOD_RK45, 1e-8, 1e-12, 0.0, 1);
+  assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_ok(mrc_ode_evolve(ode, 1.0, &y));
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), 0);
+  assert_int_equal(stat_of(ode, MRC_STAT_LU), 0);
+  mrc_ode_free(ode);
+  assert_status(mrc_ode_set_jacobian(NULL, jac_linear, &c), MRC_ERR_NULL);
+}
+
+/* A singular stage matrix: y' = 8 y from h = 0.5 makes I/(h gamma) - J = 8 - 8 = 0 exactly. The
+ * attempt is rejected and retried smaller (the Jacobian reused); when the step may not shrink
+ * (hmin = h) the step fails with MRC_ERR_SINGULAR, the state untouched. */
+static void test_rodas_singular(void **state) {
+  double lambda[2] = {8.0, 0.0}, y = 1.0;
+  linear_ctx c = {lambda, 0};
+  mrc_ode_options o;
+  mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-6, 1e-9, 0.5, 1);
+  (void)state;
+  assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, &y));
+  assert_ok(mrc_ode_step(ode, 10.0));
+  assert_true(stat_of(ode, MRC_STAT_REJECTED) >= 1);
+  assert_int_equal(stat_of(ode, MRC_STAT_LU), stat_of(ode, MRC_STAT_STEPS));
+  assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), 1);
+  assert_ok(mrc_ode_evolve(ode, 1.0, &y));
+  assert_close(y, exp(8.0), 1e-5, 0.0);
+  mrc_ode_free(ode);
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = MRC_METHOD_RODAS;
+  o.h = 0.5;
+  o.hmin = 0.5;
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+  y = 1.0;
+  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
+  assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_SINGULAR);
+  assert_message_has_time(ode, "singular");
+  assert_true(time_of(ode) == 0.25);
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_true(y == 1.0);
+  assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
+  mrc_ode_free(ode);
+}
+
+/* The Jacobian callback's return convention: > 0 rejects the attempt (retried smaller, here once;
+ * persistently it ends in MRC_ERR_STEP_UNDERFLOW), < 0 aborts, a non-finite entry is treated like a
+ * non-finite derivative. */
+typedef struct {
+  int code;        /* what to return */
+  int times;       /* how many calls misbehave (-1: all) */
+  int nan_entry;   /* write a NaN instead of returning code */
+  int calls;
+} jac_fault;
+
+static int jac_faulty(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  jac_fault *c = (jac_fault *)user;
+  (void)t;
+  (void)y;
+  (void)f;
+  (void)dfdt;
+  c->calls++;
+  dfdy[0] = -1.0;
+  if (c->times < 0 || c->calls <= c->times) {
+    if (c->nan_entry) {
+      dfdy[0] = NAN;
+      return 0;
+    }
+    return c->code;
+  }
+  return 0;
+}
+
+static void test_rodas_jacobian_callback(void **state) {
+  const double lambda[2] = {-1.0, 0.0};
+  linear_ctx lc = {lambda, 0};
+  struct {
+    jac_fault f;
+    int status;
+    const char *what;
+  } cases[] = {
+      {{1, 1, 0, 0}, MRC_OK, NULL},
+      {{1, -1, 0, 0}, MRC_ERR_STEP_UNDERFLOW, "Jacobian callback rejected"},
+      {{-2, -1, 0, 0}, MRC_ERR_CALLBACK, "Jacobian callback returned -2"},
+      {{0, -1, 1, 0}, MRC_ERR_NONFINITE, "non-finite entry in column 0"},
+  };
+  size_t i;
+  (void)state;
+  for (i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+    double y = 1.0;
+    mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-8, 1e-12, 0.0, 1);
+    assert_ok(mrc_ode_set_jacobian(ode, jac_faulty, &cases[i].f));
+    assert_ok(mrc_ode_init(ode, rhs_linear, &lc, 0.5, &y));
+    if (cases[i].status == MRC_OK) {
+      assert_ok(mrc_ode_evolve(ode, 1.5, &y));
+      assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 1);
+      assert_close(y, exp(-1.0), 1e-6, 0.0);
+    } else {
+      assert_status(mrc_ode_evolve(ode, 1.5, &y), cases[i].status);
+      assert_true(time_of(ode) == 0.5);
+      assert_message_has_time(ode, cases[i].what);
+      assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
+    }
+    mrc_ode_free(ode);
+  }
+}
+
+/* RODAS against the closed forms of the explicit methods' tests, non-stiff: the global error
+ * tracks the tolerance, and the continuous extension between steps is about as accurate as the
+ * steps. */
+static void test_rodas_nonstiff_and_dense(void **state) {
+  const double tols[2] = {1e-6, 1e-9};
+  double err[2];
+  int j;
+  (void)state;
+  for (j = 0; j < 2; ++j) {
+    double w = 1.0, y[2] = {1.0, 0.0}, ex[2], t_prev, t, at_steps = 0.0, between = 0.0;
+    mrc_ode *ode = make(MRC_METHOD_RODAS, tols[j], tols[j], 0.0, 2);
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
+    while (time_of(ode) < 20.0) {
+      int k;
+      assert_ok(mrc_ode_step(ode, 20.0));
+      assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+      assert_ok(mrc_ode_state(ode, y));
+      oscillator_exact(w, t, ex);
+      at_steps = fmax(at_steps, fmax(fabs(y[0] - ex[0]), fabs(y[1] - ex[1])));
+      for (k = 1; k < 8; ++k) {
+        const double tk = t_prev + (t - t_prev) * k / 8.0;
+        double yd[2];
+        assert_ok(mrc_ode_dense(ode, tk, yd));
+        oscillator_exact(w, tk, ex);
+        between = fmax(between, fmax(fabs(yd[0] - ex[0]), fabs(yd[1] - ex[1])));
+      }
+    }
+    print_message("RODAS oscillator tol %g: %lld steps, error %.2e at steps, %.2e between\n", tols[j],
+                  (long long)stat_of(ode, MRC_STAT_STEPS), at_steps, between);
+    assert_true(at_steps < 100.0 * tols[j]);
+    assert_true(between < 2.0 * at_steps + 10.0 * tols[j]);
+    err[j] = at_steps;
+    mrc_ode_free(ode);
+  }
+  /* h ~ tol^(1/4) for an order-4 method with an order-3 estimate: 1000x tighter is far more
+   * accurate */
+  assert_true(err[0] / err[1] > 100.0);
+}
+
 /* ---- the private interface of the crash-run layer ------------------------------------------ */
 static void check_private_dense(int method) {
   double w = 2.0, y[2] = {1.0, 0.0}, yd[2], ye[2], t_prev, t;
@@ -948,7 +1550,7 @@ static void check_private_dense(int method) {
   const double *f;
   mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.05 : 0.0, 2);
   int s, j;
-  assert_int_equal(mrc__ode_dense_size(ode), method == MRC_METHOD_RK4 ? 2 + 4 * 2 : 2 + 5 * 2);
+  assert_int_equal(mrc__ode_dense_size(ode), method == MRC_METHOD_RK45 ? 2 + 5 * 2 : 2 + 4 * 2);
   assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
   /* the derivative at t0 is there right after init */
   f = mrc__ode_current_deriv(ode);
@@ -991,6 +1593,7 @@ static void test_private_dense_save_eval(void **state) {
   (void)state;
   check_private_dense(MRC_METHOD_RK4);
   check_private_dense(MRC_METHOD_RK45);
+  check_private_dense(MRC_METHOD_RODAS);
 }
 
 /* ---- memory -------------------------------------------------------------------------------- */
@@ -1008,37 +1611,52 @@ static void count_free(void *ctx, void *p) {
   free(p);
 }
 
-/* Everything is sized at creation, for any n: nothing allocates while integrating. */
+/* Everything is sized at creation, for any n: nothing allocates while integrating, with either
+ * adaptive method (RODAS with its difference Jacobian and factorisations, at a smaller n because
+ * its work grows as n^3). */
 static void test_no_allocation_after_create(void **state) {
   enum { N = 400 };
   static double lambda[N + 1], y[N], yd[N];
-  counting cnt = {0, 0};
-  mrc_allocator a = {count_alloc, count_free, NULL};
-  linear_ctx c = {lambda, 0};
-  mrc_ode *ode = NULL;
-  mrc_ode_options o;
-  double t_prev, t;
-  size_t i;
+  const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  const size_t sizes[2] = {N, 60};
+  int j;
   (void)state;
-  a.ctx = &cnt;
-  for (i = 0; i < N; ++i) {
-    lambda[i] = -0.01 * (double)(i + 1);
-    y[i] = 1.0;
+  for (j = 0; j < 2; ++j) {
+    const size_t n = sizes[j];
+    counting cnt = {0, 0};
+    mrc_allocator a = {count_alloc, count_free, NULL};
+    linear_ctx c = {lambda, 0};
+    mrc_ode *ode = NULL;
+    mrc_ode_options o;
+    double t_prev, t;
+    size_t i;
+    a.ctx = &cnt;
+    for (i = 0; i < n; ++i) {
+      lambda[i] = -0.01 * (double)(i + 1);
+      y[i] = 1.0;
+    }
+    lambda[n] = 0.0;
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.method = methods[j];
+    o.rtol = 1e-8;
+    o.atol = 1e-12;
+    assert_ok(mrc_ode_create(&ode, n, &o, &a));
+    assert_int_equal(cnt.allocs, 1);
+    assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, y));
+    assert_ok(mrc_ode_evolve(ode, 2.0, y));
+    assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+    assert_ok(mrc_ode_dense(ode, 0.5 * (t_prev + t), yd));
+    if (methods[j] == MRC_METHOD_RODAS) {
+      assert_ok(mrc_ode_set_jacobian(ode, jac_linear, &c));
+      assert_ok(mrc_ode_evolve(ode, 3.0, y));
+      for (i = 0; i < n; ++i) assert_close(y[i], exp(lambda[i] * 3.0), 1e-6, 0.0);
+    } else {
+      for (i = 0; i < n; ++i) assert_close(y[i], exp(lambda[i] * 2.0), 1e-6, 0.0);
+    }
+    assert_int_equal(cnt.allocs, 1);
+    mrc_ode_free(ode);
+    assert_int_equal(cnt.frees, 1);
   }
-  lambda[N] = 0.0;
-  assert_ok(mrc_ode_options_init(&o, sizeof o));
-  o.rtol = 1e-8;
-  o.atol = 1e-12;
-  assert_ok(mrc_ode_create(&ode, N, &o, &a));
-  assert_int_equal(cnt.allocs, 1);
-  assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.0, y));
-  assert_ok(mrc_ode_evolve(ode, 2.0, y));
-  assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
-  assert_ok(mrc_ode_dense(ode, 0.5 * (t_prev + t), yd));
-  assert_int_equal(cnt.allocs, 1);
-  for (i = 0; i < N; ++i) assert_close(y[i], exp(lambda[i] * 2.0), 1e-6, 0.0);
-  mrc_ode_free(ode);
-  assert_int_equal(cnt.frees, 1);
 }
 
 int main(void) {
@@ -1071,6 +1689,18 @@ int main(void) {
       cmocka_unit_test(test_argument_and_state_errors),
       cmocka_unit_test(test_evolve_lands_exactly),
       cmocka_unit_test(test_rk4_grid),
+      cmocka_unit_test(test_rodas_stiff_closed_form),
+      cmocka_unit_test(test_rodas_dense_stiff_order),
+      cmocka_unit_test(test_rodas_l_stability),
+      cmocka_unit_test(test_rodas_order),
+      cmocka_unit_test(test_rodas_robertson),
+      cmocka_unit_test(test_rodas_van_der_pol),
+      cmocka_unit_test(test_rodas_difference_jacobian),
+      cmocka_unit_test(test_rodas_difference_at_bound),
+      cmocka_unit_test(test_rodas_call_pattern),
+      cmocka_unit_test(test_rodas_singular),
+      cmocka_unit_test(test_rodas_jacobian_callback),
+      cmocka_unit_test(test_rodas_nonstiff_and_dense),
       cmocka_unit_test(test_private_dense_save_eval),
       cmocka_unit_test(test_no_allocation_after_create),
   };

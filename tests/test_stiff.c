@@ -1,0 +1,202 @@
+/* test_stiff.c -- crash runs with the Rosenbrock method (MRC_METHOD_RODAS) on the paper's MRA
+ * networks, where the Bouc-Wen law makes the system stiff: against Dormand-Prince at a tight
+ * tolerance (rtol 1e-11, the reference), the peaks the paper reports (crush, deceleration, MRA
+ * force), the sampled force (which comes from the continuous extension) and their times agree to
+ * the tolerance asked of RODAS, the work-energy balance holds, and RODAS needs a small fraction of
+ * Dormand-Prince's steps at the same tolerance. The same holds for a Bouc-Wen exponent n = 1.5,
+ * which has no closed form (the hysteresis-exact method refuses it), and for the extended model
+ * with its massless series node. The integrator's counters are checked against the method's call
+ * pattern (difference Jacobian: n + 1 right-hand side calls per step). */
+#include "mrc_test.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define MASS 873.0
+#define SPEED (35.0 / 3.6)
+#define T_END 0.3
+
+typedef struct crash {
+  mrc_net *net;
+  int model, mass, mra; /* the model, its occupant mass node and its MRA element */
+  double n_exp;         /* the Bouc-Wen exponent */
+} crash;
+
+static crash build(int model, double n_exp) {
+  crash c;
+  mrc_model_options mo;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.m = MASS;
+  mo.speed = SPEED;
+  c.model = model;
+  c.n_exp = n_exp;
+  assert_ok(mrc_model_build(model, &mo, NULL, &c.net));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &c.mass));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_MRA, &c.mra));
+  if (n_exp != 2.0) assert_ok(mrc_net_set_mra_param(c.net, c.mra, MRC_MRA_N, n_exp));
+  return c;
+}
+
+static mrc_result *run(const crash *c, int method, double rtol, double sample_dt) {
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = method;
+  o.ode.rtol = rtol;
+  o.ode.atol = rtol * 1e-3;
+  o.t_end = T_END;
+  o.sample_dt = sample_dt;
+  assert_ok(mrc_sim_run(c->net, &o, &r));
+  assert_non_null(r);
+  return r;
+}
+
+static int64_t stat_of(const mrc_result *r, int key) {
+  int64_t v = -1;
+  assert_ok(mrc_result_stat(r, key, &v));
+  return v;
+}
+
+/* Relative defect of the work-energy balance at t_end: the initial kinetic energy against the
+ * final kinetic energy plus every element's absorbed energy (one mass node). */
+static double balance(const crash *c, const mrc_result *r) {
+  size_t n, iv, ie;
+  int ne, i;
+  double *y, ke0 = 0.5 * MASS * SPEED * SPEED, sum;
+  assert_ok(mrc_net_state_size(c->net, &n));
+  y = (double *)malloc(n * sizeof(double));
+  assert_non_null(y);
+  assert_ok(mrc_result_final_state(r, y, n));
+  assert_ok(mrc_net_state_index(c->net, MRC_VAR_NODE_V, c->mass, &iv));
+  sum = 0.5 * MASS * y[iv] * y[iv];
+  assert_ok(mrc_net_element_count(c->net, &ne));
+  for (i = 0; i < ne; i++) {
+    assert_ok(mrc_net_state_index(c->net, MRC_VAR_ENERGY, i, &ie));
+    sum += y[ie];
+  }
+  free(y);
+  return fabs(sum - ke0) / ke0;
+}
+
+/* Peaks of crush, deceleration and MRA force of r against the reference, to rtol relative; their
+ * times to 1e-6 s. */
+static void compare_peaks(const crash *c, const mrc_result *r, const mrc_result *ref, double rtol) {
+  static const int peaks[3] = {MRC_PEAK_NODE_MAX_X, MRC_PEAK_NODE_MAX_ABS_A, MRC_PEAK_ELEM_MAX_ABS_F};
+  static const char *names[3] = {"crush", "deceleration", "MRA force"};
+  int q;
+  for (q = 0; q < 3; q++) {
+    const int item = q < 2 ? c->mass : c->mra;
+    double v_ref, t_ref, v, t;
+    assert_ok(mrc_result_peak(ref, peaks[q], item, &v_ref, &t_ref));
+    assert_ok(mrc_result_peak(r, peaks[q], item, &v, &t));
+    print_message("  peak %-12s %.12g at %.9f s, reference %.12g at %.9f s: relative difference %.2e\n", names[q], v,
+                  t, v_ref, t_ref, fabs(v - v_ref) / fabs(v_ref));
+    assert_close(v, v_ref, rtol, 0.0);
+    assert_close(t, t_ref, 0.0, 1e-6);
+  }
+}
+
+/* The sampled MRA force (from the continuous extension between steps) against the reference's. */
+static double force_series_error(const crash *c, const mrc_result *r, const mrc_result *ref) {
+  size_t n, m, j;
+  double *f, *fr, peak = 0.0, worst = 0.0;
+  assert_ok(mrc_result_sample_count(r, &n));
+  assert_ok(mrc_result_sample_count(ref, &m));
+  assert_true(n == m && n > 100);
+  f = (double *)malloc(n * sizeof(double));
+  fr = (double *)malloc(n * sizeof(double));
+  assert_non_null(f);
+  assert_non_null(fr);
+  assert_ok(mrc_result_series(r, MRC_SERIES_ELEM_FORCE, c->mra, f, n));
+  assert_ok(mrc_result_series(ref, MRC_SERIES_ELEM_FORCE, c->mra, fr, n));
+  for (j = 0; j < n; j++) {
+    peak = fmax(peak, fabs(fr[j]));
+    worst = fmax(worst, fabs(f[j] - fr[j]));
+  }
+  free(f);
+  free(fr);
+  return worst / peak;
+}
+
+/* RODAS's counters follow its call pattern: f(t0) and the starting-step trial at init, then per
+ * attempt 5 stage calls, per accepted step one call at the new state and one difference Jacobian
+ * (n + 1 calls), reused across rejections; one factorisation per attempt. */
+static void check_counters(const crash *c, const mrc_result *r) {
+  size_t n;
+  const int64_t steps = stat_of(r, MRC_STAT_STEPS), acc = stat_of(r, MRC_STAT_ACCEPTED);
+  assert_ok(mrc_net_state_size(c->net, &n));
+  assert_int_equal(acc + stat_of(r, MRC_STAT_REJECTED), steps);
+  assert_int_equal(stat_of(r, MRC_STAT_JACOBIANS), acc);
+  assert_int_equal(stat_of(r, MRC_STAT_LU), steps);
+  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + ((int64_t)n + 1) * acc);
+}
+
+/* RODAS on one network against RK45 at rtol 1e-11, at rtol 1e-6 and 1e-8; RK45 at rtol 1e-8 for
+ * the step count at equal tolerance. */
+static void rodas_against_rk45(const crash *c) {
+  static const double tols[2] = {1e-6, 1e-8};
+  mrc_result *ref = run(c, MRC_METHOD_RK45, 1e-11, 1e-3);
+  mrc_result *rk45 = run(c, MRC_METHOD_RK45, 1e-8, 0.0);
+  int j;
+  print_message("%s, n = %g: RK45 %lld steps at rtol 1e-11, %lld at 1e-8\n", mrc_model_name(c->model), c->n_exp,
+                (long long)stat_of(ref, MRC_STAT_ACCEPTED), (long long)stat_of(rk45, MRC_STAT_ACCEPTED));
+  for (j = 0; j < 2; j++) {
+    mrc_result *r = run(c, MRC_METHOD_RODAS, tols[j], 1e-3);
+    const double df = force_series_error(c, r, ref), bal = balance(c, r);
+    print_message(" RODAS rtol %g: %lld steps (%lld rejected), %lld RHS calls; sampled force within %.2e of its peak, "
+                  "energy balance %.2e\n",
+                  tols[j], (long long)stat_of(r, MRC_STAT_ACCEPTED), (long long)stat_of(r, MRC_STAT_REJECTED),
+                  (long long)stat_of(r, MRC_STAT_RHS_CALLS), df, bal);
+    /* the global error of a run at rtol is about rtol: the peaks within 10 rtol, the sampled force
+     * within 100 rtol of its peak (interpolated, the continuous extension being of order 3) */
+    compare_peaks(c, r, ref, 10.0 * tols[j]);
+    assert_true(df < 100.0 * tols[j]);
+    assert_true(bal < 10.0 * tols[j]);
+    check_counters(c, r);
+    if (j == 1) assert_true(20 * stat_of(r, MRC_STAT_ACCEPTED) < stat_of(rk45, MRC_STAT_ACCEPTED));
+    mrc_result_free(r);
+  }
+  mrc_result_free(rk45);
+  mrc_result_free(ref);
+}
+
+static void test_integrated_crash(void **state) {
+  crash c = build(MRC_MODEL_1DOF_INTEGRATED, 2.0);
+  (void)state;
+  rodas_against_rk45(&c);
+  mrc_net_free(c.net);
+}
+
+/* n = 1.5: no closed form of the hysteresis, so the hysteresis-exact method refuses the network,
+ * while RODAS runs it as any other. */
+static void test_integrated_crash_n15(void **state) {
+  crash c = build(MRC_MODEL_1DOF_INTEGRATED, 1.5);
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  (void)state;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK45_HYST;
+  o.t_end = T_END;
+  assert_status(mrc_sim_run(c.net, &o, &r), MRC_ERR_METHOD);
+  assert_null(r);
+  rodas_against_rk45(&c);
+  mrc_net_free(c.net);
+}
+
+/* The extended model: the MRA in series with the structure through a massless node, whose
+ * velocity comes from a linear solve inside the right-hand side. */
+static void test_extended_crash(void **state) {
+  crash c = build(MRC_MODEL_1DOF_EXTENDED, 2.0);
+  (void)state;
+  rodas_against_rk45(&c);
+  mrc_net_free(c.net);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_integrated_crash),
+      cmocka_unit_test(test_integrated_crash_n15),
+      cmocka_unit_test(test_extended_crash),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
