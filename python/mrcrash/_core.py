@@ -190,6 +190,7 @@ class Method(enum.IntEnum):
     RK4 = 1
     RK45 = 2
     RK45_HYST = 3  # crash runs only: Bouc-Wen z in closed form along the stroke (n = 2)
+    RODAS = 4  # Rosenbrock 4(3), L-stable, for stiff systems (Jacobian: callback or differences)
 
 
 class Interp(enum.IntEnum):
@@ -228,6 +229,8 @@ class Stat(enum.IntEnum):
     ACCEPTED = 1
     REJECTED = 2
     RHS_CALLS = 3
+    JACOBIANS = 4
+    LU = 5
 
 
 class Series(enum.IntEnum):

@@ -102,6 +102,9 @@ RHS_FN = CFUNCTYPE(c_int, c_double, DoublePtr, DoublePtr, c_void_p)
 #: int (*mrc_voltage_fn)(double t, size_t n_nodes, const double *x, const double *v,
 #:                       double *volts, void *user)
 VOLTAGE_FN = CFUNCTYPE(c_int, c_double, c_size_t, DoublePtr, DoublePtr, DoublePtr, c_void_p)
+#: int (*mrc_jac_fn)(double t, const double *y, const double *f, double *dfdy, double *dfdt,
+#:                   void *user)
+JAC_FN = CFUNCTYPE(c_int, c_double, DoublePtr, DoublePtr, DoublePtr, DoublePtr, c_void_p)
 
 # Argument type shorthands of the table. The allocator is never needed from Python: always None.
 _i, _d, _z, _s = c_int, c_double, c_size_t, c_char_p
@@ -185,6 +188,7 @@ PROTOTYPES = {
     "mrc_ode_time": (_i, [OdePtr, _pd]),
     "mrc_ode_state": (_i, [OdePtr, _pd]),
     "mrc_ode_last_step": (_i, [OdePtr, _pd, _pd, _pd]),
+    "mrc_ode_set_jacobian": (_i, [OdePtr, JAC_FN, c_void_p]),
     "mrc_ode_stat": (_i, [OdePtr, _i, _p64]),
     # runs and results
     "mrc_sim_options_init": (_i, [POINTER(SimOptions), _z]),

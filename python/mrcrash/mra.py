@@ -239,7 +239,8 @@ class MRA(Handle):
 
     @property
     def stats(self):
-        """Counters {"steps", "accepted", "rejected", "rhs_calls"} of ``advance``'s integrator."""
+        """Counters {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu"} of
+        ``advance``'s integrator."""
         return {s.name.lower(): self.stat(s) for s in Stat}
 
     def drive(self, t, d, ddot):

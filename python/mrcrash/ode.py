@@ -1,4 +1,5 @@
-"""The library's generic ODE integrators (RK4, Dormand-Prince RK45) over any right-hand side.
+"""The library's generic ODE integrators (RK4, Dormand-Prince RK45, Rosenbrock RODAS) over any
+right-hand side.
 
 ``Ode(rhs, y0, t0=0.0, method="rk45", rtol=..., atol=...)`` wraps one ``mrc_ode`` handle. The
 right-hand side is either a Python callable ``rhs(t, y) -> dydt`` (``y`` a fresh array copy,
@@ -6,6 +7,8 @@ right-hand side is either a Python callable ``rhs(t, y) -> dydt`` (``y`` a fresh
 then called directly without passing through Python. Raising ``RejectStep`` in the callable rejects
 the step (adaptive methods retry smaller); any other exception stops the integration and is raised
 again as ``CallbackError`` chained to it. The callable's C wrapper lives as long as the Ode.
+``method="rodas"`` takes the Jacobian by finite differences, or from ``jacobian(t, y, f)``
+returning ``dfdy`` (n x n, nested or flat row-major) or ``(dfdy, dfdt)``, under the same rules.
 """
 
 import ctypes
@@ -13,7 +16,7 @@ from ctypes import byref, c_double, c_int64, sizeof
 
 from . import _arrays
 from ._core import CallbackGuard, Handle, Method, Stat, check, enum_value, lib
-from ._lib import RHS_FN, OdeOptions, OdePtr
+from ._lib import JAC_FN, RHS_FN, OdeOptions, OdePtr
 from .network import Network
 
 
@@ -57,6 +60,51 @@ def _python_rhs(fn, n, guard):
     return RHS_FN(callback)
 
 
+def _flat(values, count, what):
+    """The floats of a sequence (nested one level, as rows, or flat) with count entries."""
+    np = _arrays.np
+    if np is not None:
+        out = np.asarray(values, dtype=np.float64).reshape(-1)
+        if out.size != count:
+            raise ValueError("the Jacobian callback's %s has %d entries, expected %d"
+                             % (what, out.size, count))
+        return out.tolist()
+    flat = []
+    for v in values:
+        if isinstance(v, (int, float)):
+            flat.append(float(v))
+        else:
+            flat.extend(float(x) for x in v)
+    if len(flat) != count:
+        raise ValueError("the Jacobian callback's %s has %d entries, expected %d"
+                         % (what, len(flat), count))
+    return flat
+
+
+def _python_jacobian(fn, n, guard):
+    from_pointer = _arrays.from_pointer
+
+    def callback(t, y, f, dfdy, dfdt, user):
+        try:
+            out = fn(t, from_pointer(y, n), from_pointer(f, n))
+            if isinstance(out, tuple) and len(out) == 2:
+                jac, ft = out
+            else:
+                jac, ft = out, None
+            values = _flat(jac, n * n, "dfdy")
+            for i in range(n * n):
+                dfdy[i] = values[i]
+            if ft is not None:
+                values = _flat(ft, n, "dfdt")
+                for i in range(n):
+                    dfdt[i] = values[i]
+            return 0
+        except BaseException as exc:  # noqa: B902 - nothing may unwind through the C frames
+            return guard.trap(exc)
+
+    return JAC_FN(callback)
+
+
 class Ode(Handle):
     """An integrator of y' = rhs(t, y) for n = len(y0) components."""
 
@@ -65,7 +113,7 @@ class Ode(Handle):
     _errmsg_fn = "mrc_ode_errmsg"
 
     def __init__(self, rhs, y0, t0=0.0, *, method=None, rtol=None, atol=None, h=None, hmin=None,
-                 hmax=None, max_steps=None):
+                 hmax=None, max_steps=None, jacobian=None):
         keep, y0p, n = _arrays.doubles(y0, "y0")
         if n < 1:
             raise ValueError("y0 must have at least one component")
@@ -97,7 +145,23 @@ class Ode(Handle):
         else:
             self.close()
             raise TypeError("rhs must be callable or a Network, not %s" % type(rhs).__name__)
+        self._jac_callback = None
+        if jacobian is not None:
+            self.set_jacobian(jacobian)
         self.reinit(t0, y0)
+
+    def set_jacobian(self, jacobian):
+        """The Jacobian RODAS uses: ``jacobian(t, y, f)`` returning ``dfdy`` (n x n) or
+        ``(dfdy, dfdt)``; None returns to finite differences. The explicit methods ignore it."""
+        if jacobian is None:
+            self._check(lib.mrc_ode_set_jacobian(self._h, JAC_FN(), None))
+            self._jac_callback = None
+            return
+        if not callable(jacobian):
+            raise TypeError("jacobian must be callable or None, not %s" % type(jacobian).__name__)
+        callback = _python_jacobian(jacobian, self._n, self._guard)
+        self._check(lib.mrc_ode_set_jacobian(self._h, callback, None))
+        self._jac_callback = callback  # C keeps calling it: it lives as long as it is set
 
     @property
     def _hr(self):
@@ -183,7 +247,7 @@ class Ode(Handle):
 
     @property
     def stats(self):
-        """Statistics {"steps", "accepted", "rejected", "rhs_calls"}."""
+        """Statistics {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu"}."""
         return {s.name.lower(): self.stat(s) for s in Stat}
 
     def __repr__(self):

@@ -105,7 +105,8 @@ class Result(Handle):
 
     @property
     def stats(self):
-        """Integrator statistics {"steps", "accepted", "rejected", "rhs_calls"}."""
+        """Integrator statistics {"steps", "accepted", "rejected", "rhs_calls", "jacobians",
+        "lu"}."""
         return {s.name.lower(): self.stat(s) for s in Stat}
 
     # ---- series --------------------------------------------------------------------------------

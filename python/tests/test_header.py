@@ -30,6 +30,7 @@ CTYPE_OF = {
     "const mrc_allocator *": c_void_p,
     "mrc_rhs_fn": _lib.RHS_FN,
     "mrc_voltage_fn": _lib.VOLTAGE_FN,
+    "mrc_jac_fn": _lib.JAC_FN,
     "mrc_ode_options *": POINTER(_lib.OdeOptions),
     "const mrc_ode_options *": POINTER(_lib.OdeOptions),
     "mrc_sim_options *": POINTER(_lib.SimOptions),

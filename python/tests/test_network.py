@@ -136,7 +136,8 @@ class KelvinVoigt(Case):
         self.assertClose(y[ix], x, 0, 1e-8)
         self.assertClose(y[iv], v, 0, 1e-7)
         stats = self.res.stats
-        self.assertEqual(set(stats), {"steps", "accepted", "rejected", "rhs_calls"})
+        self.assertEqual(set(stats),
+                         {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu"})
         self.assertGreater(stats["accepted"], 10)
         self.assertEqual(stats["steps"], stats["accepted"] + stats["rejected"])
         self.assertEqual(self.res.stat(mrcrash.Stat.ACCEPTED), stats["accepted"])

@@ -103,6 +103,74 @@ class Accuracy(Case):
                 self.assertAllClose(ode.evolve(0.05), res.final_state(), 1e-8, 1e-10)
 
 
+def prothero_robinson(lam):
+    """y' = lam (y - cos t) - sin t, y(0) = 1: y = cos t however stiff; and its Jacobian."""
+    def rhs(t, y):
+        return [lam * (y[0] - math.cos(t)) - math.sin(t)]
+
+    def jac(t, y, f):
+        return [[lam]], [lam * math.sin(t) - math.cos(t)]
+
+    return rhs, jac
+
+
+class Rosenbrock(Case):
+    def test_stiff_problem_with_and_without_a_jacobian(self):
+        rhs, jac = prothero_robinson(-1e6)
+        for use_jac in (False, True):
+            with Ode(rhs, [1.0], method="rodas", rtol=1e-6, atol=1e-6,
+                     jacobian=jac if use_jac else None) as ode:
+                self.assertEqual(ode.method, mrcrash.Method.RODAS)
+                self.assertClose(ode.evolve(2.0)[0], math.cos(2.0), 0, 1e-5)
+                s = ode.stats
+                # far fewer steps than the explicit limit |h lambda| <= 3.3 would allow
+                self.assertLess(s["accepted"], 200)
+                self.assertEqual(s["jacobians"], s["accepted"])
+                self.assertEqual(s["lu"], s["steps"])
+                # f(t0) and the starting-step trial, 5 stages per attempt, the new state per
+                # accepted step; differences add n + 1 = 2 calls per Jacobian
+                self.assertEqual(s["rhs_calls"], 2 + 5 * s["steps"] + s["accepted"]
+                                 + (0 if use_jac else 2 * s["jacobians"]))
+
+    def test_flat_jacobian_and_back_to_differences(self):
+        rhs, _ = prothero_robinson(-1e3)
+        with Ode(rhs, [1.0], method="rodas", rtol=1e-8, atol=1e-8) as ode:
+            ode.set_jacobian(lambda t, y, f: [-1e3])  # flat, dfdt left 0: still converges
+            ode.evolve(0.5)
+            ode.set_jacobian(None)
+            self.assertClose(ode.evolve(1.0)[0], math.cos(1.0), 0, 1e-6)
+            with self.assertRaises(TypeError):
+                ode.set_jacobian(42)
+
+    def test_jacobian_callback_contract(self):
+        rhs, jac = prothero_robinson(-1.0)
+        refused = []
+
+        def refuse_once(t, y, f):
+            if not refused:
+                refused.append(t)
+                raise mrcrash.RejectStep()
+            return jac(t, y, f)
+
+        with Ode(rhs, [1.0], method="rodas", jacobian=refuse_once) as ode:
+            self.assertClose(ode.evolve(1.0)[0], math.cos(1.0), 0, 1e-5)
+            self.assertEqual(ode.stats["rejected"], 1)
+
+        def broken(t, y, f):
+            raise KeyError("no Jacobian today")
+
+        with Ode(rhs, [1.0], method="rodas", jacobian=broken) as ode:
+            with self.assertRaises(mrcrash.CallbackError) as ctx:
+                ode.evolve(1.0)
+            self.assertIsInstance(ctx.exception.__cause__, KeyError)
+            self.assertEqual(ode.t, 0.0)
+
+        with Ode(rhs, [1.0], method="rodas", jacobian=lambda t, y, f: [[1.0, 2.0]]) as ode:
+            with self.assertRaises(mrcrash.CallbackError) as ctx:
+                ode.evolve(1.0)
+            self.assertIsInstance(ctx.exception.__cause__, ValueError)
+
+
 class Callbacks(Case):
     def test_exception_is_chained(self):
         def rhs(t, y):
