@@ -177,9 +177,9 @@ static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double 
  * textbook sqrt(eps) balances truncation against rounding only when f is computed to a few ulps
  * of its own size; where f is a small difference of large terms (the Bouc-Wen law near
  * saturation, A - (gamma+beta) z^2 -> 0) its rounding is much larger, and the resulting noise in J
- * made the error estimate jitter at tight tolerances (on the 1-DoF MRA crash at rtol 1e-11: 1384
- * rejections in 7013 steps). A larger increment trades that noise for a smooth truncation error
- * of order 1e-7 relative, which a Rosenbrock step tolerates: there 53 rejections in 4457 steps,
+ * made the error estimate jitter at tight tolerances (on the 1-DoF MRA crash at rtol 1e-11: 1494
+ * rejections in 7260 steps). A larger increment trades that noise for a smooth truncation error
+ * of order 1e-7 relative, which a Rosenbrock step tolerates: there 48 rejections in 4441 steps,
  * and on van der Pol (mu = 1000), Robertson and a stiff scalar problem the same or fewer steps at
  * rtol 1e-6 to 1e-11 (up to 100 sqrt(eps), which begins to cost steps on the crash). */
 static const double RODAS_FD_REL = 4.76837158203125e-07;
