@@ -1,6 +1,6 @@
 /* bench_solvers.c -- work-precision benchmark of crash integration. The paper's eight models at
  * 35, 45, 65 and 85 km/h and 2.25 V are integrated over the crash (0 to 0.3 s) by mrcrash's RK4
- * (at its largest stable step, found by bisection), RK45 and RK45_HYST, by SUNDIALS CVODE (BDF,
+ * (at its largest stable step, found by bisection), RK45, RK45_HYST and RODAS, by SUNDIALS CVODE (BDF,
  * dense direct linear solver) and by GSL's rkf45 and msbdf, every one of them driving the same
  * network right-hand side through mrc_net_rhs_callback. For each method, model, speed and
  * tolerance it reports the relative error of the occupant node's peak crush and peak
@@ -62,14 +62,15 @@ typedef enum method_id {
   M_RK4 = 0,
   M_RK45,
   M_HYST,
+  M_RODAS,
   M_CVODE,
   M_RKF45,
   M_MSBDF,
   M_COUNT
 } method_id;
 static const char *const method_name[M_COUNT] = {"mrcrash_rk4", "mrcrash_rk45", "mrcrash_rk45_hyst",
-                                                 "cvode_bdf",   "gsl_rkf45",    "gsl_msbdf"};
-static int method_is_mrcrash(int m) { return m == M_RK4 || m == M_RK45 || m == M_HYST; }
+                                                 "mrcrash_rodas", "cvode_bdf", "gsl_rkf45", "gsl_msbdf"};
+static int method_is_mrcrash(int m) { return m == M_RK4 || m == M_RK45 || m == M_HYST || m == M_RODAS; }
 
 typedef struct crash {
   int model;
@@ -590,6 +591,8 @@ static int run_once(const crash *c, int method, double rtol, outcome *o) {
     return run_mrcrash(c, MRC_METHOD_RK45, rtol, 0.0, o);
   case M_HYST:
     return run_mrcrash(c, MRC_METHOD_RK45_HYST, rtol, 0.0, o);
+  case M_RODAS:
+    return run_mrcrash(c, MRC_METHOD_RODAS, rtol, 0.0, o);
   case M_CVODE:
     return run_cvode(c, rtol, o);
   default:
@@ -671,7 +674,7 @@ static int usage(const char *prog) {
           "  --csv         one CSV row per (method, model, speed, tolerance) on stdout; tables on stderr\n"
           "  --repeat N    at least N timed repeats per point (default 3; more while under 40 ms)\n"
           "  --quick       mrcrash RK45 and GSL rkf45 at 1e-4, 1e-6, 1e-8 only, one repeat for them\n"
-          "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst,\n"
+          "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst, mrcrash_rodas,\n"
           "                cvode_bdf, gsl_rkf45, gsl_msbdf), comma-separated\n"
           "  --rk4-accept  peak error that still counts as a stable RK4 step (default 1e-6)\n",
           prog);
