@@ -188,88 +188,28 @@ static double monitor_at(tracker *tr, int k, double t) {
   return monitor(tr, k, t, tr->ytmp);
 }
 
-/* Brent's minimisation (golden section with parabolic steps) of -g over [a, b] from the best
- * known point x0 (value g0); the ends are candidates too. The time tolerance 1e-9 of the bracket
- * leaves an error of order 1e-18 of g's variation across it at a smooth maximum. */
-static double brent_max(tracker *tr, int k, double a, double b, double x0, double g0, double *tx) {
-  const double cgold = 0.3819660112501051, lo = a, hi = b;
-  const double tol = 1e-9 * (b - a) + 4.0 * DBL_EPSILON * fabs(b);
-  double x = x0, w = x0, v = x0, fx = -g0, fw = -g0, fv = -g0, d = 0.0, e = 0.0;
-  int it;
-  for (it = 0; it < 200; it++) {
-    const double xm = 0.5 * (a + b), tol2 = 2.0 * tol;
-    double u, fu;
-    if (fabs(x - xm) <= tol2 - 0.5 * (b - a)) break;
-    if (fabs(e) > tol) {
-      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
-      q = 2.0 * (q - r);
-      if (q > 0.0) p = -p;
-      q = fabs(q);
-      r = e;
-      e = d;
-      if (fabs(p) >= fabs(0.5 * q * r) || p <= q * (a - x) || p >= q * (b - x)) {
-        e = (x >= xm) ? a - x : b - x;
-        d = cgold * e;
-      } else {
-        d = p / q;
-        u = x + d;
-        if (u - a < tol2 || b - u < tol2) d = (xm >= x) ? tol : -tol;
-      }
-    } else {
-      e = (x >= xm) ? a - x : b - x;
-      d = cgold * e;
-    }
-    u = fabs(d) >= tol ? x + d : x + (d > 0.0 ? tol : -tol);
-    fu = -monitor_at(tr, k, u);
-    if (fu <= fx) {
-      if (u >= x)
-        a = x;
-      else
-        b = x;
-      v = w;
-      fv = fw;
-      w = x;
-      fw = fx;
-      x = u;
-      fx = fu;
-    } else {
-      if (u < x)
-        a = u;
-      else
-        b = u;
-      if (fu <= fw || w == x) {
-        v = w;
-        fv = fw;
-        w = u;
-        fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u;
-        fv = fu;
-      }
-    }
-  }
-  if (x0 != lo) {
-    const double f = -monitor_at(tr, k, lo);
-    if (f < fx) {
-      fx = f;
-      x = lo;
-    }
-  }
-  if (x0 != hi) {
-    const double f = -monitor_at(tr, k, hi);
-    if (f < fx) {
-      fx = f;
-      x = hi;
-    }
-  }
-  *tx = x;
-  return -fx;
+/* Monitor k of a tracker as an mrc_scalar_fn of time, for the library's mrc_maximize. */
+typedef struct probe {
+  tracker *tr;
+  int k;
+} probe;
+
+static int probe_at(double t, double *value, void *user) {
+  const probe *p = (const probe *)user;
+  *value = monitor_at(p->tr, p->k, t);
+  return 0;
 }
 
 static void settle(tracker *tr, int k, int at_end) {
   const int prev = 1 - tr->cur;
   const double lo = (!at_end && tr->nsteps >= 2) ? tr->t0[prev] : tr->t0[tr->cur];
-  double tx, gx = brent_max(tr, k, lo, tr->t1[tr->cur], tr->best_t[k], tr->best[k], &tx);
+  const double hi = tr->t1[tr->cur];
+  double tx = tr->best_t[k], gx = tr->best[k];
+  probe p;
+  p.tr = tr;
+  p.k = k;
+  /* the time tolerance 1e-9 of the bracket leaves an error of order 1e-18 of g's variation */
+  if (hi > lo) (void)mrc_maximize(probe_at, &p, lo, hi, tr->best_t[k], 1e-9 * (hi - lo) + 4.0 * DBL_EPSILON * fabs(hi), &tx, &gx);
   if (gx > tr->best[k]) {
     tr->best[k] = gx;
     tr->best_t[k] = tx;

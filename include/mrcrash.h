@@ -510,6 +510,19 @@ MRC_API int mrc_result_peak(const mrc_result *r, int peak, int item, double *val
 /*! mrc_result_final_state() : the flat state at t_end into y[n] (n = the network's state size). */
 MRC_API int mrc_result_final_state(const mrc_result *r, double *y, size_t n);
 
+/*! Scalar function for mrc_maximize: writes g(t) into *value. Returns 0, or nonzero to stop the
+ *  search (mrc_maximize then returns MRC_ERR_CALLBACK). */
+typedef int (*mrc_scalar_fn)(double t, double *value, void *user);
+/*! mrc_maximize() : the maximum of g on [a, b] by Brent's method (golden section with parabolic
+ *  steps) from a starting point x0 in [a, b], to a tolerance tol (> 0) in t; the ends a and b are
+ *  candidates too, so a maximum on the boundary is found as such. For a g unimodal on [a, b], such
+ *  as a quantity on an integrator's dense output over a few steps (what crash runs use it for).
+ *  *t_max and *g_max (either may be NULL) get the maximiser and the maximum.
+ *  Errors: MRC_ERR_NULL (g), MRC_ERR_VALUE (non-finite input, a > b, x0 outside, tol <= 0),
+ *  MRC_ERR_CALLBACK. */
+MRC_API int mrc_maximize(mrc_scalar_fn g, void *user, double a, double b, double x0, double tol, double *t_max,
+                         double *g_max);
+
 /* ------------------------------------------------------------------------------------------------
  * The paper's eight models, built from primitive elements through the network API (pinned ids).
  * ----------------------------------------------------------------------------------------------*/

@@ -240,86 +240,16 @@ static double monitor_at(run *R, size_t k, double t) {
   return R->gtmp[k];
 }
 
-/* Brent's method (golden section with parabolic steps) for the maximum of monitor k on [a, b],
- * starting from the best known point (x0, g0) inside it. The value is flat at its maximum: a
- * time tolerance of 1e-7 of the bracket leaves an error of order 1e-14 of the value's variation
- * across the bracket. The bracket's ends are candidates too: a maximum may sit on the boundary
- * of the run. */
-static double refine_max(run *R, size_t k, double a, double b, double x0, double g0, double *tx) {
-  const double cgold = 0.3819660112501051;
-  const double tol = 1e-7 * (b - a) + 1e-15 * fabs(b);
-  double x = x0, w = x0, v = x0, fx = -g0, fw = -g0, fv = -g0;
-  double d = 0.0, e = 0.0;
-  const double lo = a, hi = b;
-  int it;
-  for (it = 0; it < 100; it++) {
-    const double xm = 0.5 * (a + b), tol2 = 2.0 * tol;
-    double u, fu;
-    if (fabs(x - xm) <= tol2 - 0.5 * (b - a)) break;
-    if (fabs(e) > tol) {
-      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
-      q = 2.0 * (q - r);
-      if (q > 0.0) p = -p;
-      q = fabs(q);
-      r = e;
-      e = d;
-      if (fabs(p) >= fabs(0.5 * q * r) || p <= q * (a - x) || p >= q * (b - x)) {
-        e = (x >= xm) ? a - x : b - x;
-        d = cgold * e;
-      } else {
-        d = p / q;
-        u = x + d;
-        if (u - a < tol2 || b - u < tol2) d = (xm >= x) ? tol : -tol;
-      }
-    } else {
-      e = (x >= xm) ? a - x : b - x;
-      d = cgold * e;
-    }
-    u = fabs(d) >= tol ? x + d : x + (d > 0.0 ? tol : -tol);
-    fu = -monitor_at(R, k, u);
-    if (fu <= fx) {
-      if (u >= x)
-        a = x;
-      else
-        b = x;
-      v = w;
-      fv = fw;
-      w = x;
-      fw = fx;
-      x = u;
-      fx = fu;
-    } else {
-      if (u < x)
-        a = u;
-      else
-        b = u;
-      if (fu <= fw || w == x) {
-        v = w;
-        fv = fw;
-        w = u;
-        fw = fu;
-      } else if (fu <= fv || v == x || v == w) {
-        v = u;
-        fv = fu;
-      }
-    }
-  }
-  if (x0 != lo) {
-    const double f_lo = -monitor_at(R, k, lo);
-    if (f_lo < fx) {
-      fx = f_lo;
-      x = lo;
-    }
-  }
-  if (x0 != hi) {
-    const double f_hi = -monitor_at(R, k, hi);
-    if (f_hi < fx) {
-      fx = f_hi;
-      x = hi;
-    }
-  }
-  *tx = x;
-  return -fx;
+/* Monitor k as an mrc_scalar_fn of time, for mrc_maximize. */
+typedef struct probe {
+  run *R;
+  size_t k;
+} probe;
+
+static int probe_at(double t, double *value, void *user) {
+  const probe *p = (const probe *)user;
+  *value = monitor_at(p->R, p->k, t);
+  return 0;
 }
 
 /* Refines the pending maximum of monitor k. It was set at the end of the previous step and the
@@ -330,8 +260,14 @@ static void settle(run *R, size_t k, int at_end) {
   const int prev = 1 - R->cur;
   const double lo = (!at_end && R->nsteps >= 2) ? R->ring_t[prev][0] : R->ring_t[R->cur][0];
   const double hi = R->ring_t[R->cur][1];
-  double tx, gx;
-  gx = refine_max(R, k, lo, hi, R->best_t[k], R->best[k], &tx);
+  /* The value is flat at its maximum: a time tolerance of 1e-7 of the bracket leaves an error of
+   * order 1e-14 of the value's variation across the bracket. */
+  const double tol = 1e-7 * (hi - lo) + 1e-15 * fabs(hi);
+  double tx = R->best_t[k], gx = R->best[k];
+  probe p;
+  p.R = R;
+  p.k = k;
+  if (hi > lo) (void)mrc_maximize(probe_at, &p, lo, hi, R->best_t[k], tol, &tx, &gx);
   if (gx > R->best[k]) {
     R->best[k] = gx;
     R->best_t[k] = tx;

@@ -187,7 +187,7 @@ int paper_run_result(int model, double kmh, double volts, int setting, double t_
 
 /* Maximum over [0, t_end] of f_elem(t) * x_node(t) / count, located on the integrator's continuous
  * extension: each accepted step whose values at its ends and middle beat the best so far is
- * searched by golden section. Steps are microseconds long against the milliseconds over which the
+ * searched by Brent's method (mrc_maximize). Steps are microseconds long against the milliseconds over which the
  * product varies, so the product is unimodal on a step. */
 typedef struct product_probe {
   mrc_net *net;
@@ -203,6 +203,18 @@ static double product_at(product_probe *p, double t) {
 static double product_dense(product_probe *p, const mrc_ode *ode, double t) {
   (void)mrc_ode_dense(ode, t, p->y);
   return product_at(p, t);
+}
+
+/* The product on one step's dense output, as an mrc_scalar_fn. */
+typedef struct product_step {
+  product_probe *p;
+  const mrc_ode *ode;
+} product_step;
+
+static int product_step_at(double t, double *value, void *user) {
+  const product_step *s = (const product_step *)user;
+  *value = product_dense(s->p, s->ode, t);
+  return 0;
 }
 
 static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, double *best, double *t_best) {
@@ -244,32 +256,18 @@ static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, dou
       (void)mrc_ode_state(ode, p.y);
       g_end = product_at(&p, t1);
       if (fmax(g_prev, fmax(g_mid, g_end)) > *best) {
-        const double r = 0.5 * (sqrt(5.0) - 1.0);
-        double lo = t0, hi = t1, a = hi - r * (hi - lo), b = lo + r * (hi - lo);
-        double ga = product_dense(&p, ode, a), gb = product_dense(&p, ode, b);
-        int it;
-        for (it = 0; it < 60 && hi - lo > 1e-15 * (1.0 + t1); it++) {
-          if (ga >= gb) {
-            hi = b;
-            b = a;
-            gb = ga;
-            a = hi - r * (hi - lo);
-            ga = product_dense(&p, ode, a);
-          } else {
-            lo = a;
-            a = b;
-            ga = gb;
-            b = lo + r * (hi - lo);
-            gb = product_dense(&p, ode, b);
-          }
-        }
-        if (ga > *best) {
-          *best = ga;
-          *t_best = a;
-        }
-        if (g_end > *best) {
-          *best = g_end;
-          *t_best = t1;
+        /* the step's best point starts the library's Brent search over the step */
+        const double tm = 0.5 * (t0 + t1);
+        const double x0 = g_mid >= g_prev && g_mid >= g_end ? tm : (g_prev >= g_end ? t0 : t1);
+        product_step ps;
+        double tx = x0, gx = fmax(g_prev, fmax(g_mid, g_end));
+        ps.p = &p;
+        ps.ode = ode;
+        (void)mrc_maximize(product_step_at, &ps, t0, t1, x0, 1e-12 * (1.0 + t1), &tx, &gx);
+        (void)mrc_ode_state(ode, p.y); /* the search moved p.y along the step */
+        if (gx > *best) {
+          *best = gx;
+          *t_best = tx;
         }
       }
       g_prev = g_end;

@@ -25,7 +25,7 @@ from .models import (G, MODEL_NAMES, Model, build_model, kmh, model_defaults, mo
                      model_name, role_id)
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network
-from .ode import Ode
+from .ode import Ode, maximize
 from .sim import PeakValue, Result, run
 from .wpm import WpmResult, wpm
 
@@ -42,6 +42,7 @@ __all__ = [
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "kmh", "library_path",
-    "model_defaults", "model_id", "model_name", "param_bounds", "param_default", "role_id", "run",
+    "maximize", "model_defaults", "model_id", "model_name", "param_bounds", "param_default",
+    "role_id", "run",
     "status_name", "strerror", "version_info", "wpm",
 ]

@@ -106,6 +106,8 @@ VOLTAGE_FN = CFUNCTYPE(c_int, c_double, c_size_t, DoublePtr, DoublePtr, DoublePt
 #: int (*mrc_jac_fn)(double t, const double *y, const double *f, double *dfdy, double *dfdt,
 #:                   void *user)
 JAC_FN = CFUNCTYPE(c_int, c_double, DoublePtr, DoublePtr, DoublePtr, DoublePtr, c_void_p)
+#: int (*mrc_scalar_fn)(double t, double *value, void *user)
+SCALAR_FN = CFUNCTYPE(c_int, c_double, DoublePtr, c_void_p)
 
 # Argument type shorthands of the table. The allocator is never needed from Python: always None.
 _i, _d, _z, _s = c_int, c_double, c_size_t, c_char_p
@@ -211,6 +213,7 @@ PROTOTYPES = {
     "mrc_model_role_id": (_i, [_i, _i, _pi]),
     # weighted product method
     "mrc_wpm": (_i, [_z, _z, _pd, _pd, _pi, _pd, _pd, _pd]),
+    "mrc_maximize": (_i, [SCALAR_FN, c_void_p, _d, _d, _d, _d, _pd, _pd]),
 }
 
 

@@ -16,7 +16,7 @@ from ctypes import byref, c_double, c_int64, sizeof
 
 from . import _arrays
 from ._core import CallbackGuard, Handle, Method, Stat, check, enum_value, lib
-from ._lib import JAC_FN, RHS_FN, OdeOptions, OdePtr
+from ._lib import JAC_FN, RHS_FN, SCALAR_FN, OdeOptions, OdePtr
 from .network import Network
 
 
@@ -255,3 +255,28 @@ class Ode(Handle):
             return "<Ode (closed)>"
         return "<Ode n=%d %s t=%g>" % (self._n, getattr(self._method, "name", self._method), self.t)
 
+
+
+def maximize(g, a, b, x0=None, tol=None):
+    """The maximum of a Python function ``g(t)`` on [a, b] by the library's Brent search
+    (``mrc_maximize``), from ``x0`` (default the middle) to a tolerance ``tol`` in t (default
+    1e-9 of the interval, at least 1e-300); the ends are candidates too. Returns (t_max, g_max).
+    An exception inside ``g`` stops the search and is re-raised, chained."""
+    guard = CallbackGuard()
+    a, b = float(a), float(b)
+    x0 = 0.5 * (a + b) if x0 is None else float(x0)
+    tol = max(1e-9 * (b - a), 1e-300) if tol is None else float(tol)
+
+    def c_g(t, value, user):
+        try:
+            value[0] = float(g(t))
+            return 0
+        except BaseException as exc:  # noqa: B902 - handed back to Python after the call
+            return guard.trap(exc)
+
+    fn = SCALAR_FN(c_g)
+    t_max, g_max = c_double(), c_double()
+    code = lib.mrc_maximize(fn, None, a, b, x0, tol, byref(t_max), byref(g_max))
+    guard.raise_pending(code, "the function raised inside mrc_maximize")
+    check(code)
+    return t_max.value, g_max.value

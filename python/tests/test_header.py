@@ -31,6 +31,7 @@ CTYPE_OF = {
     "mrc_rhs_fn": _lib.RHS_FN,
     "mrc_voltage_fn": _lib.VOLTAGE_FN,
     "mrc_jac_fn": _lib.JAC_FN,
+    "mrc_scalar_fn": _lib.SCALAR_FN,
     "mrc_ode_options *": POINTER(_lib.OdeOptions),
     "const mrc_ode_options *": POINTER(_lib.OdeOptions),
     "mrc_sim_options *": POINTER(_lib.SimOptions),

@@ -240,6 +240,24 @@ class Callbacks(Case):
                 ode.evolve(1.0)
 
 
+class Maximize(Case):
+    def test_peak_of_the_kelvin_voigt_shape(self):
+        # exp(-s t) sin(w t) peaks where tan(w t) = w / s
+        s, w = 1.39, 19.81
+        t, g = mrcrash.maximize(lambda t: math.exp(-s * t) * math.sin(w * t), 0.05, 0.1, tol=1e-12)
+        self.assertAlmostEqual(t, math.atan(w / s) / w, delta=1e-10)
+        self.assertAlmostEqual(g, math.exp(-s * t) * math.sin(w * t), delta=1e-15)
+
+    def test_boundary_and_errors(self):
+        self.assertEqual(mrcrash.maximize(lambda t: t, 0.0, 2.0), (2.0, 2.0))
+        with self.assertRaises(MrcrashError) as ctx:
+            mrcrash.maximize(lambda t: t, 1.0, 0.0)
+        self.assertEqual(ctx.exception.code, Status.ERR_VALUE)
+        with self.assertRaises(mrcrash.CallbackError) as ctx:
+            mrcrash.maximize(lambda t: 1.0 / 0.0, 0.0, 1.0)
+        self.assertIsInstance(ctx.exception.__cause__, ZeroDivisionError)
+
+
 class KeptAlive(Case):
     def test_right_hand_side_outlives_its_references(self):
         def make():
