@@ -17,21 +17,15 @@ static const double paper_e[4][3] = {{3.9230, 2.0150, 1.8240},
                                      {23.8900, 11.4110, 9.9630}};
 
 int main(int argc, char **argv) {
-  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
   static const double volts[1] = {2.25};
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
   size_t iv, i, j;
-  int rc =
-      paper_parse_args(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
-                       speeds, 4, volts, 1, 0, &a);
+  int rc = paper_start(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.", volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;
-  ctx = paper_ctx_create();
-  if (ctx == NULL)
-    return 1;
   memset(&t, 0, sizeof t);
   t.number = 11;
   t.title = "maximum energy absorbed by one MRA (kJ)";
@@ -51,7 +45,7 @@ int main(int argc, char **argv) {
     snprintf(b->col[1], sizeof b->col[1], "2-DoF integrated M1");
     snprintf(b->col[2], sizeof b->col[2], "2-DoF integrated M2");
     for (i = 0; i < a.n_speeds; i++) {
-      const int k = a.volts[iv] == 2.25 ? paper_find(speeds, 4, a.speeds[i]) : -1;
+      const int k = a.volts[iv] == 2.25 ? paper_find(paper_kmh, 4, a.speeds[i]) : -1;
       paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
       for (j = 0; j < 3; j++) {
         paper_cell *c = &b->cell[i][j];
@@ -65,12 +59,5 @@ int main(int argc, char **argv) {
       }
     }
   }
-  if (rc == 0)
-    rc = paper_compute_table(ctx, &t);
-  if (rc == 0) {
-    paper_print(&t, &a);
-  }
-  paper_table_free(&t);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return paper_finish(ctx, &t, &a, rc, NULL);
 }

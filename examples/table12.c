@@ -27,20 +27,15 @@ static const double paper_s[3][4][4] = {{{0.4407, 0.4407, 0.4407, 0.4407},
                                          {0.3580, 0.3468, 0.3362, 0.3263}}};
 
 int main(int argc, char **argv) {
-  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
   static const double volts[4] = {0.0, 0.75, 1.5, 2.25};
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
   size_t m, i, j;
-  int rc = paper_parse_args(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.",
-                            speeds, 4, volts, 4, 0, &a);
+  int rc = paper_start(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", volts, 4, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;
-  ctx = paper_ctx_create();
-  if (ctx == NULL)
-    return 1;
   memset(&t, 0, sizeof t);
   t.number = 12;
   t.title = "maximum displacement (stroke) of one MRA during the crash (m)";
@@ -59,7 +54,7 @@ int main(int argc, char **argv) {
     for (j = 0; j < a.n_volts; j++)
       paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);
     for (i = 0; i < a.n_speeds; i++) {
-      const int ks = paper_find(speeds, 4, a.speeds[i]);
+      const int ks = paper_find(paper_kmh, 4, a.speeds[i]);
       paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
       for (j = 0; j < a.n_volts; j++) {
         const int kv = paper_find(volts, 4, a.volts[j]);
@@ -74,12 +69,5 @@ int main(int argc, char **argv) {
       }
     }
   }
-  if (rc == 0)
-    rc = paper_compute_table(ctx, &t);
-  if (rc == 0) {
-    paper_print(&t, &a);
-  }
-  paper_table_free(&t);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return paper_finish(ctx, &t, &a, rc, NULL);
 }

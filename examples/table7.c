@@ -132,31 +132,17 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
 }
 
 int main(int argc, char **argv) {
-  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
   static const double volts[1] = {2.25};
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
-  int rc = paper_parse_args(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.",
-                            speeds, 4, volts, 1, 0, &a);
+  int rc = paper_start(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.", volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;
-  ctx = paper_ctx_create();
-  if (ctx == NULL)
-    return 1;
   memset(&t, 0, sizeof t);
   t.number = 7;
   t.title = "1-DoF models: maximum displacement and maximum deceleration of the vehicle";
   rc = paper_crash_blocks(&t, models, 3, paper_x, paper_g, &a);
-  if (rc == 0)
-    rc = paper_compute_table(ctx, &t);
-  if (rc == 0 && a.paper_conditions)
-    rc = text_values(ctx, &t);
-  if (rc == 0) {
-    paper_print(&t, &a);
-  }
-  paper_table_free(&t);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return paper_finish(ctx, &t, &a, rc, text_values);
 }

@@ -38,40 +38,20 @@ static int text_row(paper_ctx *ctx, paper_table *t, const char *label, int model
   return 0;
 }
 
-int main(int argc, char **argv) {
-  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
-  static const double volts[1] = {2.25};
-  paper_args a;
-  paper_table t;
-  paper_ctx *ctx;
-  int rc = paper_parse_args(argc, argv,
-                            "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.",
-                            speeds, 4, volts, 1, 0, &a);
-  if (rc >= 0)
-    return rc;
-  rc = 0;
-  ctx = paper_ctx_create();
-  if (ctx == NULL)
-    return 1;
-  memset(&t, 0, sizeof t);
-  t.number = 9;
-  t.title = "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2";
-  rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
-  if (rc == 0)
-    rc = paper_compute_table(ctx, &t);
-  if (rc == 0 && a.paper_conditions) {
-    rc = text_row(ctx, &t, "Base: front M1 max crush (m)", MRC_MODEL_2DOF_BASE, PQ_FRONT_MAX_DISPLACEMENT,
-                  0.342, 3, 1.0, 3);
-    rc |= text_row(ctx, &t, "Integrated M1: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M1,
-                   PQ_FRONT_MAX_DISPLACEMENT, 0.276, 3, 1.0, 3);
-    rc |= text_row(ctx, &t, "Integrated M2: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M2,
-                   PQ_FRONT_MAX_DISPLACEMENT, 0.348, 3, 1.0, 3);
-    rc |= text_row(ctx, &t, "Integrated M1: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M1,
-                   PQ_MRA_FORCE_MAX, 20.14e3, 4, 1e-3, 2);
-    rc |= text_row(ctx, &t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2,
-                   PQ_MRA_FORCE_MAX, 6.63e3, 3, 1e-3, 2);
-  }
-  if (rc == 0 && a.paper_conditions) {
+/* The values the paper's 2-DoF section quotes in its text, and the closed form behind the
+ * extended M2 deceleration, at the paper's own conditions. */
+static int text_values(paper_ctx *ctx, paper_table *t) {
+  int rc = text_row(ctx, t, "Base: front M1 max crush (m)", MRC_MODEL_2DOF_BASE, PQ_FRONT_MAX_DISPLACEMENT,
+                    0.342, 3, 1.0, 3);
+  rc |= text_row(ctx, t, "Integrated M1: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M1,
+                 PQ_FRONT_MAX_DISPLACEMENT, 0.276, 3, 1.0, 3);
+  rc |= text_row(ctx, t, "Integrated M2: front M1 crush (m)", MRC_MODEL_2DOF_INTEGRATED_M2,
+                 PQ_FRONT_MAX_DISPLACEMENT, 0.348, 3, 1.0, 3);
+  rc |= text_row(ctx, t, "Integrated M1: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M1,
+                 PQ_MRA_FORCE_MAX, 20.14e3, 4, 1e-3, 2);
+  rc |= text_row(ctx, t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2,
+                 PQ_MRA_FORCE_MAX, 6.63e3, 3, 1e-3, 2);
+  if (rc == 0) {
     /* The published deceleration of the extended M2 model is the closed-form t = 0 spike
      * 2*c0a*v0/M2 of an algebraic loop started with ydot = 0: the force of two MRAs' dashpots c0
      * against the full impact speed. Evaluated here from the model's parameters. */
@@ -93,12 +73,23 @@ int main(int argc, char **argv) {
       c.value[s] = o.mra_count * c0a * (35.0 / 3.6) / o.m2 / PAPER_G;
       c.time[s] = NAN;
     }
-    paper_text_row(&t, "Extended M2: 2*c0a*v0/M2 at 35 km/h (g)", &c, 1.0, 4, PAPER_TEXT_CHECK);
+    paper_text_row(t, "Extended M2: 2*c0a*v0/M2 at 35 km/h (g)", &c, 1.0, 4, PAPER_TEXT_CHECK);
   }
-  if (rc == 0) {
-    paper_print(&t, &a);
-  }
-  paper_table_free(&t);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  static const double volts[1] = {2.25};
+  paper_args a;
+  paper_table t;
+  paper_ctx *ctx;
+  int rc = paper_start(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.", volts, 1, &a, &ctx);
+  if (rc >= 0)
+    return rc;
+  rc = 0;
+  memset(&t, 0, sizeof t);
+  t.number = 9;
+  t.title = "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2";
+  rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
+  return paper_finish(ctx, &t, &a, rc, text_values);
 }

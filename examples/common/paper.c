@@ -862,7 +862,7 @@ void paper_print(const paper_table *t, const paper_args *a) {
 }
 
 /* ---- crash tables --------------------------------------------------------------------------- */
-static const double paper_speeds4[4] = {35.0, 45.0, 65.0, 85.0};
+const double paper_kmh[4] = {35.0, 45.0, 65.0, 85.0};
 
 int paper_crash_blocks(paper_table *t, const int *models, size_t nmodels, const double (*paper_x)[4],
                        const double (*paper_g)[4], const paper_args *a) {
@@ -891,7 +891,7 @@ int paper_crash_blocks(paper_table *t, const int *models, size_t nmodels, const 
         snprintf(b->row[i], sizeof b->row[i], "%s", paper_model_label(models[i]));
         for (j = 0; j < a->n_speeds; j++) {
           paper_cell *c = &b->cell[i][j];
-          const int k = volts == 2.25 ? paper_find(paper_speeds4, 4, a->speeds[j]) : -1;
+          const int k = volts == 2.25 ? paper_find(paper_kmh, 4, a->speeds[j]) : -1;
           c->used = 1;
           c->table = t->number;
           c->model = models[i];
@@ -931,7 +931,6 @@ int paper_position_at(int model, double kmh, double volts, int setting, double t
 int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, const int *models,
                     size_t nmodels, const double (*paper_w)[8], const double *paper_score,
                     const paper_args *a) {
-  const double *paper_speeds = paper_speeds4;
   paper_table t;
   size_t iv, i, j, ns = a->n_speeds;
   int s, rc = 0;
@@ -945,10 +944,10 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
   for (iv = 0; iv < a->n_volts && rc == 0; iv++) {
     const double volts = a->volts[iv];
     /* The published matrix belongs to the paper's four speeds at 2.25 V, in that order. */
-    const int published = ns == 4 && volts == 2.25 && paper_find(paper_speeds, 4, a->speeds[0]) == 0 &&
-                          paper_find(paper_speeds, 4, a->speeds[1]) == 1 &&
-                          paper_find(paper_speeds, 4, a->speeds[2]) == 2 &&
-                          paper_find(paper_speeds, 4, a->speeds[3]) == 3;
+    const int published = ns == 4 && volts == 2.25 && paper_find(paper_kmh, 4, a->speeds[0]) == 0 &&
+                          paper_find(paper_kmh, 4, a->speeds[1]) == 1 &&
+                          paper_find(paper_kmh, 4, a->speeds[2]) == 2 &&
+                          paper_find(paper_kmh, 4, a->speeds[3]) == 3;
     paper_cell src[PAPER_MAX_ROWS][PAPER_MAX_COLS];
     double x[PAPER_MAX_ROWS * PAPER_MAX_COLS], w[PAPER_MAX_COLS], wx[PAPER_MAX_ROWS * PAPER_MAX_COLS];
     double score[PAPER_MAX_ROWS];
@@ -1090,4 +1089,27 @@ int paper_wpm_table(paper_ctx *ctx, int number, int source, const char *title, c
     paper_print(&t, a);
   paper_table_free(&t);
   return rc;
+}
+
+/* ---- a table program's frame ----------------------------------------------------------------- */
+
+int paper_start(int argc, char **argv, const char *about, const double *volts, size_t n_volts, paper_args *a,
+                paper_ctx **ctx) {
+  const int rc = paper_parse_args(argc, argv, about, paper_kmh, 4, volts, n_volts, 0, a);
+  if (rc >= 0)
+    return rc;
+  *ctx = paper_ctx_create();
+  return *ctx == NULL ? 1 : -1;
+}
+
+int paper_finish(paper_ctx *ctx, paper_table *t, const paper_args *a, int rc, paper_extra_fn extra) {
+  if (rc == 0)
+    rc = paper_compute_table(ctx, t);
+  if (rc == 0 && extra != NULL && a->paper_conditions)
+    rc = extra(ctx, t);
+  if (rc == 0)
+    paper_print(t, a);
+  paper_table_free(t);
+  paper_ctx_free(ctx);
+  return rc == 0 ? 0 : 1;
 }

@@ -147,6 +147,19 @@ void paper_table_free(paper_table *t);
 /* Fills each block's cells with paper_compute. 0 on success. */
 int paper_compute_table(paper_ctx *ctx, paper_table *t);
 
+/* ---- a table program's frame ----------------------------------------------------------------- */
+/* The paper's four speeds, km/h. */
+extern const double paper_kmh[4];
+/* Parses the arguments (the paper's speeds and the given voltages as defaults) and creates the
+ * run cache: returns -1 to go on, or the program's exit status. */
+int paper_start(int argc, char **argv, const char *about, const double *volts, size_t n_volts, paper_args *a,
+                paper_ctx **ctx);
+/* Values a program adds after its table is computed, at the paper's own conditions. */
+typedef int (*paper_extra_fn)(paper_ctx *ctx, paper_table *t);
+/* Computes the table the program built (rc: 0 when building it went well), adds the extra values
+ * (may be NULL), prints it and frees the table and the cache: returns the exit status. */
+int paper_finish(paper_ctx *ctx, paper_table *t, const paper_args *a, int rc, paper_extra_fn extra);
+
 /* Label helpers. */
 void paper_speed_label(char *buf, size_t n, double kmh);
 void paper_volt_label(char *buf, size_t n, double volts);
