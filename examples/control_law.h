@@ -1,30 +1,31 @@
 /* control_law.h -- the closed-loop semi-active law of examples/semi_active.c, shared with
  * tests/test_control.c so that the program and its test run the same law: a voltage controller
  * (an mrc_voltage_fn) for the front MRA of the 2-DoF integrated-M1 model that commands full voltage
- * while the front mass M1 could not be stopped within its remaining crush budget at the
- * deceleration the structure gives it at low voltage, and low voltage otherwise.
+ * while the front structure at low voltage could not absorb the vehicle's energy within the front
+ * mass's remaining crush budget, and low voltage otherwise.
  *
- * The law. With the crush x1 >= 0 and the speed v1 > 0 of M1 toward the barrier, stopping M1 within
- * the remaining budget s = B - x1 at a constant deceleration takes (work-energy theorem,
- * m1 v1^2 / 2 = m1 a s)
- *     a_req = v1^2 / (2 s).
- * The deceleration M1 has now with the MRA at low voltage follows from the forces on it (element
- * convention of mrcrash.h: compression positive, -f on the vehicle-side node): the front structure
- * and the MRA's viscous part push back, the cabin M2 pushes forward,
- *     a_low = (k3 x1 + c3 v1 + N c_low v1 - k4 (x2 - x1) - c4 (v2 - v1)) / m1,
- * where c_low = c0 c1 / (c0 + c1) at u = v_low is one device's stroke-rate coefficient (the force
- * is affine in the stroke rate, see mrcrash.h) and N the devices in the element. The
- * rate-independent part of the MRA force (alpha z + k0 (x - y) + k1 (x - x0), a few hundred N at
- * most for Table 2 parameters against structural forces of 10^5 N) is left out: the law needs
- * only the state the controller receives (t, every node's x and v), not the device's internal
- * state. If a_req exceeds a_low, holding the present level at low voltage would overrun the
- * budget, so the command is v_high; otherwise v_low suffices. A bang-bang switch on a_req = a_low
- * would slide along that surface and make an adaptive integrator crawl through a discontinuous
- * right-hand side, so the command is blended linearly over a band of relative width w in the ratio:
- *     r = a_req / a_low,   v = v_low + (v_high - v_low) * clamp((r - 1) / w, 0, 1),
- * with v = v_high when the budget is used up (s <= 0) or a_low <= 0, and v = v_low when M1 moves
- * away from the barrier (v1 <= 0: nothing left to stop). The command enters the device through the
- * filter of eq 7, so the MRA's u follows it with the lag 1/eta (5.3 ms for Table 2). */
+ * The law. With M1 at crush x1 moving toward the barrier at v1 > 0, M2 at (x2, v2) and the budget
+ * B (the crush M1 may reach), the remaining budget is s = B - x1. Everything the vehicle still
+ * carries must go into the barrier through the front elements (k3, c3 and the MRA) over at most
+ * s: the kinetic energy of both masses and the energy stored in the M1-M2 spring, which it gives
+ * back,
+ *     E = m1 v1^2 / 2 + m2 v2^2 / 2 + k4 (x2 - x1)^2 / 2.
+ * What the front elements at low voltage can absorb over s is estimated as
+ *     W_low = k3 (B^2 - x1^2) / 2 + (c3 + N c_low) v1 s / 2:
+ * the spring's work exactly, and the dampers' work as if the speed fell linearly with distance to
+ * zero at the budget (exact for a purely viscous stop, m dv/dx = -c). c_low = c0 c1 / (c0 + c1) at
+ * u = v_low is one device's stroke-rate coefficient (the MRA force is affine in the stroke rate, see
+ * mrcrash.h) and N the devices in the element. The rate-independent part of the MRA force
+ * (alpha z + k0 (x - y) + k1 (x - x0), a few hundred N for Table 2 parameters against structural
+ * forces of 10^5 N) is left out, so the law needs only what a controller receives (every node's x
+ * and v), not the device's internal state. While E > W_low low voltage would overrun the budget and
+ * the command is v_high; otherwise v_low suffices. A bang-bang switch on E = W_low would slide
+ * along that surface and make an adaptive integrator crawl through a discontinuous right-hand
+ * side, so the command is blended linearly over a band of relative width w:
+ *     v = v_low + (v_high - v_low) * clamp((E / W_low - 1) / w, 0, 1),
+ * with v = v_high once the budget is used up (s <= 0) and v = v_low while M1 moves away from the
+ * barrier (v1 <= 0: nothing left to stop). The command enters the device through the filter of
+ * eq 7: the MRA's u follows it with the lag 1/eta (5.3 ms for Table 2). */
 #ifndef MRC_EXAMPLE_CONTROL_LAW_H
 #define MRC_EXAMPLE_CONTROL_LAW_H
 
@@ -41,7 +42,7 @@ typedef struct front_budget_law {
   double budget;     /* B, m: the crush M1 may reach */
   double v_low;      /* V, the command when the budget suffices */
   double v_high;     /* V, the command when it does not */
-  double band;       /* w, relative width of the blend in a_req / a_low (> 0) */
+  double band;       /* w, relative width of the blend in E / W_low (> 0) */
 } front_budget_law;
 
 /* Fills the law for a 2-DoF integrated-M1 network built by mrc_model_build from options *o: node
@@ -75,8 +76,8 @@ static inline int front_budget_law_init(front_budget_law *law, const mrc_net *ne
   return MRC_OK;
 }
 
-/* The law as an mrc_voltage_fn (user = a front_budget_law). Returns -1 when the node ids do not fit
- * the network it is called on. */
+/* The law as an mrc_voltage_fn (user = a front_budget_law): E and W_low above from x and v. Returns
+ * -1 (abort the run) when the node ids do not fit the network it is called on. */
 static inline int front_budget_controller(double t, size_t n_nodes, const double *x, const double *v,
                                           double *volts, void *user) {
   const front_budget_law *law = (const front_budget_law *)user;
