@@ -130,6 +130,20 @@ static double rel_stroke(const mrc_net *net, const mrc__element *e, const double
   return mrc__node_x(net, y, e->a) - mrc__node_x(net, y, e->b) - y[e->is + MRC_MRA_STATE_Y];
 }
 
+/* The relative stroke rate wdot = ddot - ydot of MRA element i, from the network's work arrays
+ * and the derivative dydt of the same state. */
+static double rel_rate(const mrc_net *net, int i, const double *dydt) {
+  return net->wdd[i] - dydt[net->els[i].is + MRC_MRA_STATE_Y];
+}
+
+/* wdot of MRA element i at state y, time t (runs the network). */
+static int wdot_at(run *R, int i, double t, const double *y, double *wdot) {
+  const int rc = mrc_net_rhs(R->net, t, y, R->dtmp);
+  if (rc != MRC_OK) return rc;
+  *wdot = rel_rate(R->net, i, R->dtmp);
+  return MRC_OK;
+}
+
 /* Sets every MRA element's reference at state y (time t): the stretch starts at the current w
  * and z, in the direction of the sign of wdot (positive when wdot = 0). One evaluation gives
  * every wdot, since z at the reference point does not depend on the direction chosen. */
@@ -148,7 +162,7 @@ static int hyst_start(run *R, double t, const double *y) {
   for (i = 0; i < net->ne; i++) {
     mrc__element *e = &net->els[i];
     if (e->kind != MRC_ELEMENT_MRA) continue;
-    if (net->wdd[i] - R->dtmp[e->is + MRC_MRA_STATE_Y] < 0.0) {
+    if (rel_rate(net, i, R->dtmp) < 0.0) {
       e->bw_s = -1.0;
       e->bw_th = mrc__bw_phase(&e->bw, -y[e->is + MRC_MRA_STATE_Z]);
     }
@@ -166,18 +180,12 @@ static void hyst_turn(const mrc_net *net, mrc__element *e, double *y) {
   e->bw_th = mrc__bw_phase(&e->bw, e->bw_s * z);
 }
 
-/* The relative stroke rate wdot of MRA element i at state y, time t (runs the network). */
-static int wdot_at(run *R, int i, double t, const double *y, double *wdot) {
-  const int rc = mrc_net_rhs(R->net, t, y, R->dtmp);
-  if (rc != MRC_OK) return rc;
-  *wdot = R->net->wdd[i] - R->dtmp[R->net->els[i].is + MRC_MRA_STATE_Y];
-  return MRC_OK;
-}
-
-/* After an accepted step [t0, t1] with end derivative dy1: the earliest reversal of wdot of any
- * MRA element inside the step, located by the Illinois method on the dense output to the time
- * where the new direction has begun. Returns 1 and (*elem, *te) when there is one. */
-static int hyst_event(run *R, double t0, double t1, const double *dy1, int *elem, double *te) {
+/* After an accepted step [t0, t1] with end derivative dy1 (and the network's work arrays at the
+ * step end): the earliest reversal of wdot of any MRA element inside the step, located by the
+ * Illinois method on the dense output to the time where the new direction has begun. Returns 1
+ * and (*elem, *te) when there is one; *searched tells whether the search ran the network (and so
+ * replaced the work arrays). */
+static int hyst_event(run *R, double t0, double t1, const double *dy1, int *elem, double *te, int *searched) {
   mrc_net *net = R->net;
   const double *buf = R->ring + (size_t)R->cur * R->dsize;
   double *g1 = R->gtmp; /* s*wdot at t1 per element, from the kinematics at the step end */
@@ -185,13 +193,14 @@ static int hyst_event(run *R, double t0, double t1, const double *dy1, int *elem
   double best = t1;
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
-    g1[i] = e->kind == MRC_ELEMENT_MRA ? e->bw_s * (net->wdd[i] - dy1[e->is + MRC_MRA_STATE_Y]) : 0.0;
+    g1[i] = e->kind == MRC_ELEMENT_MRA ? e->bw_s * rel_rate(net, i, dy1) : 0.0;
   }
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
     double lo = t0, hi = t1, glo, ghi = g1[i];
     int it, side = 0;
     if (!(ghi < 0.0)) continue;
+    *searched = 1;
     mrc__ode_dense_eval(R->method, R->n, buf, t0, R->ytmp);
     if (wdot_at(R, i, t0, R->ytmp, &glo) != MRC_OK) continue;
     glo *= e->bw_s;
@@ -514,7 +523,7 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
 
   for (;;) {
     double t0, t1, te = 0.0;
-    int turn = -1;
+    int turn = -1, fresh = 0; /* fresh: the work arrays hold the kinematics at (t1, y) */
     rc = mrc_ode_step(R.ode, o->t_end);
     if (rc != MRC_OK) goto ode_failed;
     mrc_ode_last_step(R.ode, &t0, &t1, NULL);
@@ -526,14 +535,16 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
     R.nsteps++;
     if (R.hyst) {
       refs_save(&R, R.cur);
+      int searched = 0;
       rc = mrc__net_kinematics(net, R.y);
       if (rc != MRC_OK) goto done;
-      if (hyst_event(&R, t0, t1, mrc__ode_current_deriv(R.ode), &turn, &te)) {
+      if (hyst_event(&R, t0, t1, mrc__ode_current_deriv(R.ode), &turn, &te, &searched)) {
         /* the step ends at the reversal: the dense output before it is the solution */
         t1 = te;
         R.ring_t[R.cur][1] = te;
         mrc__ode_dense_eval(R.method, R.n, R.ring + (size_t)R.cur * R.dsize, te, R.y);
       }
+      fresh = !searched;
     }
     while (next < ns && sample_time(o, next, ns) <= t1) {
       const double ts = sample_time(o, next, ns);
@@ -545,9 +556,12 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
       rc = store_sample(&R, res, next, ts, R.ytmp);
       if (rc != MRC_OK) goto done;
       next++;
+      fresh = 0;
     }
-    rc = mrc__net_kinematics(net, R.y);
-    if (rc != MRC_OK) goto done;
+    if (!fresh) {
+      rc = mrc__net_kinematics(net, R.y);
+      if (rc != MRC_OK) goto done;
+    }
     monitor_values(net, R.y, R.g);
     watch(&R, t1);
     if (R.hyst) refs_load(&R, R.cur); /* refinement may have visited the step before */
