@@ -61,6 +61,9 @@ extern const double mrc__mra_defaults[MRC_MRA_PARAM_COUNT];
  * condition c0a + c1a > 0 (so that c0 + c1 > 0 at every voltage u >= 0). Returns MRC_OK or
  * MRC_ERR_VALUE with a message in err (may be NULL). */
 int mrc__mra_check_param(const double *p, int key, double value, char *err);
+/* Checks an MRA state (y, z, u): finite, u >= 0. Returns MRC_OK or MRC_ERR_VALUE with a message
+ * in err (may be NULL) that starts with who (e.g. "MRA element 2: ", or ""). */
+int mrc__mra_check_state(const double *s, const char *who, char *err);
 
 /* Voltage-dependent coefficients, eqs 4-6. */
 static inline void mrc__mra_coefs(const double *p, double u, double *alpha, double *c0, double *c1) {

@@ -265,13 +265,15 @@ int mrc_mra_get_state(const mrc_mra *m, double *state) {
 }
 
 /* A state array is usable when every entry is finite and the filtered voltage is not negative. */
-static int mrc__mra_check_state(const double *s, char *err) {
+int mrc__mra_check_state(const double *s, const char *who, char *err) {
   static const char *const names[MRC_MRA_STATE_COUNT] = {"y", "z", "u"};
   int i;
   for (i = 0; i < MRC_MRA_STATE_COUNT; ++i)
-    if (!mrc__finite(s[i])) return mrc__fail(err, MRC_ERR_VALUE, "state %s = %g is not finite", names[i], s[i]);
+    if (!mrc__finite(s[i]))
+      return mrc__fail(err, MRC_ERR_VALUE, "%sstate %s = %g is not finite", who, names[i], s[i]);
   if (s[MRC_MRA_STATE_U] < 0.0)
-    return mrc__fail(err, MRC_ERR_VALUE, "state u = %g V (filtered voltage) must be >= 0", s[MRC_MRA_STATE_U]);
+    return mrc__fail(err, MRC_ERR_VALUE, "%sstate u = %g V (filtered voltage) must be >= 0", who,
+                     s[MRC_MRA_STATE_U]);
   return MRC_OK;
 }
 
@@ -279,7 +281,7 @@ int mrc_mra_set_state(mrc_mra *m, const double *state) {
   int rc;
   if (m == NULL) return MRC_ERR_NULL;
   if (state == NULL) return mrc__fail(m->err, MRC_ERR_NULL, "mrc_mra_set_state: state is NULL");
-  rc = mrc__mra_check_state(state, m->err);
+  rc = mrc__mra_check_state(state, "", m->err);
   if (rc != MRC_OK) return rc;
   memcpy(m->s, state, sizeof m->s);
   m->h_next = 0.0; /* a jump in the state restarts the step-size controller */
@@ -303,7 +305,7 @@ static int mrc__mra_eval_args(const mrc_mra *m, const double *state, double d, d
   if (out == NULL) return mrc__fail(err, MRC_ERR_NULL, "%s: output pointer is NULL", fn);
   if (!mrc__finite(d)) return mrc__fail(err, MRC_ERR_VALUE, "%s: stroke d = %g m is not finite", fn, d);
   if (!mrc__finite(ddot)) return mrc__fail(err, MRC_ERR_VALUE, "%s: stroke rate ddot = %g m/s is not finite", fn, ddot);
-  if (state != NULL && (rc = mrc__mra_check_state(state, err)) != MRC_OK) return rc;
+  if (state != NULL && (rc = mrc__mra_check_state(state, "", err)) != MRC_OK) return rc;
   return MRC_OK;
 }
 

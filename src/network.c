@@ -7,7 +7,7 @@
  * at every evaluation. The paper's series ("extended") arrangements need exactly this. */
 #include "net_impl.h"
 
-#include <float.h>
+#include <stdio.h>
 #include <math.h>
 #include <string.h>
 
@@ -434,18 +434,15 @@ int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value) 
 }
 
 int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state) {
-  int rc, i;
+  int rc;
+  char who[32];
   NET_CHECK(net);
   if (state == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "state");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
-  for (i = 0; i < MRC_MRA_STATE_COUNT; i++)
-    if (!mrc__finite(state[i]))
-      return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: state component %d = %g is not finite", elem, i,
-                       state[i]);
-  if (state[MRC_MRA_STATE_U] < 0.0)
-    return mrc__fail(net->err, MRC_ERR_VALUE, "MRA element %d: filtered voltage u = %g V must be >= 0", elem,
-                     state[MRC_MRA_STATE_U]);
+  snprintf(who, sizeof who, "MRA element %d: ", elem);
+  rc = mrc__mra_check_state(state, who, net->err);
+  if (rc != MRC_OK) return rc;
   memcpy(net->els[elem].s0, state, sizeof net->els[elem].s0);
   return MRC_OK;
 }

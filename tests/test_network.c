@@ -314,6 +314,13 @@ static void test_mra_element_force(void **state) {
   assert_ok(mrc_net_state_size(net, &n));
   assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_Y, e, &is));
   assert_ok(mrc_net_initial_state(net, y, n));
+  {
+    const double bad_z[3] = {0.0, NAN, 0.0}, bad_u[3] = {0.0, 0.0, -0.5};
+    assert_status(mrc_net_set_mra_state(net, e, bad_z), MRC_ERR_VALUE);
+    assert_msg_contains(net, "MRA element 0: state z = nan is not finite");
+    assert_status(mrc_net_set_mra_state(net, e, bad_u), MRC_ERR_VALUE);
+    assert_msg_contains(net, "MRA element 0: state u = -0.5 V");
+  }
   y[is] = 0.01;
   y[is + 1] = 0.004;
   y[is + 2] = 1.1;
