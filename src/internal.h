@@ -30,6 +30,17 @@ int mrc__fail(char *buf, int code, const char *fmt, ...)
 #endif
     ;
 
+/* ---- options structs (options.c) ---------------------------------------------------------- */
+/* *_options_init for a struct whose first field is its size: size = the caller's sizeof (>= v1,
+ * the first version's size, else MRC_ERR_SIZE), defaults = this version's full struct (full
+ * bytes). Writes exactly size bytes: known fields from defaults, later ones zeroed. */
+int mrc__options_init(void *o, size_t size, const void *defaults, size_t full, size_t v1);
+/* Reads the caller's options src (any size >= v1) into dst (full bytes): this version's defaults,
+ * then the caller's known prefix; dst's size field becomes full. MRC_ERR_SIZE names the struct
+ * (name, e.g. "mrc_sim_options") in err (may be NULL). */
+int mrc__options_read(void *dst, const void *defaults, size_t full, size_t v1, const void *src, const char *name,
+                      char *err);
+
 static inline int mrc__finite(double x) { return isfinite(x) ? 1 : 0; }
 
 /* ---- the MRA device ------------------------------------------------------------------------ */

@@ -48,14 +48,10 @@ static model_mra_place model_place(int model) {
  * a larger size, whose fields beyond this version's are left to it. This version is the first. */
 #define MODEL_OPTIONS_V1_SIZE (offsetof(mrc_model_options, c4) + sizeof(double))
 
-int mrc_model_options_init(mrc_model_options *o, size_t size) {
+static void model_defaults(mrc_model_options *o) {
   double x0 = 0.0;
-  if (o == NULL)
-    return MRC_ERR_NULL;
-  if (size < MODEL_OPTIONS_V1_SIZE)
-    return MRC_ERR_SIZE;
-  memset(o, 0, size);
-  o->size = size;
+  memset(o, 0, sizeof *o);
+  o->size = sizeof *o;
   o->speed = 35.0 / 3.6;
   o->voltage = 2.25;
   o->mra_count = 2;
@@ -73,7 +69,12 @@ int mrc_model_options_init(mrc_model_options *o, size_t size) {
   o->c3 = 18176.0;
   o->k4 = 45821.0;
   o->c4 = 11196.0;
-  return MRC_OK;
+}
+
+int mrc_model_options_init(mrc_model_options *o, size_t size) {
+  mrc_model_options d;
+  model_defaults(&d);
+  return mrc__options_init(o, size, &d, sizeof d, MODEL_OPTIONS_V1_SIZE);
 }
 
 const char *mrc_model_name(int model) {
@@ -232,12 +233,13 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
   if (model < 0 || model >= MRC_MODEL_COUNT)
     return MRC_ERR_MODEL;
   /* The known prefix of the caller's options over the defaults. */
-  (void)mrc_model_options_init(&opts, sizeof opts);
+  model_defaults(&opts);
   if (o != NULL) {
-    if (o->size < MODEL_OPTIONS_V1_SIZE)
-      return MRC_ERR_SIZE;
-    memcpy(&opts, o, o->size < sizeof opts ? o->size : sizeof opts);
-    opts.size = sizeof opts;
+    mrc_model_options d;
+    model_defaults(&d);
+    rc = mrc__options_read(&opts, &d, sizeof opts, MODEL_OPTIONS_V1_SIZE, o, "mrc_model_options", NULL);
+    if (rc != MRC_OK)
+      return rc;
   }
   o = &opts;
   rc = model_check_options(o);

@@ -51,12 +51,9 @@ static const double CTRL_BETA = 0.04;    /* weight of the previous error: damps 
 static const double CTRL_ERR_FLOOR = 1e-4; /* remembered error never below this (no runaway growth) */
 
 /* ---- options ------------------------------------------------------------------------------- */
-int mrc_ode_options_init(mrc_ode_options *o, size_t size) {
-  if (o == NULL) return MRC_ERR_NULL;
-  if (size < MRC__ODE_OPTIONS_V1_SIZE) return MRC_ERR_SIZE;
-  /* The caller declares its struct to be `size` bytes: clear all of it, fill the fields we know. */
-  memset(o, 0, size);
-  o->size = size;
+static void ode_defaults(mrc_ode_options *o) {
+  memset(o, 0, sizeof *o);
+  o->size = sizeof *o;
   o->method = MRC_METHOD_RK45;
   o->rtol = 1e-6;
   o->atol = 1e-9;
@@ -64,19 +61,22 @@ int mrc_ode_options_init(mrc_ode_options *o, size_t size) {
   o->hmin = 0.0;
   o->hmax = 0.0;
   o->max_steps = 10000000;
-  return MRC_OK;
+}
+
+int mrc_ode_options_init(mrc_ode_options *o, size_t size) {
+  mrc_ode_options d;
+  ode_defaults(&d);
+  return mrc__options_init(o, size, &d, sizeof d, MRC__ODE_OPTIONS_V1_SIZE);
 }
 
 /* Validates opt and copies its known prefix into *dst (dst->size = sizeof *dst). The message goes
  * to err (may be NULL). */
 static int ode_options_read(const mrc_ode_options *opt, mrc_ode_options *dst, char *err) {
-  mrc_ode_options o;
-  if (opt->size == 0 || opt->size < MRC__ODE_OPTIONS_V1_SIZE)
-    return mrc__fail(err, MRC_ERR_SIZE, "mrc_ode_options.size = %zu, expected at least %zu (call mrc_ode_options_init)",
-                     opt->size, (size_t)MRC__ODE_OPTIONS_V1_SIZE);
-  mrc_ode_options_init(&o, sizeof o);
-  memcpy(&o, opt, opt->size < sizeof o ? opt->size : sizeof o);
-  o.size = sizeof o;
+  mrc_ode_options o, d;
+  int rc;
+  ode_defaults(&d);
+  rc = mrc__options_read(&o, &d, sizeof o, MRC__ODE_OPTIONS_V1_SIZE, opt, "mrc_ode_options", err);
+  if (rc != MRC_OK) return rc;
   if (o.method != MRC_METHOD_RK4 && o.method != MRC_METHOD_RK45 && o.method != MRC_METHOD_RODAS)
     return mrc__fail(err, MRC_ERR_METHOD, "method id %d is not an mrc_method", o.method);
   if (!mrc__finite(o.rtol) || o.rtol < 0.0)

@@ -33,19 +33,30 @@ struct mrc_result {
   int64_t stats[MRC_STAT_COUNT];
 };
 
-int mrc_sim_options_init(mrc_sim_options *o, size_t size) {
-  if (o == NULL) return MRC_ERR_NULL;
-  if (size < sizeof(mrc_sim_options)) return MRC_ERR_SIZE;
-  memset(o, 0, size);
-  o->size = size;
-  {
-    const int rc = mrc_ode_options_init(&o->ode, sizeof o->ode);
-    if (rc != MRC_OK) return rc;
-  }
+/* The first version of mrc_sim_options ends with `peaks`; fields appended later take their
+ * defaults when a caller compiled against an older header passes its smaller struct. */
+#define SIM_OPTIONS_V1_SIZE (offsetof(mrc_sim_options, peaks) + sizeof(int64_t))
+
+static void sim_defaults(mrc_sim_options *o) {
+  memset(o, 0, sizeof *o);
+  o->size = sizeof *o;
+  (void)mrc_ode_options_init(&o->ode, sizeof o->ode);
   o->t_end = 1.0;
   o->sample_dt = 1e-3;
   o->peaks = MRC_PEAKS_ALL;
-  return MRC_OK;
+}
+
+int mrc_sim_options_init(mrc_sim_options *o, size_t size) {
+  mrc_sim_options d;
+  sim_defaults(&d);
+  return mrc__options_init(o, size, &d, sizeof d, SIM_OPTIONS_V1_SIZE);
+}
+
+/* The caller's options (any size from the first version's up) over the defaults, into *dst. */
+static int sim_options_read(mrc_net *net, const mrc_sim_options *o, mrc_sim_options *dst) {
+  mrc_sim_options d;
+  sim_defaults(&d);
+  return mrc__options_read(dst, &d, sizeof d, SIM_OPTIONS_V1_SIZE, o, "mrc_sim_options", net->err);
 }
 
 /* ---- the run's working set ----------------------------------------------------------------- */
@@ -396,9 +407,6 @@ static mrc_result *result_new(const mrc_net *net, size_t ns) {
 }
 
 static int sim_check_options(mrc_net *net, const mrc_sim_options *o) {
-  if (o->size < sizeof(mrc_sim_options))
-    return mrc__fail(net->err, MRC_ERR_SIZE, "mrc_sim_options.size = %zu (expected >= %zu: use mrc_sim_options_init)",
-                     o->size, sizeof(mrc_sim_options));
   if (!(mrc__finite(o->t_end) && o->t_end > 0.0))
     return mrc__fail(net->err, MRC_ERR_VALUE, "end time t_end = %g s must be finite and > 0", o->t_end);
   if (!(mrc__finite(o->sample_dt) && o->sample_dt >= 0.0))
@@ -436,6 +444,7 @@ static void add_stats(run *R) {
 
 int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   run R;
+  mrc_sim_options opts;
   mrc_result *res = NULL;
   mrc_ode_options oo;
   size_t ns = 0, next = 0, k, nwork;
@@ -446,6 +455,9 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   if (net == NULL) return MRC_ERR_NULL;
   if (o == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "options");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network must be finalised before a run");
+  rc = sim_options_read(net, o, &opts);
+  if (rc != MRC_OK) return rc;
+  o = &opts;
   rc = sim_check_options(net, o);
   if (rc != MRC_OK) return rc;
   if (sample_count(o->t_end, o->sample_dt, &ns) != MRC_OK)

@@ -28,6 +28,21 @@ static inline void mrc_test_close_(double a, double b, double rtol, double atol,
   }
 }
 
+/* Ordered comparisons of doubles that print both numbers when they fail: assert_lt(a, b) passes
+ * when a < b, assert_le when a <= b (a NaN fails every one of them). */
+#define assert_lt(a, b) mrc_test_order_((a), (b), 0, #a, #b, "<", __FILE__, __LINE__)
+#define assert_le(a, b) mrc_test_order_((a), (b), 1, #a, #b, "<=", __FILE__, __LINE__)
+#define assert_gt(a, b) mrc_test_order_((b), (a), 0, #b, #a, "<", __FILE__, __LINE__)
+#define assert_ge(a, b) mrc_test_order_((b), (a), 1, #b, #a, "<=", __FILE__, __LINE__)
+
+static inline void mrc_test_order_(double a, double b, int or_equal, const char *wa, const char *wb,
+                                   const char *op, const char *file, int line) {
+  if (!(or_equal ? a <= b : a < b)) {
+    print_error("expected %s %s %s: %.17g %s %.17g is false\n", wa, op, wb, a, op, b);
+    _fail(file, line);
+  }
+}
+
 /* Passes when the call returned `code`; prints both names otherwise. */
 #define assert_status(call, code)                                                                  \
   do {                                                                                             \
