@@ -49,6 +49,9 @@ struct mrc_net {
   int finalized;
   int n_mass, n_ml, has_ctrl;
   int hyst;                     /* MRA z from the closed form (set by a hysteresis-exact run) */
+  int busy;                     /* 1 while a callback of this network runs (a voltage controller,
+                                   a run's monitor): calls on the network then return
+                                   MRC_ERR_STATE instead of changing what the caller is using */
   size_t n_state;
   double *work;                 /* one allocation for the arrays below */
   double *wx, *wv, *wfs;        /* per node: position, velocity, sum of element forces */
