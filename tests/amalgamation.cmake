@@ -13,3 +13,14 @@ if(MRC_BASH AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
 else()
   message(STATUS "amalgamation_dropin: needs bash and a GNU-style C compiler; not registered")
 endif()
+
+# Linkage of the drop-in: compiled alone to an object, it defines as globals exactly the header's
+# MRC_API functions, so every internal mrc__* name is static (abi/check_amalgamation.cmake).
+if(CMAKE_NM AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  add_test(NAME amalgamation_linkage COMMAND ${CMAKE_COMMAND}
+    "-DHEADER=${PROJECT_SOURCE_DIR}/include/mrcrash.h" "-DSOURCE=${MRC_AMALGAMATION_DIR}/mrcrash.c"
+    "-DCC=${CMAKE_C_COMPILER}" "-DNM=${CMAKE_NM}" "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/amalgamation_linkage"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/abi/check_amalgamation.cmake")
+else()
+  message(STATUS "amalgamation_linkage: needs nm and a GNU-style C compiler; not registered")
+endif()

@@ -1,8 +1,7 @@
 # check_exports.cmake -- fails unless the shared library LIBRARY exports exactly the functions that
-# HEADER declares with MRC_API. Declarations are read from the header text with comments and
-# preprocessor lines removed (so the definitions of MRC_API itself and any mention in prose are
-# not taken for declarations); exports are the defined dynamic symbols that `NM -D --defined-only`
-# lists, with symbol versions stripped and the version-node symbols (type A) left out.
+# HEADER declares with MRC_API (read by header_functions.cmake); exports are the defined dynamic
+# symbols that `NM -D --defined-only` lists, with symbol versions stripped and the version-node
+# symbols (type A) left out.
 #   cmake -DHEADER=include/mrcrash.h -DLIBRARY=libmrcrash.so -DNM=nm -P check_exports.cmake
 cmake_minimum_required(VERSION 3.16)
 foreach(v HEADER LIBRARY NM)
@@ -11,30 +10,8 @@ foreach(v HEADER LIBRARY NM)
   endif()
 endforeach()
 
-file(READ "${HEADER}" text)
-# Block comments, then line comments, then preprocessor lines with their continuations. A
-# semicolon is replaced first because CMake would otherwise split the text into a list.
-string(REPLACE ";" "<semicolon>" text "${text}")
-string(REGEX REPLACE "/\\*([^*]|\\*+[^*/])*\\*+/" " " text "${text}")
-string(REGEX REPLACE "//[^\n]*" "" text "${text}")
-string(REGEX REPLACE "\\\\\n" " " text "${text}")
-string(REGEX REPLACE "(^|\n)[ \t]*#[^\n]*" "\\1" text "${text}")
-
-# MRC_API <return type and qualifiers> name(   -- the name is the last identifier before "(".
-string(REGEX MATCHALL "MRC_API[^(<]*\\(" decls "${text}")
-set(declared "")
-foreach(d IN LISTS decls)
-  string(REGEX MATCH "([A-Za-z_][A-Za-z0-9_]*)[ \t\n]*\\($" _m "${d}")
-  list(APPEND declared "${CMAKE_MATCH_1}")
-endforeach()
-string(REGEX MATCHALL "MRC_API" _uses "${text}")
-list(LENGTH _uses n_uses)
-list(LENGTH declared n_declared)
-if(NOT n_uses EQUAL n_declared OR n_declared EQUAL 0)
-  message(FATAL_ERROR "read ${n_declared} declarations from ${n_uses} uses of MRC_API in ${HEADER}")
-endif()
-list(REMOVE_DUPLICATES declared)
-list(SORT declared)
+include("${CMAKE_CURRENT_LIST_DIR}/header_functions.cmake")
+mrc_header_functions("${HEADER}" declared)
 
 execute_process(COMMAND "${NM}" -D --defined-only "${LIBRARY}" OUTPUT_VARIABLE nm_out RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
