@@ -91,7 +91,11 @@ MRC_API const char *mrc_status_name(int code);
 
 /* ------------------------------------------------------------------------------------------------
  * Memory. Every create function takes an optional allocator (NULL = malloc/free). It is copied;
- * ctx must outlive the handle. Nothing allocates after creation/finalisation on hot paths.
+ * ctx must outlive the handle. Nothing allocates after creation/finalisation on hot paths. An
+ * allocator with both alloc and free NULL also means malloc/free (a zeroed struct is the default);
+ * one with only one of them is refused with MRC_ERR_ARG by every function taking an allocator
+ * (mrc_mra_create, mrc_mra_clone, mrc_net_create, mrc_ode_create, mrc_model_build), which then
+ * creates nothing: blocks from one heap must never reach another's free.
  * ----------------------------------------------------------------------------------------------*/
 typedef struct mrc_allocator {
   void *(*alloc)(void *ctx, size_t size); /* NULL on failure; memory suitably aligned for double */

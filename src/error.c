@@ -74,14 +74,17 @@ static void mrc__std_free(void *ctx, void *p) {
   free(p);
 }
 
-void mrc__allocator_init(mrc_allocator *dst, const mrc_allocator *src) {
+int mrc__allocator_init(mrc_allocator *dst, const mrc_allocator *src) {
   if (src != NULL && src->alloc != NULL && src->free != NULL) {
     *dst = *src;
-  } else {
-    dst->alloc = mrc__std_alloc;
-    dst->free = mrc__std_free;
-    dst->ctx = NULL;
+    return MRC_OK;
   }
+  /* One function without the other would send blocks of one heap to the other's free. */
+  if (src != NULL && (src->alloc != NULL || src->free != NULL)) return MRC_ERR_ARG;
+  dst->alloc = mrc__std_alloc;
+  dst->free = mrc__std_free;
+  dst->ctx = NULL;
+  return MRC_OK;
 }
 
 void *mrc__alloc(const mrc_allocator *a, size_t size) { return a->alloc(a->ctx, size ? size : 1); }

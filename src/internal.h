@@ -15,8 +15,9 @@
 #define MRC_ERRMSG_CAP 256
 
 /* ---- allocation ---------------------------------------------------------------------------- */
-/* Copies *src, or installs malloc/free when src is NULL or incomplete. */
-void mrc__allocator_init(mrc_allocator *dst, const mrc_allocator *src);
+/* Copies *src, or installs malloc/free when src is NULL or has neither function. MRC_ERR_ARG
+ * (dst untouched) when src has one of alloc and free without the other. */
+int mrc__allocator_init(mrc_allocator *dst, const mrc_allocator *src);
 void *mrc__alloc(const mrc_allocator *a, size_t size);
 void *mrc__calloc(const mrc_allocator *a, size_t count, size_t size); /* zeroed; NULL on overflow */
 void mrc__free(const mrc_allocator *a, void *p);

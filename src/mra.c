@@ -179,7 +179,7 @@ int mrc_mra_create(mrc_mra **out, const mrc_allocator *alloc) {
   mrc_mra *m;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
-  mrc__allocator_init(&a, alloc);
+  if (mrc__allocator_init(&a, alloc) != MRC_OK) return MRC_ERR_ARG;
   m = mrc__mra_alloc(&a);
   if (m == NULL) return MRC_ERR_NOMEM;
   m->alloc = a;
@@ -199,7 +199,8 @@ int mrc_mra_clone(const mrc_mra *m, mrc_mra **out, const mrc_allocator *alloc) {
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
   if (m == NULL) return MRC_ERR_NULL;
-  mrc__allocator_init(&a, alloc);
+  if (mrc__allocator_init(&a, alloc) != MRC_OK)
+    return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_ARG, "allocator has one of alloc and free without the other");
   c = mrc__mra_alloc(&a);
   if (c == NULL) return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_NOMEM, "cloning the device");
   /* The device's fields, not its integrator: between host steps the integrator holds nothing the

@@ -19,7 +19,7 @@ int mrc_net_create(mrc_net **out, const mrc_allocator *alloc) {
   mrc_net *net;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
-  mrc__allocator_init(&a, alloc);
+  if (mrc__allocator_init(&a, alloc) != MRC_OK) return MRC_ERR_ARG;
   net = (mrc_net *)mrc__calloc(&a, 1, sizeof *net);
   if (net == NULL) return MRC_ERR_NOMEM;
   net->alloc = a;

@@ -193,7 +193,7 @@ int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mr
   }
   bytes = ode_block_bytes(n, &o);
   if (bytes == 0) return MRC_ERR_NOMEM;
-  mrc__allocator_init(&a, alloc);
+  if (mrc__allocator_init(&a, alloc) != MRC_OK) return MRC_ERR_ARG;
   /* One block: the struct's size is a multiple of its alignment, which covers double's. */
   ode = (mrc_ode *)mrc__calloc(&a, 1, bytes);
   if (ode == NULL) return MRC_ERR_NOMEM;

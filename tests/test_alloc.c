@@ -6,8 +6,9 @@
  * t_end 0.05 s and 0.3 s and at rtol 1e-5 and 1e-9 (RK4: at two step sizes), for every method,
  * with stored series (and without, for RK45_HYST), while the step counts differ several-fold; (4)
  * every block a run takes is returned, by mrc_result_free on success and by the run itself when
- * it fails. The allocator is shown to be in use (the counts are not zero), so none of this can
- * pass by the library bypassing it. */
+ * it fails; (5) an allocator with only one of alloc and free is refused by every function that
+ * takes an allocator, and one with neither is the default. The allocator is shown to be in use
+ * (the counts are not zero), so none of this can pass by the library bypassing it. */
 #include "mrc_test.h"
 
 #include <stdlib.h>
@@ -298,12 +299,80 @@ static void test_failed_run_returns_memory(void **state) {
   assert_int_equal(c.outstanding, 0);
 }
 
+/* ---- (5) a half-filled allocator ------------------------------------------------------------ */
+
+/* An allocator with alloc but no free, or free but no alloc, is refused by every function that
+ * takes one: silently putting malloc or free in the missing place would hand the caller's blocks
+ * to the C library's free (or the reverse). The counter shows the half that is there was not
+ * called either. Both NULL is the default, malloc/free. */
+static void test_half_filled_allocator_refused(void **state) {
+  int half;
+  (void)state;
+  for (half = 0; half < 2; half++) {
+    counter c;
+    mrc_allocator a = counting(&c);
+    mrc_mra *dev = NULL, *copy = NULL;
+    mrc_net *net = NULL, *model = NULL;
+    mrc_ode *ode = NULL;
+    if (half == 0) a.free = NULL;
+    else a.alloc = NULL;
+    assert_status(mrc_mra_create(&dev, &a), MRC_ERR_ARG);
+    assert_null(dev);
+    assert_status(mrc_net_create(&net, &a), MRC_ERR_ARG);
+    assert_null(net);
+    assert_status(mrc_ode_create(&ode, 2, NULL, &a), MRC_ERR_ARG);
+    assert_null(ode);
+    /* a model with an MRA (its device is made first) and one without (the network only) */
+    assert_status(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, NULL, &a, &model), MRC_ERR_ARG);
+    assert_null(model);
+    assert_status(mrc_model_build(MRC_MODEL_2DOF_BASE, NULL, &a, &model), MRC_ERR_ARG);
+    assert_null(model);
+    /* a clone: refused, with a message on the source device, which stays usable */
+    assert_ok(mrc_mra_create(&dev, NULL));
+    copy = dev; /* must become NULL */
+    assert_status(mrc_mra_clone(dev, &copy, &a), MRC_ERR_ARG);
+    assert_null(copy);
+    assert_non_null(strstr(mrc_mra_errmsg(dev), "allocator"));
+    assert_ok(mrc_mra_set_voltage(dev, 1.0));
+    assert_ok(mrc_mra_clone(dev, &copy, NULL));
+    mrc_mra_free(copy);
+    mrc_mra_free(dev);
+    assert_int_equal(c.allocs, 0);
+    assert_int_equal(c.outstanding, 0);
+  }
+}
+
+/* Both functions NULL (a zeroed struct) means malloc/free, as a NULL allocator does; ctx is then
+ * not used. */
+static void test_empty_allocator_is_the_default(void **state) {
+  mrc_allocator a;
+  mrc_mra *dev = NULL, *copy = NULL;
+  mrc_net *net = NULL, *model = NULL;
+  mrc_ode *ode = NULL;
+  int wall;
+  (void)state;
+  memset(&a, 0, sizeof a);
+  assert_ok(mrc_mra_create(&dev, &a));
+  assert_ok(mrc_mra_clone(dev, &copy, &a));
+  assert_ok(mrc_net_create(&net, &a));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+  assert_ok(mrc_ode_create(&ode, 2, NULL, &a));
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, NULL, &a, &model));
+  mrc_net_free(model);
+  mrc_ode_free(ode);
+  mrc_net_free(net);
+  mrc_mra_free(copy);
+  mrc_mra_free(dev);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_rhs_never_allocates),
       cmocka_unit_test(test_ode_steps_never_allocate),
       cmocka_unit_test(test_run_allocations_do_not_grow_with_steps),
       cmocka_unit_test(test_failed_run_returns_memory),
+      cmocka_unit_test(test_half_filled_allocator_refused),
+      cmocka_unit_test(test_empty_allocator_is_the_default),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
