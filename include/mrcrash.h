@@ -521,9 +521,12 @@ typedef int (*mrc_scalar_fn)(double t, double *value, void *user);
  *  steps) from a starting point x0 in [a, b], to a tolerance tol (> 0) in t; the ends a and b are
  *  candidates too, so a maximum on the boundary is found as such. For a g unimodal on [a, b], such
  *  as a quantity on an integrator's dense output over a few steps (what crash runs use it for).
- *  *t_max and *g_max (either may be NULL) get the maximiser and the maximum.
+ *  g is only ever called at points of [a, b], at most 203 times. *t_max and *g_max (either may be
+ *  NULL) get the maximiser and the maximum.
  *  Errors: MRC_ERR_NULL (g), MRC_ERR_VALUE (non-finite input, a > b, x0 outside, tol <= 0),
- *  MRC_ERR_CALLBACK. */
+ *  MRC_ERR_CALLBACK (g returned nonzero), MRC_ERR_NONFINITE (g gave a NaN or an infinity: the
+ *  search stops at that point, an infinite maximum being no answer). Outputs are untouched on
+ *  failure. */
 MRC_API int mrc_maximize(mrc_scalar_fn g, void *user, double a, double b, double x0, double tol, double *t_max,
                          double *g_max);
 

@@ -9,6 +9,7 @@
 #include "net_impl.h"
 #include "ode_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -252,10 +253,10 @@ static void dense_at(run *R, double t, double *y) {
   if (R->hyst) refs_load(R, slot);
 }
 
-/* Monitor k at time t on the dense output; negative infinity if the network cannot evaluate. */
+/* Monitor k at time t on the dense output; the lowest double if the network cannot evaluate. */
 static double monitor_at(run *R, size_t k, double t) {
   dense_at(R, t, R->ytmp);
-  if (mrc__net_kinematics(R->net, R->ytmp) != MRC_OK) return -HUGE_VAL;
+  if (mrc__net_kinematics(R->net, R->ytmp) != MRC_OK) return -DBL_MAX; /* finite, for mrc_maximize */
   monitor_values(R->net, R->ytmp, R->gtmp);
   return R->gtmp[k];
 }

@@ -261,6 +261,7 @@ def maximize(g, a, b, x0=None, tol=None):
     """The maximum of a Python function ``g(t)`` on [a, b] by the library's Brent search
     (``mrc_maximize``), from ``x0`` (default the middle) to a tolerance ``tol`` in t (default
     1e-9 of the interval, at least 1e-300); the ends are candidates too. Returns (t_max, g_max).
+    ``g`` is only called on [a, b]; a NaN or infinite value raises MrcrashError (ERR_NONFINITE).
     An exception inside ``g`` stops the search and is re-raised, chained."""
     guard = CallbackGuard()
     a, b = float(a), float(b)

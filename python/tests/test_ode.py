@@ -257,6 +257,20 @@ class Maximize(Case):
             mrcrash.maximize(lambda t: 1.0 / 0.0, 0.0, 1.0)
         self.assertIsInstance(ctx.exception.__cause__, ZeroDivisionError)
 
+    def test_non_finite_values_and_the_interval(self):
+        # NaN on [0, 0.5) from x0 = a, an infinity at either end: ERR_NONFINITE, and g is never
+        # called outside [0, 1]
+        cases = ((lambda t: math.nan if t < 0.5 else 1.0, 0.0),
+                 (lambda t: math.inf if t == 1.0 else 1.0, 0.5),
+                 (lambda t: -math.inf if t == 0.0 else 1.0, 0.5))
+        for g, x0 in cases:
+            seen = []
+            with self.assertRaises(MrcrashError) as ctx:
+                mrcrash.maximize(lambda t: seen.append(t) or g(t), 0.0, 1.0, x0=x0, tol=1e-6)
+            self.assertEqual(ctx.exception.code, Status.ERR_NONFINITE)
+            self.assertGreaterEqual(min(seen), 0.0)
+            self.assertLessEqual(max(seen), 1.0)
+
 
 class KeptAlive(Case):
     def test_right_hand_side_outlives_its_references(self):
