@@ -117,7 +117,7 @@ static void test_schedule_step_matches_controller_step(void **state) {
   mrc_result_free(run(net, 1e-11, &pk));
   mrc_net_free(net);
   assert_peaks_close(&pk, &ps, 1e-8);
-  assert_true(fabs(ps.front_x - p0.front_x) > 1e-3 * p0.front_x);
+  assert_gt(fabs(ps.front_x - p0.front_x), 1e-3 * p0.front_x);
   (void)state;
 }
 
@@ -134,8 +134,8 @@ static void test_closed_loop_law_keeps_budget(void **state) {
   assert_ok(mrc_net_set_voltage_controller(net, mra_id(), front_budget_controller, &law));
   mrc_result_free(run(net, 1e-8, &pk));
   mrc_net_free(net);
-  assert_true(p0.front_x > budget);
-  assert_true(pk.front_x <= budget);
+  assert_gt(p0.front_x, budget);
+  assert_le(pk.front_x, budget);
   (void)state;
 }
 
@@ -170,7 +170,7 @@ static void test_energy_balance_under_controller(void **state) {
     assert_ok(mrc_net_state_index(net, MRC_VAR_ENERGY, (int)k, &ie));
     absorbed += y[ie];
   }
-  assert_true(absorbed > 0.5 * ke0); /* the crash is over: most of it is absorbed */
+  assert_gt(absorbed, 0.5 * ke0); /* the crash is over: most of it is absorbed */
   assert_close(ke + absorbed, ke0, 1e-8, 0.0);
   mrc_result_free(r);
   mrc_net_free(net);

@@ -37,10 +37,18 @@ static void heap_free(void *ctx, void *p) {
 }
 
 /* ---- fingerprints: every number a run produces, in a fixed order --------------------------- */
+/* The first failed check of a run: its source line (0 if none) and, for a comparison of doubles
+ * (CHECK_GT), the two numbers compared, so that the test can print them. */
+typedef struct failed_check {
+  int line;
+  int compared;
+  double a, b;
+} failed_check;
+
 typedef struct fingerprint {
   size_t n;
   double v[PRINT_CAP];
-  int failed_line; /* source line of the first failed check of the run, 0 if none */
+  failed_check failed;
 } fingerprint;
 
 /* The scenario code runs in worker threads, where cmocka's assertions (a longjmp to the test's
@@ -48,17 +56,31 @@ typedef struct fingerprint {
 #define CHECK(fp, cond)                                                                            \
   do {                                                                                             \
     if (!(cond)) {                                                                                 \
-      if ((fp)->failed_line == 0) (fp)->failed_line = __LINE__;                                    \
+      if ((fp)->failed.line == 0) (fp)->failed.line = __LINE__;                                    \
       return;                                                                                      \
     }                                                                                              \
   } while (0)
 #define CHECK_OK(fp, call) CHECK(fp, (call) == MRC_OK)
+/* CHECK of x > y on doubles: a failure also keeps the two numbers, which the test prints. */
+#define CHECK_GT(fp, x, y)                                                                         \
+  do {                                                                                             \
+    const double check_a_ = (x), check_b_ = (y);                                                   \
+    if (!(check_a_ > check_b_)) {                                                                  \
+      if ((fp)->failed.line == 0) {                                                                \
+        (fp)->failed.line = __LINE__;                                                              \
+        (fp)->failed.compared = 1;                                                                 \
+        (fp)->failed.a = check_a_;                                                                 \
+        (fp)->failed.b = check_b_;                                                                 \
+      }                                                                                            \
+      return;                                                                                      \
+    }                                                                                              \
+  } while (0)
 
 static void put(fingerprint *fp, double x) {
   if (fp->n < PRINT_CAP)
     fp->v[fp->n++] = x;
-  else if (fp->failed_line == 0)
-    fp->failed_line = __LINE__;
+  else if (fp->failed.line == 0)
+    fp->failed.line = __LINE__;
 }
 
 /* ---- scenarios ------------------------------------------------------------------------------ */
@@ -215,7 +237,7 @@ static void run_network(int sc, const mrc_allocator *alloc, fingerprint *fp) {
   int method = 0;
   double h = 0.0;
   build(sc, alloc, &net, &method, &h, fp);
-  if (fp->failed_line == 0) record_network(net, method, h, fp);
+  if (fp->failed.line == 0) record_network(net, method, h, fp);
   mrc_net_free(net);
 }
 
@@ -233,7 +255,7 @@ static void cosimulate(mrc_mra *mra, fingerprint *fp) {
     put(fp, f);
   }
   CHECK_OK(fp, mrc_mra_energy(mra, &e));
-  CHECK(fp, e > 0.0); /* a damper dissipates over a closed cycle */
+  CHECK_GT(fp, e, 0.0); /* a damper dissipates over a closed cycle */
   put(fp, e);
 }
 
@@ -246,7 +268,7 @@ static void run_cosimulation(const mrc_allocator *alloc, fingerprint *fp) {
 
 static void run_scenario(int sc, const mrc_allocator *alloc, fingerprint *fp) {
   fp->n = 0;
-  fp->failed_line = 0;
+  memset(&fp->failed, 0, sizeof fp->failed);
   if (sc == SC_MRA_COSIM)
     run_cosimulation(alloc, fp);
   else
@@ -259,7 +281,7 @@ static fingerprint reference[SC_COUNT]; /* serial results, written before any th
 typedef struct worker {
   int index;
   counting_heap heap;
-  int failed_line;      /* first failed check in this thread, 0 if none */
+  failed_check failed;  /* first failed check in this thread (line 0 if none) */
   int mismatches;       /* runs whose fingerprint differs from the serial one */
   int errmsg_disturbed; /* the handle's message changed while other threads failed */
   fingerprint fp;
@@ -298,12 +320,19 @@ static void *work(void *arg) {
       /* threads start at different scenarios so that different code runs at the same moment */
       const int sc = (j + wk->index + round) % SC_COUNT;
       run_scenario(sc, &alloc, &wk->fp);
-      if (wk->fp.failed_line != 0 && wk->failed_line == 0) wk->failed_line = wk->fp.failed_line;
+      if (wk->fp.failed.line != 0 && wk->failed.line == 0) wk->failed = wk->fp.failed;
       if (wk->fp.n != reference[sc].n ||
           memcmp(wk->fp.v, reference[sc].v, wk->fp.n * sizeof wk->fp.v[0]) != 0)
         ++wk->mismatches;
     }
   return NULL;
+}
+
+/* In the test's own thread: fails, printing the line and any numbers, if a check failed. */
+static void assert_no_failed_check(const failed_check *f) {
+  if (f->line != 0 && f->compared)
+    print_error("the check at line %d failed: expected %.17g > %.17g\n", f->line, f->a, f->b);
+  assert_int_equal(f->line, 0);
 }
 
 static void concurrent_runs_match_serial(void **state) {
@@ -319,7 +348,7 @@ static void concurrent_runs_match_serial(void **state) {
   alloc.ctx = &main_heap;
   for (sc = 0; sc < SC_COUNT; ++sc) {
     run_scenario(sc, &alloc, &reference[sc]);
-    assert_int_equal(reference[sc].failed_line, 0);
+    assert_no_failed_check(&reference[sc].failed);
     assert_true(reference[sc].n > 0);
   }
   assert_true(main_heap.allocs > 0);
@@ -335,7 +364,7 @@ static void concurrent_runs_match_serial(void **state) {
   pthread_barrier_destroy(&all_failed);
 
   for (i = 0; i < N_THREADS; ++i) {
-    assert_int_equal(workers[i].failed_line, 0);
+    assert_no_failed_check(&workers[i].failed);
     assert_int_equal(workers[i].mismatches, 0);
     assert_int_equal(workers[i].errmsg_disturbed, 0);
     /* every allocation went through this thread's own allocator and was returned to it: the

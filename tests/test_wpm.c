@@ -74,7 +74,8 @@ static void table8_reproduced(void **state) {
   (void)state;
   check_table(3, &table7[0][0], &table8[0][0]);
   assert_ok(mrc_wpm(3, CRITERIA, &table7[0][0], paper_weights, NULL, NULL, NULL, s));
-  assert_true(s[1] > s[0] && s[0] > s[2]);
+  assert_gt(s[1], s[0]);
+  assert_gt(s[0], s[2]);
 }
 
 /* Table 10: every cell and score; integrated M1 ranks first, integrated M2 a close second. */
@@ -83,7 +84,10 @@ static void table10_reproduced(void **state) {
   (void)state;
   check_table(5, &table9[0][0], &table10[0][0]);
   assert_ok(mrc_wpm(5, CRITERIA, &table9[0][0], paper_weights, NULL, NULL, NULL, s));
-  assert_true(s[1] > s[3] && s[3] > s[0] && s[0] > s[2] && s[2] > s[4]);
+  assert_gt(s[1], s[3]);
+  assert_gt(s[3], s[0]);
+  assert_gt(s[0], s[2]);
+  assert_gt(s[2], s[4]);
 }
 
 /* Two alternatives, two criteria, both minimised, weights 1/2 each:
@@ -148,10 +152,10 @@ static void single_alternative(void **state) {
   (void)state;
   assert_ok(mrc_wpm(1, 3, x, wt, sense, r, w, &s));
   for (k = 0; k < 3; ++k) {
-    assert_true(r[k] == 1.0);
-    assert_true(w[k] == 1.0);
+    assert_close(r[k], 1.0, 0.0, 0.0);
+    assert_close(w[k], 1.0, 0.0, 0.0);
   }
-  assert_true(s == 1.0);
+  assert_close(s, 1.0, 0.0, 0.0);
 }
 
 /* A zero weight removes its criterion: its weighted cells are exactly 1 whatever the values, and
@@ -167,7 +171,7 @@ static void zero_weight_removes_criterion(void **state) {
   assert_ok(mrc_wpm(3, CRITERIA, &table7[0][0], wt, NULL, NULL, w, s));
   for (i = 0; i < 3; ++i) {
     size_t c = 0;
-    assert_true(w[i * CRITERIA + dropped] == 1.0);
+    assert_close(w[i * CRITERIA + dropped], 1.0, 0.0, 0.0);
     for (j = 0; j < CRITERIA; ++j)
       if (j != dropped) reduced[i][c++] = table7[i][j];
   }
@@ -183,7 +187,7 @@ static void zero_weight_removes_criterion(void **state) {
   /* all weights zero: every alternative scores exactly 1 */
   memset(wt, 0, sizeof wt);
   assert_ok(mrc_wpm(3, CRITERIA, &table7[0][0], wt, NULL, NULL, NULL, s));
-  for (i = 0; i < 3; ++i) assert_true(s[i] == 1.0);
+  for (i = 0; i < 3; ++i) assert_close(s[i], 1.0, 0.0, 0.0);
 }
 
 /* The method is unit-free: rescaling a criterion (m -> mm, g -> m/s^2) leaves every output
@@ -249,10 +253,11 @@ static void expect_failure(const double *x, const double *wt, const int *sense, 
   s[0] = s[1] = sentinel;
   assert_status(mrc_wpm(m, n, x, wt, sense, r, w, s), code);
   for (k = 0; k < 4; ++k) {
-    assert_true(r[k] == sentinel);
-    assert_true(w[k] == sentinel);
+    assert_close(r[k], sentinel, 0.0, 0.0);
+    assert_close(w[k], sentinel, 0.0, 0.0);
   }
-  assert_true(s[0] == sentinel && s[1] == sentinel);
+  assert_close(s[0], sentinel, 0.0, 0.0);
+  assert_close(s[1], sentinel, 0.0, 0.0);
 }
 
 static void bad_inputs(void **state) {
@@ -304,7 +309,11 @@ static void bad_inputs(void **state) {
     const double tiny[4] = {nextafter(0.0, 1.0), 1.0, 1.0, DBL_MIN};
     double s[2];
     assert_ok(mrc_wpm(2, 2, tiny, wt, NULL, NULL, NULL, s));
-    assert_true(isfinite(s[0]) && isfinite(s[1]) && s[0] > 0.0 && s[0] <= 1.0);
+    /* scores in (0, 1]: each is a product of ratios <= 1 raised to positive weights */
+    assert_gt(s[0], 0.0);
+    assert_le(s[0], 1.0);
+    assert_gt(s[1], 0.0);
+    assert_le(s[1], 1.0);
   }
 }
 

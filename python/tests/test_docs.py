@@ -57,7 +57,7 @@ class Session(Case):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(r.stdout.strip(), printed[0].strip())
         png = os.path.join(tmp, "occupant_deceleration.png")
-        self.assertTrue(os.path.getsize(png) > 1000)
+        self.assertGreater(os.path.getsize(png), 1000)
 
 
 

@@ -71,7 +71,7 @@ class PrototypeTable(Case):
 
     def test_library_exports_only_mrc_names(self):
         # Everything the binding binds is mrc_*; the table is the whole interface.
-        self.assertTrue(all(n.startswith("mrc_") for n in _lib.PROTOTYPES))
+        self.assertEqual([n for n in _lib.PROTOTYPES if not n.startswith("mrc_")], [])
 
 
 class MirroredStructs(Case):

@@ -58,7 +58,7 @@ class Wpm(Case):
             import numpy as np
             self.assertEqual(res.weighted.shape, (3, 8))
             again = wpm(np.array(TABLE7), np.array(WEIGHTS))
-            self.assertTrue((again.scores == res.scores).all())
+            self.assertEqual(list(again.scores), list(res.scores))
         else:
             self.assertEqual(len(res.weighted), 3)
             self.assertEqual(res.scores.typecode, "d")
