@@ -75,13 +75,15 @@ MRC_API int mrc_abi_version(void);
   X(MRC_ERR_SINGULAR, -20, "singular linear system")                                               \
   X(MRC_ERR_SIZE, -21, "options struct size not recognised")                                       \
   X(MRC_ERR_MODEL, -22, "unknown model or model role")                                             \
-  X(MRC_ERR_CONVERGENCE, -23, "iterative solve did not converge")
+  X(MRC_ERR_CONVERGENCE, -23, "iterative solve did not converge")                                 \
+  X(MRC_ERR_SAMPLING, -24, "sampling not uniform, or too coarse for the filter")                   \
+  X(MRC_ERR_NOT_ATTAINED, -25, "the metric's defining condition is not met within the record")
 
 typedef enum mrc_status {
 #define MRC_STATUS_ENUM_(name, value, text) name = value,
   MRC_STATUS_MAP(MRC_STATUS_ENUM_)
 #undef MRC_STATUS_ENUM_
-  MRC_STATUS_END_ = -24 /* one past the last code; not a status */
+  MRC_STATUS_END_ = -26 /* one past the last code; not a status */
 } mrc_status;
 
 /*! mrc_strerror() : static English text of a status code; "unknown status code" otherwise. */
@@ -604,6 +606,118 @@ typedef enum mrc_wpm_sense { MRC_WPM_MINIMIZE = 0, MRC_WPM_MAXIMIZE = 1 } mrc_wp
  *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (m or n is 0), MRC_ERR_VALUE, MRC_ERR_KEY (sense). */
 MRC_API int mrc_wpm(size_t m, size_t n, const double *x, const double *weights, const int *sense,
                     double *normalized, double *weighted, double *scores);
+
+/* ------------------------------------------------------------------------------------------------
+ * Crash severity: the standard metrics of a vehicle pulse and the SAE J211-1 / ISO 6487 channel
+ * filter. A pulse is an acceleration history a(t) along the direction of travel (negative while
+ * the vehicle slows) of a vehicle that moves at v0 > 0 at the first time t0; its velocity is
+ * v(t) = v0 + int_t0^t a and its displacement since t0 is x(t) = int_t0^t v. A pulse set from
+ * samples is the piecewise-linear interpolant of them: every metric is computed exactly on that
+ * interpolant (its integrals in closed form, its extrema and crossings located on it to rounding),
+ * so the metrics of samples converge to those of the sampled signal as the samples get denser.
+ * g = 9.81 m/s^2 throughout. Each metric comes with the time(s) it is attained. A metric whose
+ * condition the record never meets returns MRC_ERR_NOT_ATTAINED, one that needs a longer record
+ * MRC_ERR_RANGE; either way the pulse's errmsg says what was reached, and the pulse stays usable.
+ * ----------------------------------------------------------------------------------------------*/
+#define MRC_G 9.81 /* m/s^2, the g of every severity output */
+
+typedef struct mrc_pulse mrc_pulse;
+
+/* Channels of a pulse (pinned): the longitudinal one is set by mrc_pulse_set, the others (for the
+ * ASI only) by mrc_pulse_set_axis. */
+typedef enum mrc_axis {
+  MRC_AXIS_X = 0, /* longitudinal, along the direction of travel */
+  MRC_AXIS_Y = 1, /* lateral */
+  MRC_AXIS_Z = 2  /* vertical */
+} mrc_axis;
+
+/*! mrc_pulse_create() : an empty pulse (set it before computing metrics), reusable for any number
+ *  of pulses: it keeps the storage of the longest one. Errors: MRC_ERR_NULL, MRC_ERR_ARG (half an
+ *  allocator), MRC_ERR_NOMEM. *out is NULL on failure. */
+MRC_API int mrc_pulse_create(mrc_pulse **out, const mrc_allocator *alloc);
+/*! mrc_pulse_free() : releases the pulse; NULL is a no-op. */
+MRC_API void mrc_pulse_free(mrc_pulse *p);
+/*! mrc_pulse_errmsg() : detailed text of the last failure on this pulse ("" if none). */
+MRC_API const char *mrc_pulse_errmsg(const mrc_pulse *p);
+/*! mrc_pulse_set() : the pulse from n >= 2 samples: times t[n] (s, finite, strictly increasing),
+ *  longitudinal accelerations a[n] (m/s^2, finite) and the speed v0 (m/s, finite, > 0) at t[0].
+ *  The data are copied; lateral and vertical channels are cleared. On failure the pulse is empty.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (n < 2), MRC_ERR_VALUE (the errmsg names the sample),
+ *  MRC_ERR_NOMEM. */
+MRC_API int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, double v0);
+/*! mrc_pulse_set_axis() : a lateral (MRC_AXIS_Y) or vertical (MRC_AXIS_Z) channel a[n] (m/s^2,
+ *  finite) at the times of the pulse, used by mrc_pulse_asi; a = NULL removes it. n must be the
+ *  pulse's sample count. Errors: MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), MRC_ERR_KEY
+ *  (axis), MRC_ERR_RANGE (n), MRC_ERR_VALUE. */
+MRC_API int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n);
+/*! mrc_pulse_filter() : filters every channel of the pulse in place by mrc_cfc_filter (class cfc).
+ *  Errors: those of mrc_cfc_filter, MRC_ERR_STATE (no pulse set); the errmsg names the sample at
+ *  fault. On failure the pulse is unchanged. */
+MRC_API int mrc_pulse_filter(mrc_pulse *p, double cfc);
+
+/* Every metric below: Errors MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), and those named.
+ * Each output pointer may be NULL. Outputs are untouched on failure. */
+
+/*! mrc_pulse_asi() : Acceleration Severity Index (EN 1317-1):
+ *    ASI = max over t of sqrt((ax_bar/(12 g))^2 + (ay_bar/(9 g))^2 + (az_bar/(10 g))^2),
+ *  where a_bar(t) = (1/0.05 s) int_t^(t+0.05 s) a is the 50 ms moving average, over windows inside
+ *  the record; channels not set count as 0. *time = the start t of the worst window (s).
+ *  Errors: MRC_ERR_RANGE (record shorter than 50 ms). */
+MRC_API int mrc_pulse_asi(mrc_pulse *p, double *asi, double *time);
+/*! mrc_pulse_thiv() : Theoretical Head Impact Velocity (EN 1317-1, longitudinal): a free head keeps
+ *  v0 while the vehicle slows; at the first time t* its displacement relative to the vehicle,
+ *  int_t0^t (v0 - v), reaches 0.6 m, THIV = v0 - v(t*) converted to km/h. *time = t* (s).
+ *  Errors: MRC_ERR_NOT_ATTAINED (the head never travels 0.6 m; the errmsg says how far it goes). */
+MRC_API int mrc_pulse_thiv(mrc_pulse *p, double *thiv_kmh, double *time);
+/*! mrc_pulse_phd() : Post-impact Head Deceleration (EN 1317-1): max over windows [t, t + 10 ms]
+ *  inside [t*, end of record] (t* of mrc_pulse_thiv) of |10 ms mean of a|, in g. *time = the
+ *  window's start (s). Errors: MRC_ERR_NOT_ATTAINED (as THIV), MRC_ERR_RANGE (the record ends less
+ *  than 10 ms after t*). */
+MRC_API int mrc_pulse_phd(mrc_pulse *p, double *phd_g, double *time);
+/*! mrc_pulse_olc() : Occupant Load Criterion (Euro NCAP; Kuebler et al.): a virtual occupant moves
+ *  freely at v0 until its displacement relative to the vehicle is 65 mm (time t1), then slows at
+ *  a constant deceleration OLC so that at a time t2 its velocity equals the vehicle's and its
+ *  relative displacement is exactly 300 mm. The two conditions leave one equation in t2,
+ *    (v0 + v(t2)) (t2 - t1) / 2 - (x(t2) - x(t1)) = 0.235 m,
+ *  whose first root after t1 is t2; OLC = (v0 - v(t2)) / (t2 - t1) / g. *t1, *t2 in s.
+ *  Errors: MRC_ERR_NOT_ATTAINED (65 mm, or the 300 mm condition, never met in the record). */
+MRC_API int mrc_pulse_olc(mrc_pulse *p, double *olc_g, double *t1, double *t2);
+/*! mrc_pulse_hic() : Head Injury Criterion of the longitudinal channel over windows no longer than
+ *  `window` (s, > 0; 0.015 for HIC15, 0.036 for HIC36):
+ *    HIC = max over t1 < t2 <= t1 + window of (t2 - t1) * ((1/(t2 - t1)) int_t1^t2 |a| / g)^2.5.
+ *  Window ends run over the samples and, for windows of the full length, over every sample as
+ *  either end (the other end interpolated), so on a pulse sampled at step h the value is within
+ *  O(h^2) of the interpolant's supremum. *t1, *t2: the window (s).
+ *  Errors: MRC_ERR_VALUE (window not finite or <= 0). */
+MRC_API int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *t2);
+/*! mrc_pulse_delta_v() : velocity change v0 - min over the record of v (m/s), and the time of that
+ *  minimum (s): for a vehicle that rebounds it includes the rebound speed. */
+MRC_API int mrc_pulse_delta_v(mrc_pulse *p, double *delta_v, double *time);
+/*! mrc_pulse_max_decel() : maximum deceleration max over the record of -a, in g, and its time (s). */
+MRC_API int mrc_pulse_max_decel(mrc_pulse *p, double *decel_g, double *time);
+/*! mrc_pulse_crush() : dynamic crush, the largest displacement x(t) (m) over the record, and its
+ *  time (s): a time where v falls to rest (within 1e-9 v0, the rounding of the integrated pulse).
+ *  Errors: MRC_ERR_NOT_ATTAINED (the vehicle still moves forward at the end of the record, further
+ *  than at any stop: the crush is still growing). */
+MRC_API int mrc_pulse_crush(mrc_pulse *p, double *crush, double *time);
+/*! mrc_pulse_rebound() : rebound velocity max(0, -min v) (m/s, speed away from the barrier) and the
+ *  time of the minimum of v (s). 0 when the vehicle never moves backwards in the record. */
+MRC_API int mrc_pulse_rebound(mrc_pulse *p, double *rebound, double *time);
+
+/*! mrc_cfc_filter() : SAE J211-1 (ISO 6487) channel frequency class filter of x[n] sampled at times
+ *  t[n] into y[n] (y may be x): the two-pole Butterworth low-pass of the standard,
+ *    wd = 2 pi CFC 2.0775, wa = tan(wd T/2), D = 1 + sqrt(2) wa + wa^2,
+ *    a0 = a2 = wa^2/D, a1 = 2 a0, b1 = -2 (wa^2 - 1)/D, b2 = (-1 + sqrt(2) wa - wa^2)/D,
+ *    Y[i] = a0 X[i] + a1 X[i-1] + a2 X[i-2] + b1 Y[i-1] + b2 Y[i-2],
+ *  run forward and then backward over the data: four poles, no phase shift, gain 1 at DC and
+ *  -3 dB at about 5/3 CFC (Hz). Each pass starts as if the signal had held its first value
+ *  forever, so a constant passes unchanged. CFC 60, 180, 600 and 1000 are the standard's classes;
+ *  any cfc > 0 is accepted. T is the step of the uniform grid from t[0] to t[n-1]; every t[i] must
+ *  lie within 1 % of T of its grid point. Errors: MRC_ERR_NULL, MRC_ERR_RANGE (n < 2),
+ *  MRC_ERR_VALUE (cfc not finite or <= 0, a value not finite, t not increasing),
+ *  MRC_ERR_SAMPLING (non-uniform sampling, or fewer than 10 samples per second per unit of CFC,
+ *  i.e. 1/T < 10 CFC). y is untouched on failure. */
+MRC_API int mrc_cfc_filter(const double *t, const double *x, size_t n, double cfc, double *y);
 
 #ifdef __cplusplus
 }

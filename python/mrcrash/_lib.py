@@ -42,10 +42,16 @@ class ResultStruct(Structure):
     _fields_ = []
 
 
+class PulseStruct(Structure):
+    """struct mrc_pulse (opaque)."""
+    _fields_ = []
+
+
 MraPtr = POINTER(MraStruct)
 NetPtr = POINTER(NetStruct)
 OdePtr = POINTER(OdeStruct)
 ResultPtr = POINTER(ResultStruct)
+PulsePtr = POINTER(PulseStruct)
 
 
 # ---- the size-versioned options structs, field for field as in the header ----------------------
@@ -214,6 +220,23 @@ PROTOTYPES = {
     # weighted product method
     "mrc_wpm": (_i, [_z, _z, _pd, _pd, _pi, _pd, _pd, _pd]),
     "mrc_maximize": (_i, [SCALAR_FN, c_void_p, _d, _d, _d, _d, _pd, _pd]),
+    # crash severity
+    "mrc_pulse_create": (_i, [POINTER(PulsePtr), _alloc]),
+    "mrc_pulse_free": (None, [PulsePtr]),
+    "mrc_pulse_errmsg": (_s, [PulsePtr]),
+    "mrc_pulse_set": (_i, [PulsePtr, _pd, _pd, _z, _d]),
+    "mrc_pulse_set_axis": (_i, [PulsePtr, _i, _pd, _z]),
+    "mrc_pulse_filter": (_i, [PulsePtr, _d]),
+    "mrc_pulse_asi": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_thiv": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_phd": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_olc": (_i, [PulsePtr, _pd, _pd, _pd]),
+    "mrc_pulse_hic": (_i, [PulsePtr, _d, _pd, _pd, _pd]),
+    "mrc_pulse_delta_v": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_max_decel": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_crush": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_pulse_rebound": (_i, [PulsePtr, _pd, _pd]),
+    "mrc_cfc_filter": (_i, [_pd, _pd, _z, _d, _pd]),
 }
 
 

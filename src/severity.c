@@ -1,0 +1,576 @@
+/* severity.c -- the standard severity metrics of a vehicle pulse (ASI, THIV and PHD of EN 1317-1,
+ * the OLC of Euro NCAP, HIC, delta-v, peak deceleration, dynamic crush, rebound). A pulse set from
+ * samples is the piecewise-linear interpolant a(t) of them, and every metric is a property of that
+ * one continuous function: its velocity change W(t) = int a (piecewise quadratic) and displacement
+ * change S(t) = int W (piecewise cubic) are exact at the samples and in closed form between them,
+ * moving averages are differences of W, and extrema and crossings are located on the interpolant
+ * itself rather than read off the samples. So the metrics of a sampled signal converge to the
+ * signal's own at the interpolation's rate, O(h^2), and a pulse that is piecewise linear (a
+ * constant deceleration, a square pulse) gives the closed forms to rounding. The CFC filter of
+ * SAE J211-1 that measured pulses need first is in cfc.c. */
+#include "severity_impl.h"
+
+#include <string.h>
+
+/* ---- the pulse handle ---------------------------------------------------------------------- */
+
+int mrc_pulse_create(mrc_pulse **out, const mrc_allocator *alloc) {
+  mrc_allocator a;
+  mrc_pulse *p;
+  if (out == NULL) return MRC_ERR_NULL;
+  *out = NULL;
+  if (mrc__allocator_init(&a, alloc) != MRC_OK) return MRC_ERR_ARG;
+  p = (mrc_pulse *)mrc__calloc(&a, 1, sizeof *p);
+  if (p == NULL) return MRC_ERR_NOMEM;
+  p->alloc = a;
+  *out = p;
+  return MRC_OK;
+}
+
+void mrc_pulse_free(mrc_pulse *p) {
+  mrc_allocator a;
+  if (p == NULL) return;
+  a = p->alloc;
+  mrc__free(&a, p->block);
+  mrc__free(&a, p);
+}
+
+const char *mrc_pulse_errmsg(const mrc_pulse *p) { return p != NULL ? p->err : "pulse handle is NULL"; }
+
+/* Storage for n samples: t, three channels, their three W, then S and I of the longitudinal one. */
+static int pulse_reserve(mrc_pulse *p, size_t n) {
+  double *block;
+  int c;
+  if (n <= p->cap) return MRC_OK;
+  if (n > (size_t)-1 / sizeof(double) / MRC__PULSE_ARRAYS) return MRC_ERR_NOMEM;
+  block = (double *)mrc__alloc(&p->alloc, MRC__PULSE_ARRAYS * n * sizeof(double));
+  if (block == NULL) return MRC_ERR_NOMEM;
+  mrc__free(&p->alloc, p->block);
+  p->block = block;
+  p->cap = n;
+  p->t = block;
+  for (c = 0; c < 3; c++) {
+    p->a[c] = block + (size_t)(1 + c) * n;
+    p->w[c] = block + (size_t)(4 + c) * n;
+  }
+  p->s = block + 7 * n;
+  p->abs_int = block + 8 * n;
+  return MRC_OK;
+}
+
+/* The exact integral over [0, u] of |a| for a linear between a0 (at 0) and a1 (at u). */
+static double abs_linear_integral(double a0, double a1, double u) {
+  if ((a0 >= 0.0 && a1 >= 0.0) || (a0 <= 0.0 && a1 <= 0.0)) return 0.5 * fabs(a0 + a1) * u;
+  {
+    const double uz = u * a0 / (a0 - a1); /* the zero of the linear */
+    return 0.5 * (fabs(a0) * uz + fabs(a1) * (u - uz));
+  }
+}
+
+/* W of one channel at the samples: the trapezoidal rule is exact on the interpolant. */
+static void pulse_integrate_channel(mrc_pulse *p, int c) {
+  const double *t = p->t, *a = p->a[c];
+  double *w = p->w[c];
+  size_t i;
+  w[0] = 0.0;
+  for (i = 1; i < p->n; i++) w[i] = w[i - 1] + 0.5 * (a[i - 1] + a[i]) * (t[i] - t[i - 1]);
+}
+
+/* S and I of the longitudinal channel at the samples, exact on the interpolant. */
+static void pulse_integrate_x(mrc_pulse *p) {
+  const double *t = p->t, *a = p->a[MRC_AXIS_X], *w = p->w[MRC_AXIS_X];
+  size_t i;
+  p->s[0] = 0.0;
+  p->abs_int[0] = 0.0;
+  for (i = 1; i < p->n; i++) {
+    const double h = t[i] - t[i - 1];
+    p->s[i] = p->s[i - 1] + w[i - 1] * h + h * h * (a[i - 1] / 3.0 + a[i] / 6.0);
+    p->abs_int[i] = p->abs_int[i - 1] + abs_linear_integral(a[i - 1], a[i], h);
+  }
+}
+
+static int check_channel(mrc_pulse *p, const double *a, size_t n, const char *what) {
+  size_t i;
+  for (i = 0; i < n; i++)
+    if (!mrc__finite(a[i]))
+      return mrc__fail(p->err, MRC_ERR_VALUE, "%s[%zu] = %g is not finite", what, i, a[i]);
+  return MRC_OK;
+}
+
+int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, double v0) {
+  size_t i;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  p->n = 0;
+  if (t == NULL || a == NULL) return mrc__fail(p->err, MRC_ERR_NULL, "t and a are required");
+  if (n < 2) return mrc__fail(p->err, MRC_ERR_RANGE, "a pulse needs at least 2 samples, got %zu", n);
+  if (!mrc__finite(v0) || !(v0 > 0.0))
+    return mrc__fail(p->err, MRC_ERR_VALUE, "v0 = %g m/s must be finite and > 0", v0);
+  for (i = 0; i < n; i++) {
+    if (!mrc__finite(t[i])) return mrc__fail(p->err, MRC_ERR_VALUE, "t[%zu] = %g is not finite", i, t[i]);
+    if (i > 0 && !(t[i] > t[i - 1]))
+      return mrc__fail(p->err, MRC_ERR_VALUE, "t[%zu] = %.17g is not after t[%zu] = %.17g (times must increase)",
+                       i, t[i], i - 1, t[i - 1]);
+  }
+  if ((rc = check_channel(p, a, n, "a")) != MRC_OK) return rc;
+  if ((rc = pulse_reserve(p, n)) != MRC_OK) return mrc__fail(p->err, rc, "%zu samples", n);
+  memcpy(p->t, t, n * sizeof(double));
+  memcpy(p->a[MRC_AXIS_X], a, n * sizeof(double));
+  p->n = n;
+  p->v0 = v0;
+  p->has[MRC_AXIS_X] = 1;
+  p->has[MRC_AXIS_Y] = p->has[MRC_AXIS_Z] = 0;
+  pulse_integrate_channel(p, MRC_AXIS_X);
+  pulse_integrate_x(p);
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+int mrc__pulse_ready(mrc_pulse *p) {
+  if (p->n < 2) return mrc__fail(p->err, MRC_ERR_STATE, "no pulse set (call mrc_pulse_set first)");
+  return MRC_OK;
+}
+
+int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (axis != MRC_AXIS_Y && axis != MRC_AXIS_Z)
+    return mrc__fail(p->err, MRC_ERR_KEY, "axis %d: only MRC_AXIS_Y (1) and MRC_AXIS_Z (2) are set here", axis);
+  if (a == NULL) {
+    p->has[axis] = 0;
+    return mrc__fail(p->err, MRC_OK, NULL);
+  }
+  if (n != p->n) return mrc__fail(p->err, MRC_ERR_RANGE, "%zu values for a pulse of %zu samples", n, p->n);
+  if ((rc = check_channel(p, a, n, axis == MRC_AXIS_Y ? "a_y" : "a_z")) != MRC_OK) return rc;
+  memcpy(p->a[axis], a, n * sizeof(double));
+  p->has[axis] = 1;
+  pulse_integrate_channel(p, axis);
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+int mrc_pulse_filter(mrc_pulse *p, double cfc) {
+  int rc, c;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if ((rc = mrc__cfc_check(p->t, p->n, cfc, p->err)) != MRC_OK) return rc;
+  for (c = 0; c < 3; c++) {
+    if (!p->has[c]) continue;
+    mrc__cfc_apply(p->t, p->a[c], p->n, cfc, p->a[c]);
+    pulse_integrate_channel(p, c);
+  }
+  pulse_integrate_x(p);
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* ---- evaluation of the interpolant --------------------------------------------------------- */
+
+size_t mrc__pulse_segment(const mrc_pulse *p, double t) {
+  size_t lo = 0, hi = p->n - 1; /* t[lo] <= t < t[hi] after the search, clamped at the ends */
+  if (t <= p->t[0]) return 0;
+  if (t >= p->t[p->n - 1]) return p->n - 2;
+  while (hi - lo > 1) {
+    const size_t mid = lo + (hi - lo) / 2;
+    if (p->t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+void mrc__pulse_eval(const mrc_pulse *p, int c, double t, double *a, double *w, double *s) {
+  const size_t k = mrc__pulse_segment(p, t);
+  const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
+  const double a0 = p->a[c][k], da = p->a[c][k + 1] - a0, w0 = p->w[c][k];
+  if (a != NULL) *a = a0 + da * (u / h);
+  if (w != NULL) *w = w0 + u * (a0 + 0.5 * da * (u / h));
+  if (s != NULL) *s = p->s[k] + u * (w0 + u * (0.5 * a0 + da * (u / h) / 6.0));
+}
+
+double mrc__pulse_abs_integral(const mrc_pulse *p, double t) {
+  const size_t k = mrc__pulse_segment(p, t);
+  const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
+  const double a0 = p->a[MRC_AXIS_X][k], au = a0 + (p->a[MRC_AXIS_X][k + 1] - a0) * (u / h);
+  return p->abs_int[k] + abs_linear_integral(a0, au, u);
+}
+
+/* ---- roots --------------------------------------------------------------------------------- */
+
+int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pulse *p, const void *ctx,
+              double lo, double hi, double flo, double *root) {
+  /* Illinois regula falsi, bracketed: f(lo) < 0 <= f(hi) (flo given); converges superlinearly
+   * on the smooth pieces it is used on and never leaves the bracket. */
+  double fhi = f(p, hi, ctx);
+  int side = 0, it;
+  for (it = 0; it < 200 && hi - lo > 4.0 * DBL_EPSILON * fabs(hi); it++) {
+    double m = (flo * hi - fhi * lo) / (flo - fhi), fm;
+    if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
+    fm = f(p, m, ctx);
+    if (fm >= 0.0) {
+      hi = m;
+      fhi = fm;
+      if (side == -1) flo *= 0.5;
+      side = -1;
+    } else {
+      lo = m;
+      flo = fm;
+      if (side == 1) fhi *= 0.5;
+      side = 1;
+    }
+    if (fm == 0.0) break;
+  }
+  *root = hi;
+  return MRC_OK;
+}
+
+/* ---- displacement-based metrics: THIV, PHD, OLC, crush --------------------------------------- */
+
+/* Relative displacement of a free body that keeps v0, minus a target: -S(t) - target. */
+static double free_travel(const mrc_pulse *p, double t, const void *ctx) {
+  double s;
+  mrc__pulse_eval(p, MRC_AXIS_X, t, NULL, NULL, &s);
+  return -s - *(const double *)ctx;
+}
+
+/* First time the free body has travelled `target` (m) relative to the vehicle; MRC_ERR_NOT_ATTAINED
+ * with the distance it does travel otherwise. */
+static int first_travel(mrc_pulse *p, double target, const char *what, double *time) {
+  size_t k;
+  if (-p->s[0] >= target) {
+    *time = p->t[0];
+    return MRC_OK;
+  }
+  for (k = 1; k < p->n; k++)
+    if (-p->s[k] >= target)
+      return mrc__root(free_travel, p, &target, p->t[k - 1], p->t[k], -p->s[k - 1] - target, time);
+  {
+    double most = -p->s[0];
+    for (k = 1; k < p->n; k++) most = -p->s[k] > most ? -p->s[k] : most;
+    return mrc__fail(p->err, MRC_ERR_NOT_ATTAINED,
+                     "%s: a free body travels at most %.6g m relative to the vehicle by t = %.6g s, not %.6g m", what,
+                     most, p->t[p->n - 1], target);
+  }
+}
+
+#define MRC__THIV_TRAVEL 0.6  /* m, EN 1317-1 (longitudinal head box) */
+#define MRC__OLC_FREE 0.065   /* m, Euro NCAP OLC free flight */
+#define MRC__OLC_TOTAL 0.300  /* m, Euro NCAP OLC end of the restrained phase */
+
+int mrc_pulse_thiv(mrc_pulse *p, double *thiv_kmh, double *time) {
+  double ts, w;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if ((rc = first_travel(p, MRC__THIV_TRAVEL, "THIV", &ts)) != MRC_OK) return rc;
+  mrc__pulse_eval(p, MRC_AXIS_X, ts, NULL, &w, NULL);
+  if (thiv_kmh != NULL) *thiv_kmh = -w * 3.6;
+  if (time != NULL) *time = ts;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+int mrc_pulse_phd(mrc_pulse *p, double *phd_g, double *time) {
+  double ts, best, tbest;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if ((rc = first_travel(p, MRC__THIV_TRAVEL, "PHD (head impact for THIV)", &ts)) != MRC_OK) return rc;
+  if (p->t[p->n - 1] - ts < MRC__PHD_WINDOW)
+    return mrc__fail(p->err, MRC_ERR_RANGE, "PHD: the record ends %.6g s after the head impact at %.6g s, the 10 ms "
+                     "window does not fit", p->t[p->n - 1] - ts, ts);
+  mrc__window_max(p, MRC__PHD_WINDOW, ts, 0, &best, &tbest);
+  if (phd_g != NULL) *phd_g = sqrt(best) / MRC_G;
+  if (time != NULL) *time = tbest;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* The OLC condition at t2 given t1: the relative displacement gained after t1, at t2, by an
+ * occupant slowing uniformly from v0 at t1 to v(t2) at t2, minus the 235 mm it must gain; the v0
+ * terms cancel, leaving W(t2) (t2 - t1)/2 - (S(t2) - S(t1)) - 0.235 m. It is -0.235 m at t1 and
+ * rises while the vehicle slows. */
+typedef struct olc_ctx {
+  double t1, s1;
+} olc_ctx;
+
+static double olc_condition(const mrc_pulse *p, double t2, const void *ctx) {
+  const olc_ctx *o = (const olc_ctx *)ctx;
+  double w, s;
+  mrc__pulse_eval(p, MRC_AXIS_X, t2, NULL, &w, &s);
+  return 0.5 * w * (t2 - o->t1) - (s - o->s1) - (MRC__OLC_TOTAL - MRC__OLC_FREE);
+}
+
+int mrc_pulse_olc(mrc_pulse *p, double *olc_g, double *t1, double *t2) {
+  olc_ctx o;
+  double lo, tb, w;
+  size_t k;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if ((rc = first_travel(p, MRC__OLC_FREE, "OLC (65 mm free flight)", &o.t1)) != MRC_OK) return rc;
+  mrc__pulse_eval(p, MRC_AXIS_X, o.t1, NULL, NULL, &o.s1);
+  for (k = mrc__pulse_segment(p, o.t1) + 1; k < p->n; k++)
+    if (olc_condition(p, p->t[k], &o) >= 0.0) break;
+  if (k == p->n)
+    return mrc__fail(p->err, MRC_ERR_NOT_ATTAINED, "OLC: after the free flight ends at t1 = %.6g s, no uniform "
+                     "deceleration brings the occupant to the vehicle's speed at 300 mm within the record (t <= %.6g s)",
+                     o.t1, p->t[p->n - 1]);
+  lo = p->t[k - 1] > o.t1 ? p->t[k - 1] : o.t1;
+  mrc__root(olc_condition, p, &o, lo, p->t[k], olc_condition(p, lo, &o), &tb);
+  mrc__pulse_eval(p, MRC_AXIS_X, tb, NULL, &w, NULL);
+  if (olc_g != NULL) *olc_g = -w / (tb - o.t1) / MRC_G;
+  if (t1 != NULL) *t1 = o.t1;
+  if (t2 != NULL) *t2 = tb;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* ---- moving-average metrics: ASI, PHD ------------------------------------------------------- */
+
+/* f(s) = sum over channels of weight_c * (mean of a_c over [s, s + T])^2 and its derivative in s;
+ * with asi = 0 the longitudinal channel alone with weight 1. */
+typedef struct window_ctx {
+  const mrc_pulse *p;
+  double T, weight[3];
+} window_ctx;
+
+static void window_value(const window_ctx *c, double s, double *f, double *df) {
+  int ch;
+  *f = 0.0;
+  *df = 0.0;
+  for (ch = 0; ch < 3; ch++) {
+    double a0, w0, a1, w1, m;
+    if (c->weight[ch] == 0.0) continue;
+    mrc__pulse_eval(c->p, ch, s, &a0, &w0, NULL);
+    mrc__pulse_eval(c->p, ch, s + c->T, &a1, &w1, NULL);
+    m = (w1 - w0) / c->T;
+    *f += c->weight[ch] * m * m;
+    *df += 2.0 * c->weight[ch] * m * (a1 - a0) / c->T;
+  }
+}
+
+static int window_scalar(double s, double *value, void *user) {
+  double df;
+  window_value((const window_ctx *)user, s, value, &df);
+  return 0;
+}
+
+/* The next breakpoint of f after s: a sample time at s or s + T, whichever comes first, capped. */
+static double window_next(const mrc_pulse *p, double T, double s, double hi) {
+  size_t k0 = mrc__pulse_segment(p, s), k1 = mrc__pulse_segment(p, s + T);
+  double n0 = p->t[k0 + 1], n1 = p->t[k1 + 1] - T, nx;
+  if (!(n0 > s)) n0 = hi;
+  if (!(n1 > s)) n1 = k1 + 2 < p->n ? p->t[k1 + 2] - T : hi;
+  nx = n0 < n1 ? n0 : n1;
+  return nx < hi ? nx : hi;
+}
+
+void mrc__window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest) {
+  window_ctx c;
+  const double hi = p->t[p->n - 1] - T;
+  double s = lo, f, df;
+  c.p = p;
+  c.T = T;
+  c.weight[MRC_AXIS_X] = asi ? 1.0 / (12.0 * MRC_G * 12.0 * MRC_G) : 1.0;
+  c.weight[MRC_AXIS_Y] = asi && p->has[MRC_AXIS_Y] ? 1.0 / (9.0 * MRC_G * 9.0 * MRC_G) : 0.0;
+  c.weight[MRC_AXIS_Z] = asi && p->has[MRC_AXIS_Z] ? 1.0 / (10.0 * MRC_G * 10.0 * MRC_G) : 0.0;
+  window_value(&c, s, &f, &df);
+  *best = f;
+  *tbest = s;
+  /* f is a polynomial between breakpoints: its maximum is at a breakpoint, or inside a piece whose
+   * slope goes from rising to falling, where Brent's method finds it to rounding. */
+  while (s < hi) {
+    const double e = window_next(p, T, s, hi);
+    double fe, dfe;
+    if (!(e > s)) break; /* the grid below rounding: nothing left to resolve */
+    window_value(&c, e, &fe, &dfe);
+    if (df > 0.0 && dfe < 0.0) {
+      double tm, fm;
+      if (mrc_maximize(window_scalar, &c, s, e, 0.5 * (s + e), 1e-9 * (e - s), &tm, &fm) == MRC_OK && fm > *best) {
+        *best = fm;
+        *tbest = tm;
+      }
+    }
+    if (fe > *best) {
+      *best = fe;
+      *tbest = e;
+    }
+    s = e;
+    df = dfe;
+  }
+}
+
+int mrc_pulse_asi(mrc_pulse *p, double *asi, double *time) {
+  double best, tbest;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (p->t[p->n - 1] - p->t[0] < MRC__ASI_WINDOW)
+    return mrc__fail(p->err, MRC_ERR_RANGE, "ASI: the record is %.6g s long, shorter than the 50 ms window",
+                     p->t[p->n - 1] - p->t[0]);
+  mrc__window_max(p, MRC__ASI_WINDOW, p->t[0], 1, &best, &tbest);
+  if (asi != NULL) *asi = sqrt(best);
+  if (time != NULL) *time = tbest;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* ---- HIC ------------------------------------------------------------------------------------ */
+
+static double hic_of(double dt, double di) {
+  const double mean = di / dt / MRC_G;
+  return dt > 0.0 && mean > 0.0 ? dt * mean * mean * sqrt(mean) : 0.0;
+}
+
+int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *t2) {
+  const double *t, *I;
+  double best = 0.0, b1, b2;
+  size_t i, j, n;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (!mrc__finite(window) || !(window > 0.0))
+    return mrc__fail(p->err, MRC_ERR_VALUE, "HIC window = %g s must be finite and > 0", window);
+  t = p->t;
+  I = p->abs_int;
+  n = p->n;
+  b1 = t[0];
+  b2 = t[1];
+  for (i = 0; i < n; i++) {
+    /* windows between samples, then the full-length windows that start or end at sample i */
+    for (j = i + 1; j < n && t[j] - t[i] <= window; j++) {
+      const double h = hic_of(t[j] - t[i], I[j] - I[i]);
+      if (h > best) {
+        best = h;
+        b1 = t[i];
+        b2 = t[j];
+      }
+    }
+    if (t[i] + window <= t[n - 1]) {
+      const double e = t[i] + window, h = hic_of(window, mrc__pulse_abs_integral(p, e) - I[i]);
+      if (h > best) {
+        best = h;
+        b1 = t[i];
+        b2 = e;
+      }
+    }
+    if (t[i] - window >= t[0]) {
+      const double b = t[i] - window, h = hic_of(window, I[i] - mrc__pulse_abs_integral(p, b));
+      if (h > best) {
+        best = h;
+        b1 = b;
+        b2 = t[i];
+      }
+    }
+  }
+  if (hic != NULL) *hic = best;
+  if (t1 != NULL) *t1 = b1;
+  if (t2 != NULL) *t2 = b2;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* ---- velocity metrics: delta-v, peak deceleration, crush, rebound ---------------------------- */
+
+/* The minimum of v = v0 + W over the record: at a sample, or inside a segment where a changes
+ * sign from negative to positive (W is quadratic there, its vertex in closed form). */
+static void velocity_min(const mrc_pulse *p, double *vmin, double *tmin) {
+  const double *t = p->t, *a = p->a[MRC_AXIS_X], *w = p->w[MRC_AXIS_X];
+  size_t k;
+  double best = w[0], tb = t[0];
+  for (k = 0; k + 1 < p->n; k++) {
+    if (w[k + 1] < best) {
+      best = w[k + 1];
+      tb = t[k + 1];
+    }
+    if (a[k] < 0.0 && a[k + 1] > 0.0) {
+      const double h = t[k + 1] - t[k], u = h * a[k] / (a[k] - a[k + 1]);
+      const double wv = w[k] + 0.5 * a[k] * u;
+      if (wv < best) {
+        best = wv;
+        tb = t[k] + u;
+      }
+    }
+  }
+  *vmin = p->v0 + best;
+  *tmin = tb;
+}
+
+int mrc_pulse_delta_v(mrc_pulse *p, double *delta_v, double *time) {
+  double vmin, tmin;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  velocity_min(p, &vmin, &tmin);
+  if (delta_v != NULL) *delta_v = p->v0 - vmin;
+  if (time != NULL) *time = tmin;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+int mrc_pulse_rebound(mrc_pulse *p, double *rebound, double *time) {
+  double vmin, tmin;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  velocity_min(p, &vmin, &tmin);
+  if (rebound != NULL) *rebound = vmin < 0.0 ? -vmin : 0.0;
+  if (time != NULL) *time = tmin;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+int mrc_pulse_max_decel(mrc_pulse *p, double *decel_g, double *time) {
+  const double *a;
+  size_t k, kb = 0;
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  a = p->a[MRC_AXIS_X];
+  for (k = 1; k < p->n; k++)
+    if (a[k] < a[kb]) kb = k; /* the interpolant's extrema are at samples */
+  if (decel_g != NULL) *decel_g = -a[kb] / MRC_G;
+  if (time != NULL) *time = p->t[kb];
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
+/* v(t) - eps: the vehicle counts as stopped within eps = 1e-9 v0 of rest, the rounding of W summed
+ * over a long record, so that a pulse that ends exactly at rest is recognised as having stopped. */
+static double velocity_above(const mrc_pulse *p, double t, const void *ctx) {
+  double w;
+  mrc__pulse_eval(p, MRC_AXIS_X, t, NULL, &w, NULL);
+  return -(p->v0 + w - *(const double *)ctx); /* rising through 0 as v falls through eps */
+}
+
+int mrc_pulse_crush(mrc_pulse *p, double *crush, double *time) {
+  const double *t, *w;
+  double eps, best = -HUGE_VAL, tb = 0.0;
+  size_t k;
+  int rc, moving;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  t = p->t;
+  w = p->w[MRC_AXIS_X];
+  eps = 1e-9 * p->v0;
+  /* x is largest where v falls through rest (each such time is a candidate) or at the record's end */
+  moving = p->v0 + w[0] > eps;
+  for (k = 1; k < p->n; k++) {
+    const int now = p->v0 + w[k] > eps;
+    if (moving && !now) {
+      double tz, s;
+      mrc__root(velocity_above, p, &eps, t[k - 1], t[k], velocity_above(p, t[k - 1], &eps), &tz);
+      mrc__pulse_eval(p, MRC_AXIS_X, tz, NULL, NULL, &s);
+      if (p->v0 * (tz - t[0]) + s > best * (1.0 + 1e-12) + 1e-15) {
+        best = p->v0 * (tz - t[0]) + s;
+        tb = tz;
+      }
+    }
+    moving = now;
+  }
+  {
+    const double xe = p->v0 * (t[p->n - 1] - t[0]) + p->s[p->n - 1];
+    if (moving && xe > best)
+      return mrc__fail(p->err, MRC_ERR_NOT_ATTAINED, "crush: the vehicle still moves at v = %.6g m/s at the end of "
+                       "the record (t = %.6g s, x = %.6g m)", p->v0 + w[p->n - 1], t[p->n - 1], xe);
+    if (best == -HUGE_VAL) { /* at rest from the start */
+      best = 0.0;
+      tb = t[0];
+    }
+  }
+  if (crush != NULL) *crush = best;
+  if (time != NULL) *time = tb;
+  return mrc__fail(p->err, MRC_OK, NULL);
+}

@@ -1,0 +1,50 @@
+/* severity_impl.h -- private layout of a pulse (the sampled acceleration channels and the exact
+ * integrals of their piecewise-linear interpolant at the samples), the evaluation of that
+ * interpolant, and the SAE J211-1 filter's checks and passes, shared by severity.c (the metrics)
+ * and cfc.c (the filter). Nothing here is part of the public interface. */
+#ifndef MRC_SEVERITY_IMPL_H
+#define MRC_SEVERITY_IMPL_H
+
+#include "internal.h"
+
+#include <float.h>
+
+#define MRC__PULSE_ARRAYS 9    /* t, a[3], w[3], s, abs_int */
+#define MRC__ASI_WINDOW 0.050  /* s, EN 1317-1 */
+#define MRC__PHD_WINDOW 0.010  /* s, EN 1317-1 */
+
+struct mrc_pulse {
+  mrc_allocator alloc;
+  size_t n, cap;  /* samples set (0 = no pulse), storage for cap samples */
+  double v0;      /* m/s at t[0] */
+  double *block;  /* one allocation holding every array below */
+  double *t;      /* s */
+  double *a[3];   /* m/s^2 by mrc_axis; a[Y], a[Z] meaningful when has[] says so */
+  double *w[3];   /* W = int_t0^t a at the samples, m/s */
+  double *s;      /* S = int_t0^t W of the longitudinal channel, m: x(t) = v0 (t - t0) + S */
+  double *abs_int;/* int_t0^t |a_x|, m/s */
+  int has[3];
+  char err[MRC_ERRMSG_CAP];
+};
+
+/* MRC_OK when a pulse is set, MRC_ERR_STATE with a message otherwise. */
+int mrc__pulse_ready(mrc_pulse *p);
+/* Segment k (t[k] <= t <= t[k+1]) of time t, clamped to the record. */
+size_t mrc__pulse_segment(const mrc_pulse *p, double t);
+/* Channel c of the interpolant at t: a, W and (longitudinal only) S; each output may be NULL. */
+void mrc__pulse_eval(const mrc_pulse *p, int c, double t, double *a, double *w, double *s);
+/* int_t0^t |a_x| on the interpolant. */
+double mrc__pulse_abs_integral(const mrc_pulse *p, double t);
+/* The root of a function rising through 0 on [lo, hi] (f(lo) = flo < 0 <= f(hi)), to rounding. */
+int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pulse *p, const void *ctx,
+              double lo, double hi, double flo, double *root);
+/* Max over s in [lo, t_end - T] of the squared T-window mean of a_x (asi = 0), or of the ASI's
+ * weighted sum of squares over the channels set (asi = 1); *tbest = the window's start. */
+void mrc__window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest);
+
+/* SAE J211-1 filter (cfc.c): checks t[n] and cfc (message into err, may be NULL), and filters
+ * x into y (y may be x) once checked. */
+int mrc__cfc_check(const double *t, size_t n, double cfc, char *err);
+void mrc__cfc_apply(const double *t, const double *x, size_t n, double cfc, double *y);
+
+#endif /* MRC_SEVERITY_IMPL_H */
