@@ -650,6 +650,10 @@ MRC_API int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t
  *  pulse's sample count. Errors: MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), MRC_ERR_KEY
  *  (axis), MRC_ERR_RANGE (n), MRC_ERR_VALUE. */
 MRC_API int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n);
+/*! mrc_pulse_channel() : copies channel `axis` (mrc_axis) of the pulse, as set or filtered, into
+ *  a[n] (m/s^2); n must be the pulse's sample count. Errors: MRC_ERR_NULL, MRC_ERR_STATE (no pulse
+ *  set, or that channel not set), MRC_ERR_KEY (axis), MRC_ERR_RANGE (n). */
+MRC_API int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n);
 /*! mrc_pulse_filter() : filters every channel of the pulse in place by mrc_cfc_filter (class cfc).
  *  Errors: those of mrc_cfc_filter, MRC_ERR_STATE (no pulse set); the errmsg names the sample at
  *  fault. On failure the pulse is unchanged. */

@@ -148,6 +148,18 @@ int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 
+int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n) {
+  int rc;
+  if (p == NULL) return MRC_ERR_NULL;
+  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (axis < MRC_AXIS_X || axis > MRC_AXIS_Z) return mrc__fail(p->err, MRC_ERR_KEY, "axis %d is not an mrc_axis", axis);
+  if (!p->has[axis]) return mrc__fail(p->err, MRC_ERR_STATE, "channel %d is not set", axis);
+  if (n != p->n) return mrc__fail(p->err, MRC_ERR_RANGE, "room for %zu values, the pulse has %zu", n, p->n);
+  if (a == NULL) return mrc__fail(p->err, MRC_ERR_NULL, "a is NULL");
+  memcpy(a, p->a[axis], n * sizeof(double));
+  return mrc__fail(p->err, MRC_OK, NULL);
+}
+
 int mrc_pulse_filter(mrc_pulse *p, double cfc) {
   int rc, c;
   if (p == NULL) return MRC_ERR_NULL;
