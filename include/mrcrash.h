@@ -642,8 +642,8 @@ MRC_API const char *mrc_pulse_errmsg(const mrc_pulse *p);
 /*! mrc_pulse_set() : the pulse from n >= 2 samples: times t[n] (s, finite, strictly increasing),
  *  longitudinal accelerations a[n] (m/s^2, finite) and the speed v0 (m/s, finite, > 0) at t[0].
  *  The data are copied; lateral and vertical channels are cleared. On failure the pulse is empty.
- *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (n < 2), MRC_ERR_VALUE (the errmsg names the sample),
- *  MRC_ERR_NOMEM. */
+ *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (n < 2), MRC_ERR_VALUE (the errmsg names the sample; also
+ *  finite data whose velocity, displacement or span overflows), MRC_ERR_NOMEM. */
 MRC_API int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, double v0);
 /*! mrc_pulse_set_axis() : a lateral (MRC_AXIS_Y) or vertical (MRC_AXIS_Z) channel a[n] (m/s^2,
  *  finite) at the times of the pulse, used by mrc_pulse_asi; a = NULL removes it. n must be the
@@ -659,8 +659,9 @@ MRC_API int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n);
  *  fault. On failure the pulse is unchanged. */
 MRC_API int mrc_pulse_filter(mrc_pulse *p, double cfc);
 
-/* Every metric below: Errors MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), and those named.
- * Each output pointer may be NULL. Outputs are untouched on failure. */
+/* Every metric below: Errors MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), and those named;
+ * ASI, PHD and HIC also MRC_ERR_NONFINITE when the value overflows (HIC of a mean beyond about
+ * 1e120 g). Each output pointer may be NULL. Outputs are untouched on failure. */
 
 /*! mrc_pulse_asi() : Acceleration Severity Index (EN 1317-1):
  *    ASI = max over t of sqrt((ax_bar/(12 g))^2 + (ay_bar/(9 g))^2 + (az_bar/(10 g))^2),
@@ -718,7 +719,8 @@ MRC_API int mrc_pulse_rebound(mrc_pulse *p, double *rebound, double *time);
  *  forever, so a constant passes unchanged. CFC 60, 180, 600 and 1000 are the standard's classes;
  *  any cfc > 0 is accepted. T is the step of the uniform grid from t[0] to t[n-1]; every t[i] must
  *  lie within 1 % of T of its grid point. Errors: MRC_ERR_NULL, MRC_ERR_RANGE (n < 2),
- *  MRC_ERR_VALUE (cfc not finite or <= 0, a value not finite, t not increasing),
+ *  MRC_ERR_VALUE (cfc not finite or <= 0, a value not finite or beyond 1e300 in magnitude, t not
+ *  increasing),
  *  MRC_ERR_SAMPLING (non-uniform sampling, or fewer than 10 samples per second per unit of CFC,
  *  i.e. 1/T < 10 CFC). y is untouched on failure. */
 MRC_API int mrc_cfc_filter(const double *t, const double *x, size_t n, double cfc, double *y);

@@ -12,6 +12,7 @@
 #define MRC__CFC_MIN_RATE 10.0 /* samples per second per unit of CFC */
 #define MRC__CFC_GRID_TOL 0.01 /* of the step: how far a time may sit from its grid point */
 
+
 int mrc__cfc_check(const double *t, size_t n, double cfc, char *err) {
   double T;
   size_t i;
@@ -23,6 +24,8 @@ int mrc__cfc_check(const double *t, size_t n, double cfc, char *err) {
       return mrc__fail(err, MRC_ERR_VALUE, "t[%zu] = %.17g is not after t[%zu] = %.17g", i, t[i], i - 1, t[i - 1]);
   }
   T = (t[n - 1] - t[0]) / (double)(n - 1);
+  if (!mrc__finite(T) || !(T > 0.0))
+    return mrc__fail(err, MRC_ERR_VALUE, "the record's span from %g to %g s overflows", t[0], t[n - 1]);
   for (i = 1; i + 1 < n; i++) {
     const double off = t[i] - (t[0] + (double)i * T);
     if (fabs(off) > MRC__CFC_GRID_TOL * T)
@@ -73,7 +76,7 @@ int mrc_cfc_filter(const double *t, const double *x, size_t n, double cfc, doubl
   if (t == NULL || x == NULL || y == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__cfc_check(t, n, cfc, NULL)) != MRC_OK) return rc;
   for (i = 0; i < n; i++)
-    if (!mrc__finite(x[i])) return MRC_ERR_VALUE;
+    if (!mrc__finite(x[i]) || fabs(x[i]) > MRC__CFC_MAX_VALUE) return MRC_ERR_VALUE;
   mrc__cfc_apply(t, x, n, cfc, y);
   return MRC_OK;
 }

@@ -89,6 +89,27 @@ static void pulse_integrate_x(mrc_pulse *p) {
   }
 }
 
+/* Finite data can still overflow once integrated (a = 1e308 over a second, a span of 2e308 s, a
+ * v0 that covers more than 1e308 m): refused here, so that no metric returns OK with inf. */
+static int check_integrals(mrc_pulse *p, int c) {
+  const size_t last = p->n - 1;
+  size_t i;
+  if (!mrc__finite(p->t[last] - p->t[0]) || !mrc__finite(p->v0 * (p->t[last] - p->t[0])))
+    return mrc__fail(p->err, MRC_ERR_VALUE, "the record's span %g s (times %g to %g, v0 = %g m/s) overflows",
+                     p->t[last] - p->t[0], p->t[0], p->t[last], p->v0);
+  for (i = 0; i <= last; i++)
+    if (!mrc__finite(p->w[c][i]) || (c == MRC_AXIS_X && (!mrc__finite(p->s[i]) || !mrc__finite(p->abs_int[i]))))
+      return mrc__fail(p->err, MRC_ERR_VALUE, "channel %d: the integrated pulse overflows at t[%zu] = %g s", c, i,
+                       p->t[i]);
+  return MRC_OK;
+}
+
+/* A metric's value that overflowed (a finite pulse whose mean acceleration^2.5 exceeds the range). */
+static int check_result(mrc_pulse *p, double value, const char *what) {
+  if (!mrc__finite(value)) return mrc__fail(p->err, MRC_ERR_NONFINITE, "%s overflows (%g)", what, value);
+  return MRC_OK;
+}
+
 static int check_channel(mrc_pulse *p, const double *a, size_t n, const char *what) {
   size_t i;
   for (i = 0; i < n; i++)
@@ -122,6 +143,10 @@ int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, doub
   p->has[MRC_AXIS_Y] = p->has[MRC_AXIS_Z] = 0;
   pulse_integrate_channel(p, MRC_AXIS_X);
   pulse_integrate_x(p);
+  if ((rc = check_integrals(p, MRC_AXIS_X)) != MRC_OK) {
+    p->n = 0;
+    return rc;
+  }
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 
@@ -143,8 +168,9 @@ int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
   if (n != p->n) return mrc__fail(p->err, MRC_ERR_RANGE, "%zu values for a pulse of %zu samples", n, p->n);
   if ((rc = check_channel(p, a, n, axis == MRC_AXIS_Y ? "a_y" : "a_z")) != MRC_OK) return rc;
   memcpy(p->a[axis], a, n * sizeof(double));
-  p->has[axis] = 1;
   pulse_integrate_channel(p, axis);
+  if ((rc = check_integrals(p, axis)) != MRC_OK) return rc; /* the channel stays unset */
+  p->has[axis] = 1;
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 
@@ -165,6 +191,13 @@ int mrc_pulse_filter(mrc_pulse *p, double cfc) {
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
   if ((rc = mrc__cfc_check(p->t, p->n, cfc, p->err)) != MRC_OK) return rc;
+  for (c = 0; c < 3; c++) {
+    size_t i;
+    for (i = 0; p->has[c] && i < p->n; i++)
+      if (fabs(p->a[c][i]) > MRC__CFC_MAX_VALUE)
+        return mrc__fail(p->err, MRC_ERR_VALUE, "channel %d: |a[%zu]| = %g is too large to filter (limit %g)", c,
+                         i, fabs(p->a[c][i]), MRC__CFC_MAX_VALUE);
+  }
   for (c = 0; c < 3; c++) {
     if (!p->has[c]) continue;
     mrc__cfc_apply(p->t, p->a[c], p->n, cfc, p->a[c]);
@@ -290,6 +323,7 @@ int mrc_pulse_phd(mrc_pulse *p, double *phd_g, double *time) {
     return mrc__fail(p->err, MRC_ERR_RANGE, "PHD: the record ends %.6g s after the head impact at %.6g s, the 10 ms "
                      "window does not fit", p->t[p->n - 1] - ts, ts);
   mrc__window_max(p, MRC__PHD_WINDOW, ts, 0, &best, &tbest);
+  if ((rc = check_result(p, best, "PHD")) != MRC_OK) return rc;
   if (phd_g != NULL) *phd_g = sqrt(best) / MRC_G;
   if (time != NULL) *time = tbest;
   return mrc__fail(p->err, MRC_OK, NULL);
@@ -418,6 +452,7 @@ int mrc_pulse_asi(mrc_pulse *p, double *asi, double *time) {
     return mrc__fail(p->err, MRC_ERR_RANGE, "ASI: the record is %.6g s long, shorter than the 50 ms window",
                      p->t[p->n - 1] - p->t[0]);
   mrc__window_max(p, MRC__ASI_WINDOW, p->t[0], 1, &best, &tbest);
+  if ((rc = check_result(p, best, "ASI")) != MRC_OK) return rc;
   if (asi != NULL) *asi = sqrt(best);
   if (time != NULL) *time = tbest;
   return mrc__fail(p->err, MRC_OK, NULL);
@@ -471,6 +506,7 @@ int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *
       }
     }
   }
+  if ((rc = check_result(p, best, "HIC")) != MRC_OK) return rc;
   if (hic != NULL) *hic = best;
   if (t1 != NULL) *t1 = b1;
   if (t2 != NULL) *t2 = b2;

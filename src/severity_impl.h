@@ -42,6 +42,10 @@ int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pu
  * weighted sum of squares over the channels set (asi = 1); *tbest = the window's start. */
 void mrc__window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest);
 
+/* Largest |value| the filter takes: the passes' partial sums stay within a few times the largest
+ * input (|b1| < 2, |b2| < 1), so this leaves room before overflow. */
+#define MRC__CFC_MAX_VALUE 1e300
+
 /* SAE J211-1 filter (cfc.c): checks t[n] and cfc (message into err, may be NULL), and filters
  * x into y (y may be x) once checked. */
 int mrc__cfc_check(const double *t, size_t n, double cfc, char *err);

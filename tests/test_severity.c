@@ -400,6 +400,32 @@ static void test_pulse_errors(void **state) {
   mrc_pulse_free(NULL);
 }
 
+/* Finite input whose integrals or metrics overflow is refused, never OK with inf or NaN (before
+ * these checks: delta-v and HIC returned OK with inf, the filter OK with NaN). */
+static void test_overflow(void **state) {
+  const double t[3] = {0.0, 1.0, 2.0}, big[3] = {-1e308, -1e308, -1e308}, large[3] = {-1e200, -1e200, -1e200};
+  const double wide[3] = {-1e308, 0.0, 1e308}, zero[3] = {0.0, 0.0, 0.0}, one[3] = {-1.0, -1.0, -1.0};
+  const double tf[3] = {0.0, 1e-4, 2e-4}, xf[3] = {1e308, -1e308, 1e308};
+  mrc_pulse *p = NULL;
+  double v = 42.0, y[3] = {5.0, 5.0, 5.0};
+  (void)state;
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_status(mrc_pulse_set(p, t, big, 3, 1.0), MRC_ERR_VALUE); /* W = -2e308 */
+  assert_non_null(strstr(mrc_pulse_errmsg(p), "overflows"));
+  assert_status(mrc_pulse_delta_v(p, &v, NULL), MRC_ERR_STATE);
+  assert_status(mrc_pulse_set(p, wide, zero, 3, 1.0), MRC_ERR_VALUE); /* a span of 2e308 s */
+  assert_status(mrc_pulse_set(p, t, one, 3, 1e308), MRC_ERR_VALUE);   /* x = 2e308 m */
+  assert_ok(mrc_pulse_set(p, t, large, 3, 1.0));                      /* integrals finite ... */
+  assert_status(mrc_pulse_hic(p, 0.015, &v, NULL, NULL), MRC_ERR_NONFINITE); /* ... HIC is not */
+  assert_status(mrc_pulse_asi(p, &v, NULL), MRC_ERR_NONFINITE);
+  assert_close(v, 42.0, 0.0, 0.0);
+  assert_ok(mrc_pulse_max_decel(p, &v, NULL));
+  assert_close(v, 1e200 / G, 1e-15, 0.0);
+  assert_status(mrc_cfc_filter(tf, xf, 3, 60.0, y), MRC_ERR_VALUE);
+  assert_close(y[1], 5.0, 0.0, 0.0);
+  mrc_pulse_free(p);
+}
+
 /* ---- CFC filter ---------------------------------------------------------------------------- */
 
 /* Amplitude of the steady response to sin(2 pi f t) over the middle half of the record, by
@@ -533,6 +559,7 @@ int main(void) {
       cmocka_unit_test(test_rebound_and_crush),
       cmocka_unit_test(test_asi_axes),
       cmocka_unit_test(test_pulse_errors),
+      cmocka_unit_test(test_overflow),
       cmocka_unit_test(test_cfc_gain),
       cmocka_unit_test(test_cfc_dc_and_phase),
       cmocka_unit_test(test_cfc_errors),
