@@ -692,7 +692,10 @@ MRC_API int mrc_pulse_olc(mrc_pulse *p, double *olc_g, double *t1, double *t2);
  *    HIC = max over t1 < t2 <= t1 + window of (t2 - t1) * ((1/(t2 - t1)) int_t1^t2 |a| / g)^2.5.
  *  Window ends run over the samples and, for windows of the full length, over every sample as
  *  either end (the other end interpolated), so on a pulse sampled at step h the value is within
- *  O(h^2) of the interpolant's supremum. *t1, *t2: the window (s).
+ *  O(h^2) of the interpolant's supremum. *t1, *t2: the window (s). Cost: every pair of samples
+ *  less than `window` apart in the part of the record whose |a| could beat the best window found
+ *  (the search starts at the peak |a| and skips the rest by a bound): 5 ms for HIC36 of a 0.3 s
+ *  record at 10 kHz, 0.4 s at 100 kHz; a 1 MHz record is best decimated first.
  *  Errors: MRC_ERR_VALUE (window not finite or <= 0). */
 MRC_API int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *t2);
 /*! mrc_pulse_delta_v() : velocity change v0 - min over the record of v (m/s), and the time of that

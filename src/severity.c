@@ -55,6 +55,7 @@ static int pulse_reserve(mrc_pulse *p, size_t n) {
   }
   p->s = block + 7 * n;
   p->abs_int = block + 8 * n;
+  p->work = block + 9 * n;
   return MRC_OK;
 }
 
@@ -465,51 +466,83 @@ static double hic_of(double dt, double di) {
   return dt > 0.0 && mean > 0.0 ? dt * mean * mean * sqrt(mean) : 0.0;
 }
 
+typedef struct hic_best {
+  double value, t1, t2;
+} hic_best;
+
+static void hic_try(hic_best *b, double t1, double t2, double di) {
+  const double h = hic_of(t2 - t1, di);
+  if (h > b->value) {
+    b->value = h;
+    b->t1 = t1;
+    b->t2 = t2;
+  }
+}
+
+/* Every window of sample i: those between samples that start at it, then the full-length windows
+ * that start or end at it (the other end interpolated). */
+static void hic_sample(const mrc_pulse *p, size_t i, double window, hic_best *b) {
+  const double *t = p->t, *I = p->abs_int;
+  const size_t n = p->n;
+  size_t j;
+  for (j = i + 1; j < n && t[j] - t[i] <= window; j++) hic_try(b, t[i], t[j], I[j] - I[i]);
+  if (t[i] + window <= t[n - 1]) hic_try(b, t[i], t[i] + window, mrc__pulse_abs_integral(p, t[i] + window) - I[i]);
+  if (t[i] - window >= t[0]) hic_try(b, t[i] - window, t[i], I[i] - mrc__pulse_abs_integral(p, t[i] - window));
+}
+
+/* Maxima of |a| over consecutive chunks of the record `window` long, into work[]; the number of
+ * chunks, or 0 when pruning cannot be used (a sample step longer than the window, or more chunks
+ * than samples). Every window of sample i then lies in chunks c(i) - 2 ... c(i) + 2, so
+ * window * (max of those / g)^2.5 bounds its HIC. */
+static size_t hic_chunks(const mrc_pulse *p, double window, double *work) {
+  const double *t = p->t, *a = p->a[MRC_AXIS_X];
+  const double span = t[p->n - 1] - t[0];
+  size_t i, nc;
+  if (span / window >= (double)p->n) return 0;
+  nc = (size_t)(span / window) + 1;
+  for (i = 0; i < nc; i++) work[i] = 0.0;
+  for (i = 0; i < p->n; i++) {
+    const size_t c = (size_t)((t[i] - t[0]) / window);
+    if (i > 0 && t[i] - t[i - 1] >= window) return 0;
+    if (c < nc && fabs(a[i]) > work[c]) work[c] = fabs(a[i]);
+  }
+  return nc;
+}
+
 int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *t2) {
-  const double *t, *I;
-  double best = 0.0, b1, b2;
-  size_t i, j, n;
+  hic_best b;
+  size_t i, nc, peak = 0;
   int rc;
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
   if (!mrc__finite(window) || !(window > 0.0))
     return mrc__fail(p->err, MRC_ERR_VALUE, "HIC window = %g s must be finite and > 0", window);
-  t = p->t;
-  I = p->abs_int;
-  n = p->n;
-  b1 = t[0];
-  b2 = t[1];
-  for (i = 0; i < n; i++) {
-    /* windows between samples, then the full-length windows that start or end at sample i */
-    for (j = i + 1; j < n && t[j] - t[i] <= window; j++) {
-      const double h = hic_of(t[j] - t[i], I[j] - I[i]);
-      if (h > best) {
-        best = h;
-        b1 = t[i];
-        b2 = t[j];
-      }
+  b.value = 0.0;
+  b.t1 = p->t[0];
+  b.t2 = p->t[1];
+  nc = hic_chunks(p, window, p->work);
+  /* The windows around the peak |a| first, so that the bound prunes the rest of the record:
+   * a crash pulse's HIC is then the work of a few windows' length, not of the whole record. */
+  for (i = 1; i < p->n; i++)
+    if (fabs(p->a[MRC_AXIS_X][i]) > fabs(p->a[MRC_AXIS_X][peak])) peak = i;
+  for (i = peak; i < p->n && p->t[i] - p->t[peak] <= window; i++) hic_sample(p, i, window, &b);
+  for (i = peak; i-- > 0 && p->t[peak] - p->t[i] <= window;) hic_sample(p, i, window, &b);
+  for (i = 0; i < p->n; i++) {
+    if (nc > 0) {
+      const size_t c0 = (size_t)((p->t[i] - p->t[0]) / window), c = c0 < nc ? c0 : nc - 1;
+      const size_t lo = c >= 2 ? c - 2 : 0, hi = c + 2 < nc ? c + 2 : nc - 1;
+      double m = 0.0, bound;
+      size_t k;
+      for (k = lo; k <= hi; k++) m = p->work[k] > m ? p->work[k] : m;
+      bound = hic_of(window, window * m);
+      if (bound <= b.value) continue;
     }
-    if (t[i] + window <= t[n - 1]) {
-      const double e = t[i] + window, h = hic_of(window, mrc__pulse_abs_integral(p, e) - I[i]);
-      if (h > best) {
-        best = h;
-        b1 = t[i];
-        b2 = e;
-      }
-    }
-    if (t[i] - window >= t[0]) {
-      const double b = t[i] - window, h = hic_of(window, I[i] - mrc__pulse_abs_integral(p, b));
-      if (h > best) {
-        best = h;
-        b1 = b;
-        b2 = t[i];
-      }
-    }
+    hic_sample(p, i, window, &b);
   }
-  if ((rc = check_result(p, best, "HIC")) != MRC_OK) return rc;
-  if (hic != NULL) *hic = best;
-  if (t1 != NULL) *t1 = b1;
-  if (t2 != NULL) *t2 = b2;
+  if ((rc = check_result(p, b.value, "HIC")) != MRC_OK) return rc;
+  if (hic != NULL) *hic = b.value;
+  if (t1 != NULL) *t1 = b.t1;
+  if (t2 != NULL) *t2 = b.t2;
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 

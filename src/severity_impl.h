@@ -9,7 +9,7 @@
 
 #include <float.h>
 
-#define MRC__PULSE_ARRAYS 9    /* t, a[3], w[3], s, abs_int */
+#define MRC__PULSE_ARRAYS 10   /* t, a[3], w[3], s, abs_int, work */
 #define MRC__ASI_WINDOW 0.050  /* s, EN 1317-1 */
 #define MRC__PHD_WINDOW 0.010  /* s, EN 1317-1 */
 
@@ -23,6 +23,7 @@ struct mrc_pulse {
   double *w[3];   /* W = int_t0^t a at the samples, m/s */
   double *s;      /* S = int_t0^t W of the longitudinal channel, m: x(t) = v0 (t - t0) + S */
   double *abs_int;/* int_t0^t |a_x|, m/s */
+  double *work;   /* scratch of n values (HIC's chunk maxima) */
   int has[3];
   char err[MRC_ERRMSG_CAP];
 };

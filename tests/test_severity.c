@@ -179,6 +179,53 @@ static void test_hic_square(void **state) {
   check_square_hic(400.0, 0.050, 0.036);
 }
 
+/* HIC searches its windows from the peak |a| outwards and skips the samples whose windows cannot
+ * beat the best so far; on a pulse whose peak is a short spike and whose HIC36 is a long lower
+ * bump it must still equal an exhaustive search over every pair of samples (the window, 360
+ * steps, ends on samples, so the exhaustive pairs are all the windows the library considers). */
+static void test_hic_pruning_exact(void **state) {
+  const double h = 1e-4;
+  const size_t n = 3001;
+  double *t = (double *)malloc(n * sizeof(double)), *a = (double *)malloc(n * sizeof(double));
+  double *I = (double *)malloc(n * sizeof(double)), best = 0.0, v;
+  mrc_pulse *p = NULL;
+  size_t i, j;
+  (void)state;
+  for (i = 0; i < n; i++) {
+    const double ti = (double)i * h, u1 = (ti - 0.02) / 0.004, u2 = (ti - 0.1) / 0.05;
+    t[i] = ti;
+    a[i] = -(u1 > 0 && u1 < 1 ? 600.0 * sin(PI * u1) : 0.0) - (u2 > 0 && u2 < 1 ? 400.0 * sin(PI * u2) : 0.0) +
+           20.0 * sin(2000.0 * ti); /* and a wiggle that changes the sign of a */
+  }
+  /* int |a| of the interpolant, segment by segment, split at a sign change */
+  I[0] = 0.0;
+  for (i = 1; i < n; i++) {
+    const double x0 = a[i - 1], x1 = a[i];
+    double seg;
+    if (x0 * x1 >= 0.0)
+      seg = 0.5 * fabs(x0 + x1) * h;
+    else {
+      const double z = h * fabs(x0) / (fabs(x0) + fabs(x1));
+      seg = 0.5 * (fabs(x0) * z + fabs(x1) * (h - z));
+    }
+    I[i] = I[i - 1] + seg;
+  }
+  for (i = 0; i < n; i++)
+    for (j = i + 1; j < n && j - i <= 360; j++) {
+      const double w = t[j] - t[i], m = (I[j] - I[i]) / w / G, hv = w * m * m * sqrt(m);
+      best = hv > best ? hv : best;
+    }
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_ok(mrc_pulse_set(p, t, a, n, 20.0));
+  assert_ok(mrc_pulse_hic(p, 0.036, &v, NULL, NULL));
+  assert_close(v, best, 1e-9, 0.0);
+  assert_gt(v, 200.0); /* the long bump's, not the spike's (about 40) */
+  mrc_pulse_free(p);
+  free(t);
+  free(a);
+  free(I);
+}
+
 /* ---- the half-sine, against its closed-form integrals -------------------------------------- */
 
 /* a = -A sin(pi t/D) on [0, D]: W(t) = -(A D/pi)(1 - cos(pi t/D)),
@@ -555,6 +602,7 @@ int main(void) {
       cmocka_unit_test(test_constant_deceleration_moving),
       cmocka_unit_test(test_constant_deceleration_stopped),
       cmocka_unit_test(test_hic_square),
+      cmocka_unit_test(test_hic_pruning_exact),
       cmocka_unit_test(test_half_sine),
       cmocka_unit_test(test_rebound_and_crush),
       cmocka_unit_test(test_asi_axes),
