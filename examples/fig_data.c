@@ -2,11 +2,14 @@
  * into a folder (which must exist): the MRA characterisation under a 1.5 cm, 2.5 Hz sinusoidal
  * stroke (Fig 4), the 1-DoF and 2-DoF crash kinematics (Figs 7, 11), the MRA force, stroke and
  * stroke rate of the integrated models per voltage and per speed (Figs 8, 9, 13) and the 2-DoF
- * peaks against the impact speed (Fig 12). Crash runs use the consistent setting (common/paper.h)
+ * peaks against the impact speed (Fig 12). Crash runs use the consistent setting (common/settings.h)
  * over 1 s, sampled every 0.5 ms; peaks are the library's exact extrema. */
-#include "paper.h"
+#include "cli.h"
+#include "runs.h"
+#include "settings.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 

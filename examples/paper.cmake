@@ -1,6 +1,16 @@
 # The programs that reproduce the paper's tables and figure data share one static helper library
-# (common/paper.c: settings, runs and their peaks, notes, printing, CSV).
-add_library(mrc_paper STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/paper.c)
+# (common/: settings, command line, runs and their peaks, tables, the rules about published values,
+# printing, the list of deviations, weighted product tables, and a table program's frame).
+add_library(mrc_paper STATIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/settings.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/cli.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/runs.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/table.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/published.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/print.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/deviations.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/wpm_tables.c
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/paper.c)
 target_include_directories(mrc_paper PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(mrc_paper PUBLIC mrcrash)
 if(MRC_LIBM)

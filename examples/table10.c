@@ -14,15 +14,7 @@ static const double paper_w[5][8] = {{0.9818, 0.9821, 0.9824, 0.9826, 0.9027, 0.
 static const double paper_score[5] = {0.6153, 0.6267, 0.5534, 0.6259, 0.4265};
 
 int main(int argc, char **argv) {
-  static const double volts[1] = {2.25};
-  paper_args a;
-  paper_ctx *ctx;
-  int rc = paper_start(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.", volts, 1, &a, &ctx);
-  if (rc >= 0)
-    return rc;
-  rc = 0;
-  rc = paper_wpm_table(ctx, 10, 9, "weighted product method over the 2-DoF models (Table 9)", models, 5,
-                       paper_w, paper_score, &a);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return paper_wpm_main(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.", 10, 9,
+                        "weighted product method over the 2-DoF models (Table 9)", models, 5, paper_w,
+                        paper_score);
 }

@@ -6,7 +6,7 @@
 #include "paper.h"
 
 #include <math.h>
-#include <string.h>
+#include <stdio.h>
 
 static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1,
                               MRC_MODEL_2DOF_INTEGRATED_M2};
@@ -26,9 +26,7 @@ int main(int argc, char **argv) {
   if (rc >= 0)
     return rc;
   rc = 0;
-  memset(&t, 0, sizeof t);
-  t.number = 11;
-  t.title = "maximum energy absorbed by one MRA (kJ)";
+  paper_table_init(&t, 11, "maximum energy absorbed by one MRA (kJ)");
   for (iv = 0; iv < a.n_volts && rc == 0; iv++) {
     char title[96];
     paper_block *b;
@@ -38,25 +36,16 @@ int main(int argc, char **argv) {
       rc = 1;
       break;
     }
-    snprintf(b->row_head, sizeof b->row_head, "speed");
-    b->nrows = a.n_speeds;
+    paper_speed_rows(b, &a);
     b->ncols = 3;
     snprintf(b->col[0], sizeof b->col[0], "1-DoF integrated");
     snprintf(b->col[1], sizeof b->col[1], "2-DoF integrated M1");
     snprintf(b->col[2], sizeof b->col[2], "2-DoF integrated M2");
     for (i = 0; i < a.n_speeds; i++) {
       const int k = a.volts[iv] == 2.25 ? paper_find(paper_kmh, 4, a.speeds[i]) : -1;
-      paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
-      for (j = 0; j < 3; j++) {
-        paper_cell *c = &b->cell[i][j];
-        c->used = 1;
-        c->table = 11;
-        c->model = models[j];
-        c->kmh = a.speeds[i];
-        c->volts = a.volts[iv];
-        c->quantity = PQ_MRA_ENERGY;
-        c->paper = k < 0 ? NAN : paper_e[k][j];
-      }
+      for (j = 0; j < 3; j++)
+        paper_cell_init(&b->cell[i][j], 11, models[j], a.speeds[i], a.volts[iv], PQ_MRA_ENERGY,
+                        k < 0 ? NAN : paper_e[k][j]);
     }
   }
   return paper_finish(ctx, &t, &a, rc, NULL);

@@ -5,7 +5,7 @@
 #include "paper.h"
 
 #include <math.h>
-#include <string.h>
+#include <stdio.h>
 
 static const int models[3] = {MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_2DOF_INTEGRATED_M1,
                               MRC_MODEL_2DOF_INTEGRATED_M2};
@@ -36,9 +36,7 @@ int main(int argc, char **argv) {
   if (rc >= 0)
     return rc;
   rc = 0;
-  memset(&t, 0, sizeof t);
-  t.number = 12;
-  t.title = "maximum displacement (stroke) of one MRA during the crash (m)";
+  paper_table_init(&t, 12, "maximum displacement (stroke) of one MRA during the crash (m)");
   for (m = 0; m < 3 && rc == 0; m++) {
     char title[96];
     paper_block *b;
@@ -48,24 +46,16 @@ int main(int argc, char **argv) {
       rc = 1;
       break;
     }
-    snprintf(b->row_head, sizeof b->row_head, "speed");
-    b->nrows = a.n_speeds;
+    paper_speed_rows(b, &a);
     b->ncols = a.n_volts;
     for (j = 0; j < a.n_volts; j++)
       paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);
     for (i = 0; i < a.n_speeds; i++) {
       const int ks = paper_find(paper_kmh, 4, a.speeds[i]);
-      paper_speed_label(b->row[i], sizeof b->row[i], a.speeds[i]);
       for (j = 0; j < a.n_volts; j++) {
         const int kv = paper_find(volts, 4, a.volts[j]);
-        paper_cell *c = &b->cell[i][j];
-        c->used = 1;
-        c->table = 12;
-        c->model = models[m];
-        c->kmh = a.speeds[i];
-        c->volts = a.volts[j];
-        c->quantity = PQ_MRA_STROKE;
-        c->paper = (ks < 0 || kv < 0) ? NAN : paper_s[m][ks][kv];
+        paper_cell_init(&b->cell[i][j], 12, models[m], a.speeds[i], a.volts[j], PQ_MRA_STROKE,
+                        (ks < 0 || kv < 0) ? NAN : paper_s[m][ks][kv]);
       }
     }
   }

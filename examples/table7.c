@@ -5,8 +5,6 @@
 #include "paper.h"
 
 #include <math.h>
-#include <stdlib.h>
-#include <string.h>
 
 static const int models[3] = {MRC_MODEL_1DOF_BASE, MRC_MODEL_1DOF_INTEGRATED, MRC_MODEL_1DOF_EXTENDED};
 static const double paper_x[3][4] = {
@@ -27,14 +25,7 @@ static const paper_note note_59kN = {
          "t = 0, x = 0"};
 
 static void text_cell(paper_cell *c, int model, double kmh, int quantity, double paper, int sig) {
-  memset(c, 0, sizeof *c);
-  c->used = 1;
-  c->table = 7;
-  c->model = model;
-  c->kmh = kmh;
-  c->volts = 2.25;
-  c->quantity = quantity;
-  c->paper = paper;
+  paper_cell_init(c, 7, model, kmh, 2.25, quantity, paper);
   c->sig = sig;
 }
 
@@ -139,10 +130,7 @@ int main(int argc, char **argv) {
   int rc = paper_start(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.", volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
-  rc = 0;
-  memset(&t, 0, sizeof t);
-  t.number = 7;
-  t.title = "1-DoF models: maximum displacement and maximum deceleration of the vehicle";
+  paper_table_init(&t, 7, "1-DoF models: maximum displacement and maximum deceleration of the vehicle");
   rc = paper_crash_blocks(&t, models, 3, paper_x, paper_g, &a);
   return paper_finish(ctx, &t, &a, rc, text_values);
 }

@@ -11,15 +11,7 @@ static const double paper_w[3][8] = {{0.9716, 0.9713, 0.9709, 0.9707, 0.8751, 0.
 static const double paper_score[3] = {0.5241, 0.6116, 0.4775};
 
 int main(int argc, char **argv) {
-  static const double volts[1] = {2.25};
-  paper_args a;
-  paper_ctx *ctx;
-  int rc = paper_start(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.", volts, 1, &a, &ctx);
-  if (rc >= 0)
-    return rc;
-  rc = 0;
-  rc = paper_wpm_table(ctx, 8, 7, "weighted product method over the 1-DoF models (Table 7)", models, 3,
-                       paper_w, paper_score, &a);
-  paper_ctx_free(ctx);
-  return rc == 0 ? 0 : 1;
+  return paper_wpm_main(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.", 8, 7,
+                        "weighted product method over the 1-DoF models (Table 7)", models, 3, paper_w,
+                        paper_score);
 }

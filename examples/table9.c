@@ -5,7 +5,6 @@
 #include "paper.h"
 
 #include <math.h>
-#include <string.h>
 
 static const int models[5] = {MRC_MODEL_2DOF_BASE, MRC_MODEL_2DOF_INTEGRATED_M1, MRC_MODEL_2DOF_EXTENDED_M1,
                               MRC_MODEL_2DOF_INTEGRATED_M2, MRC_MODEL_2DOF_EXTENDED_M2};
@@ -23,14 +22,7 @@ static const double paper_g[5][4] = {{11.8476, 15.2326, 22.0026, 28.7727},
 static int text_row(paper_ctx *ctx, paper_table *t, const char *label, int model, int quantity, double paper,
                     int sig, double scale, int decimals) {
   paper_cell c;
-  memset(&c, 0, sizeof c);
-  c.used = 1;
-  c.table = 9;
-  c.model = model;
-  c.kmh = 35.0;
-  c.volts = 2.25;
-  c.quantity = quantity;
-  c.paper = paper;
+  paper_cell_init(&c, 9, model, 35.0, 2.25, quantity, paper);
   c.sig = sig;
   if (paper_compute(ctx, &c) != 0)
     return 1;
@@ -59,14 +51,7 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
     mrc_model_options o;
     double c0a = 0.0;
     int s;
-    memset(&c, 0, sizeof c);
-    c.used = 1;
-    c.table = 9;
-    c.model = MRC_MODEL_2DOF_EXTENDED_M2;
-    c.kmh = 35.0;
-    c.volts = 2.25;
-    c.quantity = PQ_MAX_DECELERATION;
-    c.paper = 14.3038;
+    paper_cell_init(&c, 9, MRC_MODEL_2DOF_EXTENDED_M2, 35.0, 2.25, PQ_MAX_DECELERATION, 14.3038);
     (void)mrc_model_options_init(&o, sizeof o);
     (void)mrc_mra_param_default(MRC_MRA_C0A, &c0a);
     for (s = 0; s < PAPER_SETTINGS; s++) {
@@ -86,10 +71,7 @@ int main(int argc, char **argv) {
   int rc = paper_start(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.", volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
-  rc = 0;
-  memset(&t, 0, sizeof t);
-  t.number = 9;
-  t.title = "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2";
+  paper_table_init(&t, 9, "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2");
   rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
   return paper_finish(ctx, &t, &a, rc, text_values);
 }
