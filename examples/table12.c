@@ -26,38 +26,43 @@ static const double paper_s[3][4][4] = {{{0.4407, 0.4407, 0.4407, 0.4407},
                                          {0.2735, 0.2641, 0.2553, 0.2469},
                                          {0.3580, 0.3468, 0.3362, 0.3263}}};
 
+static const double paper_volts[4] = {0.0, 0.75, 1.5, 2.25};
+
+/* The block of model m: rows = speeds, columns = voltages. 0 on success. */
+static int stroke_block(paper_table *t, const paper_args *a, size_t m) {
+  char title[96];
+  paper_block *b;
+  size_t i, j;
+  snprintf(title, sizeof title, "Maximum stroke (m), %s", titles[m]);
+  b = paper_block_new(t, title, tags[m], 1.0, 4);
+  if (b == NULL)
+    return 1;
+  paper_speed_rows(b, a);
+  b->ncols = a->n_volts;
+  for (j = 0; j < a->n_volts; j++)
+    paper_volt_label(b->col[j], sizeof b->col[j], a->volts[j]);
+  for (i = 0; i < a->n_speeds; i++) {
+    const int ks = paper_find(paper_kmh, 4, a->speeds[i]);
+    for (j = 0; j < a->n_volts; j++) {
+      const int kv = paper_find(paper_volts, 4, a->volts[j]);
+      paper_cell_init(&b->cell[i][j], 12, models[m], a->speeds[i], a->volts[j], PQ_MRA_STROKE,
+                      (ks < 0 || kv < 0) ? NAN : paper_s[m][ks][kv]);
+    }
+  }
+  return 0;
+}
+
 int main(int argc, char **argv) {
-  static const double volts[4] = {0.0, 0.75, 1.5, 2.25};
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
-  size_t m, i, j;
-  int rc = paper_start(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", volts, 4, &a, &ctx);
+  size_t m;
+  int rc = paper_start(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", paper_volts, 4, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;
   paper_table_init(&t, 12, "maximum displacement (stroke) of one MRA during the crash (m)");
-  for (m = 0; m < 3 && rc == 0; m++) {
-    char title[96];
-    paper_block *b;
-    snprintf(title, sizeof title, "Maximum stroke (m), %s", titles[m]);
-    b = paper_block_new(&t, title, tags[m], 1.0, 4);
-    if (b == NULL) {
-      rc = 1;
-      break;
-    }
-    paper_speed_rows(b, &a);
-    b->ncols = a.n_volts;
-    for (j = 0; j < a.n_volts; j++)
-      paper_volt_label(b->col[j], sizeof b->col[j], a.volts[j]);
-    for (i = 0; i < a.n_speeds; i++) {
-      const int ks = paper_find(paper_kmh, 4, a.speeds[i]);
-      for (j = 0; j < a.n_volts; j++) {
-        const int kv = paper_find(volts, 4, a.volts[j]);
-        paper_cell_init(&b->cell[i][j], 12, models[m], a.speeds[i], a.volts[j], PQ_MRA_STROKE,
-                        (ks < 0 || kv < 0) ? NAN : paper_s[m][ks][kv]);
-      }
-    }
-  }
+  for (m = 0; m < 3 && rc == 0; m++)
+    rc = stroke_block(&t, &a, m);
   return paper_finish(ctx, &t, &a, rc, NULL);
 }

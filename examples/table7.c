@@ -44,9 +44,95 @@ static paper_cell time_of(const paper_cell *c, double paper, int sig, const pape
   return t;
 }
 
+/* A cell holding the crush of c's model at time[s] of the run of setting from[s], instead of a peak. */
+static int position_cell(const paper_cell *c, double paper, int sig, const double time[PAPER_SETTINGS],
+                         const int from[PAPER_SETTINGS], int node, paper_cell *pos) {
+  int s;
+  *pos = *c;
+  pos->quantity = PQ_MAX_DISPLACEMENT;
+  pos->paper = paper;
+  pos->sig = sig;
+  for (s = 0; s < PAPER_SETTINGS; s++) {
+    if (paper_position_at(c->model, c->kmh, c->volts, from[s], time[s], node, &pos->value[s]) != 0)
+      return 1;
+    pos->time[s] = NAN;
+  }
+  return 0;
+}
+
+/* The crush and its time for the base and integrated models at 35 km/h, and how flat the base
+ * model's peak is at the printed time. */
+static int crush_rows(paper_table *t, const paper_cell *base, paper_cell *integ, int node) {
+  static const double printed_time[PAPER_SETTINGS] = {0.075, 0.075};
+  static const int own_run[PAPER_SETTINGS] = {PAPER_CONSISTENT, PAPER_AS_PUBLISHED};
+  paper_cell at;
+  paper_text_row(t, "Base: max crush at 35 km/h (m)", base, 1.0, 3, PAPER_TEXT_QUOTED);
+  at = time_of(base, 0.075, 2, &note_peak_time);
+  paper_text_row(t, "Base: time of the max crush (s)", &at, 1.0, 3, PAPER_TEXT_QUOTED);
+  if (position_cell(base, 0.441, 3, printed_time, own_run, node, &at) != 0)
+    return 1;
+  paper_text_row(t, "Base: crush at t = 0.075 s (m)", &at, 1.0, 3, PAPER_TEXT_CHECK);
+  integ->note[PAPER_AS_PUBLISHED] = &note_0411;
+  paper_text_row(t, "Integrated: max crush (m)", integ, 1.0, 3, PAPER_TEXT_QUOTED);
+  at = time_of(integ, 0.073, 2, NULL);
+  paper_text_row(t, "Integrated: time of the max crush (s)", &at, 1.0, 3, PAPER_TEXT_QUOTED);
+  return 0;
+}
+
+/* A text row of the reduction (%) from from[s] to to[s] in each setting, shaped like the
+ * integrated model's cell; marked D in a setting where `marked` (if given) has a note. */
+static void reduction_row(paper_table *t, const char *label, const paper_cell *integ, double paper, int sig,
+                          const double from[PAPER_SETTINGS], const double to[PAPER_SETTINGS],
+                          const paper_cell *marked, int kind) {
+  paper_cell red = *integ;
+  int s;
+  red.quantity = PQ_MAX_DISPLACEMENT;
+  red.paper = paper;
+  red.sig = sig;
+  for (s = 0; s < PAPER_SETTINGS; s++) {
+    red.value[s] = 100.0 * (from[s] - to[s]) / from[s];
+    red.time[s] = NAN;
+    red.note[s] = marked != NULL && marked->note[s] != NULL ? &paper_note_derived : NULL;
+  }
+  paper_text_row(t, label, &red, 1.0, 2, kind);
+}
+
+/* The reductions of the integrated model against the base model at 35 km/h, computed and from the
+ * paper's own Table 7 (the conclusion prints 9.04 %). */
+static void reduction_rows(paper_table *t, const paper_cell *base, const paper_cell *integ,
+                           const paper_cell *base_g, const paper_cell *integ_g) {
+  const double x_base[PAPER_SETTINGS] = {paper_x[0][0], paper_x[0][0]};
+  const double x_integ[PAPER_SETTINGS] = {paper_x[1][0], paper_x[1][0]};
+  const double g_base[PAPER_SETTINGS] = {paper_g[0][0], paper_g[0][0]};
+  const double g_integ[PAPER_SETTINGS] = {paper_g[1][0], paper_g[1][0]};
+  reduction_row(t, "Crush reduction at 35 km/h (%)", integ, 17.47, 4, base->value, integ->value, integ,
+                PAPER_TEXT_QUOTED);
+  reduction_row(t, "Deceleration reduction (%)", integ, 9.03, 3, base_g->value, integ_g->value, integ_g,
+                PAPER_TEXT_QUOTED);
+  reduction_row(t, "Crush reduction, from Table 7 (%)", integ, 17.47, 4, x_base, x_integ, NULL,
+                PAPER_TEXT_CHECK);
+  reduction_row(t, "Decel. reduction, from Table 7 (%)", integ, 9.03, 3, g_base, g_integ, NULL,
+                PAPER_TEXT_CHECK);
+}
+
+/* The integrated model's MRA force peak at 85 km/h and where it happens: the crush at the time of
+ * the peak, in the run it came from. */
+static int force_rows(paper_table *t, paper_cell *force, int node) {
+  paper_cell pos;
+  int from[PAPER_SETTINGS], s;
+  for (s = 0; s < PAPER_SETTINGS; s++)
+    from[s] = force->note[s] != NULL && force->note[s]->kind == 'E' ? PAPER_CONSISTENT : s;
+  if (position_cell(force, 0.2, 1, force->time, from, node, &pos) != 0)
+    return 1;
+  force->note[PAPER_AS_PUBLISHED] = &note_59kN;
+  paper_text_row(t, "Integrated: MRA force peak at 85 km/h (kN)", force, 1e-3, 1, PAPER_TEXT_QUOTED_CSV);
+  paper_text_row(t, "Integrated: crush at that force peak (m)", &pos, 1.0, 1, PAPER_TEXT_QUOTED);
+  return 0;
+}
+
 static int text_values(paper_ctx *ctx, paper_table *t) {
-  paper_cell base, integ, base_g, integ_g, red, force, pos, at;
-  int s, node = 0;
+  paper_cell base, integ, base_g, integ_g, force;
+  int node = 0;
   text_cell(&base, MRC_MODEL_1DOF_BASE, 35.0, PQ_MAX_DISPLACEMENT, 0.441, 3);
   text_cell(&integ, MRC_MODEL_1DOF_INTEGRATED, 35.0, PQ_MAX_DISPLACEMENT, 0.411, 3);
   text_cell(&base_g, MRC_MODEL_1DOF_BASE, 35.0, PQ_MAX_DECELERATION, NAN, 0);
@@ -55,71 +141,11 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
   if (paper_compute(ctx, &base) || paper_compute(ctx, &integ) || paper_compute(ctx, &base_g) ||
       paper_compute(ctx, &integ_g) || paper_compute(ctx, &force))
     return 1;
-  paper_text_row(t, "Base: max crush at 35 km/h (m)", &base, 1.0, 3, PAPER_TEXT_QUOTED);
-  paper_text_row(t, "Base: time of the max crush (s)", (at = time_of(&base, 0.075, 2, &note_peak_time), &at),
-                 1.0, 3, PAPER_TEXT_QUOTED);
-  /* Position of the base model at the printed time: how flat the peak is. */
-  pos = base;
-  pos.paper = 0.441;
-  pos.sig = 3;
   (void)mrc_model_role_id(MRC_MODEL_1DOF_BASE, MRC_ROLE_OCCUPANT, &node);
-  for (s = 0; s < PAPER_SETTINGS; s++) {
-    if (paper_position_at(MRC_MODEL_1DOF_BASE, 35.0, 2.25, s, 0.075, node, &pos.value[s]) != 0)
-      return 1;
-    pos.time[s] = NAN;
-  }
-  paper_text_row(t, "Base: crush at t = 0.075 s (m)", &pos, 1.0, 3, PAPER_TEXT_CHECK);
-  integ.note[PAPER_AS_PUBLISHED] = &note_0411;
-  paper_text_row(t, "Integrated: max crush (m)", &integ, 1.0, 3, PAPER_TEXT_QUOTED);
-  paper_text_row(t, "Integrated: time of the max crush (s)", (at = time_of(&integ, 0.073, 2, NULL), &at), 1.0,
-                 3, PAPER_TEXT_QUOTED);
-  t->text[t->ntext - 1].note[PAPER_AS_PUBLISHED] = &note_0411;
-  /* Reductions of the integrated model against the base model at 35 km/h, in %. */
-  red = integ;
-  red.quantity = PQ_MAX_DISPLACEMENT;
-  red.paper = 17.47;
-  red.sig = 4;
-  for (s = 0; s < PAPER_SETTINGS; s++) {
-    red.value[s] = 100.0 * (base.value[s] - integ.value[s]) / base.value[s];
-    red.time[s] = NAN;
-    red.note[s] = integ.note[s] != NULL && s == PAPER_AS_PUBLISHED ? &paper_note_derived : NULL;
-  }
-  paper_text_row(t, "Crush reduction at 35 km/h (%)", &red, 1.0, 2, PAPER_TEXT_QUOTED);
-  red.paper = 9.03;
-  red.sig = 3;
-  for (s = 0; s < PAPER_SETTINGS; s++) {
-    red.value[s] = 100.0 * (base_g.value[s] - integ_g.value[s]) / base_g.value[s];
-    red.note[s] = integ_g.note[s] != NULL ? &paper_note_derived : NULL;
-  }
-  paper_text_row(t, "Deceleration reduction (%)", &red, 1.0, 2, PAPER_TEXT_QUOTED);
-  /* The same reductions from the paper's own Table 7 (the conclusion prints 9.04 %). */
-  red.paper = 17.47;
-  red.sig = 4;
-  for (s = 0; s < PAPER_SETTINGS; s++) {
-    red.value[s] = 100.0 * (paper_x[0][0] - paper_x[1][0]) / paper_x[0][0];
-    red.note[s] = NULL;
-  }
-  paper_text_row(t, "Crush reduction, from Table 7 (%)", &red, 1.0, 2, PAPER_TEXT_CHECK);
-  red.paper = 9.03;
-  red.sig = 3;
-  for (s = 0; s < PAPER_SETTINGS; s++)
-    red.value[s] = 100.0 * (paper_g[0][0] - paper_g[1][0]) / paper_g[0][0];
-  paper_text_row(t, "Decel. reduction, from Table 7 (%)", &red, 1.0, 2, PAPER_TEXT_CHECK);
-  /* Where the peak happens: the crush at the time of the force peak, in the run it came from. */
-  pos = force;
-  pos.quantity = PQ_MAX_DISPLACEMENT;
-  pos.paper = 0.2;
-  pos.sig = 1;
-  for (s = 0; s < PAPER_SETTINGS; s++) {
-    const int from = force.note[s] != NULL && force.note[s]->kind == 'E' ? PAPER_CONSISTENT : s;
-    if (paper_position_at(force.model, 85.0, 2.25, from, force.time[s], node, &pos.value[s]) != 0)
-      return 1;
-    pos.time[s] = NAN;
-  }
-  force.note[PAPER_AS_PUBLISHED] = &note_59kN;
-  paper_text_row(t, "Integrated: MRA force peak at 85 km/h (kN)", &force, 1e-3, 1, PAPER_TEXT_QUOTED_CSV);
-  paper_text_row(t, "Integrated: crush at that force peak (m)", &pos, 1.0, 1, PAPER_TEXT_QUOTED);
-  return 0;
+  if (crush_rows(t, &base, &integ, node) != 0)
+    return 1;
+  reduction_rows(t, &base, &integ, &base_g, &integ_g);
+  return force_rows(t, &force, node);
 }
 
 int main(int argc, char **argv) {
