@@ -85,7 +85,9 @@ int paper_position_at(int model, double kmh, double volts, int setting, double t
  * tolerances and locates the maximum on the continuous extension: each accepted step whose values
  * at its ends and middle beat the best so far is searched by Brent's method (mrc_maximize). Steps
  * are microseconds long against the milliseconds over which the product varies, so the product is
- * unimodal on a step. The rest of the file reaches this section only through mra_fx_of. */
+ * unimodal on a step. The rest of the file reaches this section only through mra_fx_of (the
+ * maximum per device and its time), so that locating the product another way, such as by a
+ * monitor of the crash run itself, changes this section alone. */
 typedef struct product_probe {
   mrc_net *net;
   int elem, node;

@@ -102,6 +102,20 @@ void paper_speed_rows(paper_block *b, const paper_args *a) {
     paper_speed_label(b->row[i], sizeof b->row[i], a->speeds[i]);
 }
 
+void paper_speed_cols(paper_block *b, const paper_args *a) {
+  size_t j;
+  b->ncols = a->n_speeds;
+  for (j = 0; j < a->n_speeds; j++)
+    paper_speed_label(b->col[j], sizeof b->col[j], a->speeds[j]);
+}
+
+void paper_model_rows(paper_block *b, const int *models, size_t nmodels) {
+  size_t i;
+  b->nrows = nmodels;
+  for (i = 0; i < nmodels; i++)
+    snprintf(b->row[i], sizeof b->row[i], "%s", paper_model_label(models[i]));
+}
+
 int paper_find(const double *list, size_t n, double x) {
   size_t i;
   for (i = 0; i < n; i++)
@@ -125,18 +139,14 @@ static int crash_block(paper_table *t, int q, double volts, const int *models, s
   b = paper_block_new(t, title, tag, 1.0, 4);
   if (b == NULL)
     return 1;
-  b->nrows = nmodels;
-  b->ncols = a->n_speeds;
-  for (j = 0; j < a->n_speeds; j++)
-    paper_speed_label(b->col[j], sizeof b->col[j], a->speeds[j]);
-  for (i = 0; i < nmodels; i++) {
-    snprintf(b->row[i], sizeof b->row[i], "%s", paper_model_label(models[i]));
+  paper_model_rows(b, models, nmodels);
+  paper_speed_cols(b, a);
+  for (i = 0; i < nmodels; i++)
     for (j = 0; j < a->n_speeds; j++) {
       const int k = volts == 2.25 ? paper_find(paper_kmh, 4, a->speeds[j]) : -1;
       paper_cell_init(&b->cell[i][j], t->number, models[i], a->speeds[j], volts,
                       q == 0 ? PQ_MAX_DISPLACEMENT : PQ_MAX_DECELERATION, k < 0 ? NAN : published[i][k]);
     }
-  }
   return 0;
 }
 

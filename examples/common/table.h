@@ -96,6 +96,10 @@ int paper_find(const double *list, size_t n, double x);
 
 /* Rows of a block = the speeds of the arguments, labelled "N km/h" under the heading "speed". */
 void paper_speed_rows(paper_block *b, const paper_args *a);
+/* Columns of a block = the speeds of the arguments, labelled "N km/h". */
+void paper_speed_cols(paper_block *b, const paper_args *a);
+/* Rows of a block = the models (at most PAPER_MAX_ROWS), labelled by paper_model_label. */
+void paper_model_rows(paper_block *b, const int *models, size_t nmodels);
 
 /* The paper's four speeds, km/h. */
 extern const double paper_kmh[4];

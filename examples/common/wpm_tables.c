@@ -36,16 +36,19 @@ static int published_conditions(const wpm_spec *w, double volts) {
          paper_find(paper_kmh, 4, a->speeds[3]) == 3;
 }
 
+/* A block with a row per model and a column per speed (or the one column "score"). */
 static paper_block *new_block(paper_table *t, const char *head, const char *tag, const wpm_spec *w,
-                              size_t ncols) {
+                              int by_speed) {
   paper_block *b = paper_block_new(t, head, tag, 1.0, 4);
-  size_t i;
   if (b == NULL)
     return NULL;
-  b->nrows = w->nmodels;
-  b->ncols = ncols;
-  for (i = 0; i < w->nmodels; i++)
-    snprintf(b->row[i], sizeof b->row[i], "%s", paper_model_label(w->models[i]));
+  paper_model_rows(b, w->models, w->nmodels);
+  if (by_speed) {
+    paper_speed_cols(b, w->a);
+  } else {
+    b->ncols = 1;
+    snprintf(b->col[0], sizeof b->col[0], "score");
+  }
   return b;
 }
 
@@ -61,21 +64,16 @@ static int add_blocks(paper_table *t, const wpm_spec *w, double volts, wpm_block
   snprintf(head, sizeof head, "Weighted-normalized maximum displacement, w = %.4g%s", 0.6 / (double)w->ns,
            bl->vlabel);
   snprintf(tag, sizeof tag, "weighted displacement%s", bl->vlabel);
-  bl->disp = new_block(t, head, tag, w, w->ns);
+  bl->disp = new_block(t, head, tag, w, 1);
   snprintf(head, sizeof head, "Weighted-normalized maximum deceleration, w = %.4g%s", 0.4 / (double)w->ns,
            bl->vlabel);
   snprintf(tag, sizeof tag, "weighted deceleration%s", bl->vlabel);
-  bl->decel = new_block(t, head, tag, w, w->ns);
+  bl->decel = new_block(t, head, tag, w, 1);
   snprintf(head, sizeof head, "Weighted score%s", bl->vlabel);
   snprintf(tag, sizeof tag, "score%s", bl->vlabel);
-  bl->score = new_block(t, head, tag, w, 1);
+  bl->score = new_block(t, head, tag, w, 0);
   if (!bl->disp || !bl->decel || !bl->score)
     return 1;
-  snprintf(bl->score->col[0], sizeof bl->score->col[0], "score");
-  for (j = 0; j < w->ns; j++) {
-    paper_speed_label(bl->disp->col[j], sizeof bl->disp->col[j], w->a->speeds[j]);
-    paper_speed_label(bl->decel->col[j], sizeof bl->decel->col[j], w->a->speeds[j]);
-  }
   for (i = 0; i < w->nmodels; i++) {
     for (j = 0; j < 2 * w->ns; j++)
       paper_cell_init(j < w->ns ? &bl->disp->cell[i][j] : &bl->decel->cell[i][j - w->ns], w->number,
