@@ -14,7 +14,7 @@ static const double paper_w[5][8] = {{0.9818, 0.9821, 0.9824, 0.9826, 0.9027, 0.
 static const double paper_score[5] = {0.6153, 0.6267, 0.5534, 0.6259, 0.4265};
 
 int main(int argc, char **argv) {
-  return paper_wpm_main(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.", 10, 9,
-                        "weighted product method over the 2-DoF models (Table 9)", models, 5, paper_w,
+  return paper_wpm_main(argc, argv, "Table 10: weighted product method over the 2-DoF models of Table 9.",
+                        10, 9, "weighted product method over the 2-DoF models (Table 9)", models, 5, paper_w,
                         paper_score);
 }

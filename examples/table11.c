@@ -45,7 +45,8 @@ int main(int argc, char **argv) {
   paper_table t;
   paper_ctx *ctx;
   size_t iv;
-  int rc = paper_start(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.", volts, 1, &a, &ctx);
+  int rc = paper_start(argc, argv, "Table 11: maximum energy absorbed by one MRA in the integrated models.",
+                       volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;

@@ -57,7 +57,8 @@ int main(int argc, char **argv) {
   paper_table t;
   paper_ctx *ctx;
   size_t m;
-  int rc = paper_start(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.", paper_volts, 4, &a, &ctx);
+  int rc = paper_start(argc, argv, "Table 12: maximum stroke of one MRA in the integrated models.",
+                       paper_volts, 4, &a, &ctx);
   if (rc >= 0)
     return rc;
   rc = 0;

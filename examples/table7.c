@@ -153,7 +153,8 @@ int main(int argc, char **argv) {
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
-  int rc = paper_start(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.", volts, 1, &a, &ctx);
+  int rc = paper_start(argc, argv, "Table 7: 1-DoF models, maximum displacement and deceleration.",
+                       volts, 1, &a, &ctx);
   if (rc >= 0)
     return rc;
   paper_table_init(&t, 7, "1-DoF models: maximum displacement and maximum deceleration of the vehicle");

@@ -11,7 +11,7 @@ static const double paper_w[3][8] = {{0.9716, 0.9713, 0.9709, 0.9707, 0.8751, 0.
 static const double paper_score[3] = {0.5241, 0.6116, 0.4775};
 
 int main(int argc, char **argv) {
-  return paper_wpm_main(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.", 8, 7,
-                        "weighted product method over the 1-DoF models (Table 7)", models, 3, paper_w,
+  return paper_wpm_main(argc, argv, "Table 8: weighted product method over the 1-DoF models of Table 7.",
+                        8, 7, "weighted product method over the 1-DoF models (Table 7)", models, 3, paper_w,
                         paper_score);
 }

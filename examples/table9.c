@@ -30,6 +30,24 @@ static int text_row(paper_ctx *ctx, paper_table *t, const char *label, int model
   return 0;
 }
 
+/* The published deceleration of the extended M2 model is the closed-form t = 0 spike 2*c0a*v0/M2
+ * of an algebraic loop started with ydot = 0: the force of two MRAs' dashpots c0 against the full
+ * impact speed. Evaluated here from the model's parameters, as a check row. */
+static void spike_check(paper_table *t) {
+  paper_cell c;
+  mrc_model_options o;
+  double c0a = 0.0;
+  int s;
+  paper_cell_init(&c, 9, MRC_MODEL_2DOF_EXTENDED_M2, 35.0, 2.25, PQ_MAX_DECELERATION, 14.3038);
+  (void)mrc_model_options_init(&o, sizeof o);
+  (void)mrc_mra_param_default(MRC_MRA_C0A, &c0a);
+  for (s = 0; s < PAPER_SETTINGS; s++) {
+    c.value[s] = o.mra_count * c0a * (35.0 / 3.6) / o.m2 / PAPER_G;
+    c.time[s] = NAN;
+  }
+  paper_text_row(t, "Extended M2: 2*c0a*v0/M2 at 35 km/h (g)", &c, 1.0, 4, PAPER_TEXT_CHECK);
+}
+
 /* The values the paper's 2-DoF section quotes in its text, and the closed form behind the
  * extended M2 deceleration, at the paper's own conditions. */
 static int text_values(paper_ctx *ctx, paper_table *t) {
@@ -43,23 +61,8 @@ static int text_values(paper_ctx *ctx, paper_table *t) {
                  PQ_MRA_FORCE_MAX, 20.14e3, 4, 1e-3, 2);
   rc |= text_row(ctx, t, "Integrated M2: MRA force peak (kN)", MRC_MODEL_2DOF_INTEGRATED_M2,
                  PQ_MRA_FORCE_MAX, 6.63e3, 3, 1e-3, 2);
-  if (rc == 0) {
-    /* The published deceleration of the extended M2 model is the closed-form t = 0 spike
-     * 2*c0a*v0/M2 of an algebraic loop started with ydot = 0: the force of two MRAs' dashpots c0
-     * against the full impact speed. Evaluated here from the model's parameters. */
-    paper_cell c;
-    mrc_model_options o;
-    double c0a = 0.0;
-    int s;
-    paper_cell_init(&c, 9, MRC_MODEL_2DOF_EXTENDED_M2, 35.0, 2.25, PQ_MAX_DECELERATION, 14.3038);
-    (void)mrc_model_options_init(&o, sizeof o);
-    (void)mrc_mra_param_default(MRC_MRA_C0A, &c0a);
-    for (s = 0; s < PAPER_SETTINGS; s++) {
-      c.value[s] = o.mra_count * c0a * (35.0 / 3.6) / o.m2 / PAPER_G;
-      c.time[s] = NAN;
-    }
-    paper_text_row(t, "Extended M2: 2*c0a*v0/M2 at 35 km/h (g)", &c, 1.0, 4, PAPER_TEXT_CHECK);
-  }
+  if (rc == 0)
+    spike_check(t);
   return rc;
 }
 
@@ -68,10 +71,13 @@ int main(int argc, char **argv) {
   paper_args a;
   paper_table t;
   paper_ctx *ctx;
-  int rc = paper_start(argc, argv, "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.", volts, 1, &a, &ctx);
+  int rc = paper_start(argc, argv,
+                       "Table 9: 2-DoF models, maximum displacement and deceleration of the cabin.", volts, 1,
+                       &a, &ctx);
   if (rc >= 0)
     return rc;
-  paper_table_init(&t, 9, "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2");
+  paper_table_init(&t, 9,
+                   "2-DoF models: maximum displacement and maximum deceleration of the occupant cabin M2");
   rc = paper_crash_blocks(&t, models, 5, paper_x, paper_g, &a);
   return paper_finish(ctx, &t, &a, rc, text_values);
 }

@@ -181,7 +181,8 @@ static void print_text_row(const paper_table *t, size_t i, note_list notes[PAPER
   const int dec = t->text_decimals[i];
   char label[96];
   int s;
-  snprintf(label, sizeof label, "%s%s", t->text_kind[i] == PAPER_TEXT_CHECK ? "check: " : "", t->text_label[i]);
+  snprintf(label, sizeof label, "%s%s", t->text_kind[i] == PAPER_TEXT_CHECK ? "check: " : "",
+           t->text_label[i]);
   printf("%-48s %9.*f ", label, dec, c->paper * sc);
   for (s = 0; s < PAPER_SETTINGS; s++) {
     char dev[24], flag[8], cellbuf[48];

@@ -1,6 +1,7 @@
 /* settings.c -- names and definitions of the two settings, the quantities and the models (see
- * settings.h). The as_published setting differs from the consistent one only in options of a run
- * (accumulator offset, horizon); the paper's other choices are applied per value by published.c. */
+ * settings.h). Here the as_published setting differs from the consistent one only in the options
+ * of a run (accumulator offset, horizon); its metric (runs.c: the MRA energy as F*x) and the
+ * values that rest on an error of the paper (published.c) are decided per value. */
 #include "settings.h"
 
 static const char *const quantity_names[PQ_COUNT] = {

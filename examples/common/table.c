@@ -133,8 +133,8 @@ static int crash_block(paper_table *t, int q, double volts, const int *models, s
   size_t i, j;
   if (a->n_volts > 1)
     snprintf(vtag, sizeof vtag, " %g V", volts);
-  snprintf(title, sizeof title, "%s%s%.4g V", q == 0 ? "Maximum displacement (m)" : "Maximum deceleration (g)",
-           " at ", volts);
+  snprintf(title, sizeof title, "%s%s%.4g V",
+           q == 0 ? "Maximum displacement (m)" : "Maximum deceleration (g)", " at ", volts);
   snprintf(tag, sizeof tag, "%s%s", q == 0 ? "max displacement" : "max deceleration", vtag);
   b = paper_block_new(t, title, tag, 1.0, 4);
   if (b == NULL)
