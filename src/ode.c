@@ -1,15 +1,16 @@
-/* ode.c -- the integrator object behind mrc_ode and its explicit methods: options, lifetime, the
- * classical fourth-order Runge-Kutta at a fixed step, Dormand-Prince 5(4) with first-same-as-last
- * stages and Hairer's fourth-order continuous extension, and what every adaptive method shares
- * (the Rosenbrock method of rodas.c included): the step loop with its PI step-size controller,
- * Hairer's starting-step estimate, the landing on stop times, and the failure statuses and
- * messages. Every method runs over any right-hand side callback and keeps everything it needs in
- * work arrays sized at creation, so a step never allocates. Every step is computed into scratch
- * arrays and committed only when it is accepted: on any failure the time, the state and the dense
- * output of the last accepted step are untouched. Two sets of stage arrays alternate between steps
- * for that reason. Dense output is evaluated on demand from the stored stages (nothing extra is
- * computed per step), and the crash-run layer reaches it through the private functions of
- * ode_impl.h. The methods, their sources and their properties are described in docs/numerics.md. */
+/* ode.c -- the integrator object behind mrc_ode: options, lifetime, the step loop shared by every
+ * method, dense output and queries. The methods themselves are steppers behind the private method
+ * table of ode_core_impl.h (rk4.c, dopri5.c, rodas.c); the loop reads only the table: an attempt
+ * of the stepper, then acceptance, the PI step-size controller (methods with an error estimate) or
+ * the fixed grid (methods without one), Hairer's starting-step estimate, the landing on stop
+ * times, the step floor, the limits, the statistics and the failure statuses and messages. Every
+ * method runs over any right-hand side callback and keeps everything it needs in work arrays sized
+ * at creation, so a step never allocates. Every step is computed into scratch arrays and committed
+ * only when it is accepted: on any failure the time, the state and the dense output of the last
+ * accepted step are untouched. Two sets of stage arrays alternate between steps for that reason.
+ * Dense output is evaluated on demand from the stored stages (nothing extra is computed per step),
+ * and the crash-run layer reaches it through the private functions of ode_impl.h. The methods,
+ * their sources and their properties are described in docs/numerics.md. */
 #include "ode_impl.h"
 #include "ode_core_impl.h"
 
@@ -22,33 +23,14 @@
  * (or any later, longer layout) are accepted. */
 #define MRC__ODE_OPTIONS_V1_SIZE (offsetof(mrc_ode_options, max_steps) + sizeof(int64_t))
 
-/* ---- Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner, Solving
- * ODEs I, Table II.5.2). The nodes c6 = c7 = 1, so stages 6 and 7 are at the end of the step. ---- */
-static const double DP_C2 = 1.0 / 5.0, DP_C3 = 3.0 / 10.0, DP_C4 = 4.0 / 5.0, DP_C5 = 8.0 / 9.0;
-static const double DP_A21 = 1.0 / 5.0;
-static const double DP_A31 = 3.0 / 40.0, DP_A32 = 9.0 / 40.0;
-static const double DP_A41 = 44.0 / 45.0, DP_A42 = -56.0 / 15.0, DP_A43 = 32.0 / 9.0;
-static const double DP_A51 = 19372.0 / 6561.0, DP_A52 = -25360.0 / 2187.0, DP_A53 = 64448.0 / 6561.0,
-                    DP_A54 = -212.0 / 729.0;
-static const double DP_A61 = 9017.0 / 3168.0, DP_A62 = -355.0 / 33.0, DP_A63 = 46732.0 / 5247.0,
-                    DP_A64 = 49.0 / 176.0, DP_A65 = -5103.0 / 18656.0;
-/* Fifth-order weights (the propagated solution, local extrapolation); b2 = b7 = 0. */
-static const double DP_B1 = 35.0 / 384.0, DP_B3 = 500.0 / 1113.0, DP_B4 = 125.0 / 192.0,
-                    DP_B5 = -2187.0 / 6784.0, DP_B6 = 11.0 / 84.0;
-/* Error weights b - bhat against the embedded fourth-order solution; e2 = 0. */
-static const double DP_E1 = 71.0 / 57600.0, DP_E3 = -71.0 / 16695.0, DP_E4 = 71.0 / 1920.0,
-                    DP_E5 = -17253.0 / 339200.0, DP_E6 = 22.0 / 525.0, DP_E7 = -1.0 / 40.0;
-/* Hairer's continuous extension (the fifth coefficient vector of his dense output); d2 = 0. */
-static const double DP_D1 = -12715105075.0 / 11282082432.0, DP_D3 = 87487479700.0 / 32700410799.0,
-                    DP_D4 = -10690763975.0 / 1880347072.0, DP_D5 = 701980252875.0 / 199316789632.0,
-                    DP_D6 = -1453857185.0 / 822651844.0, DP_D7 = 69997945.0 / 29380423.0;
-
 /* ---- PI step-size control (Gustafsson; Hairer & Wanner's dopri5 constants) -------------------- */
 static const double CTRL_SAFETY = 0.9;
 static const double CTRL_FAC_MIN = 0.2;  /* a step shrinks at most 5x ... */
 static const double CTRL_FAC_MAX = 10.0; /* ... and grows at most 10x */
 static const double CTRL_BETA = 0.04;    /* weight of the previous error: damps step oscillations */
 static const double CTRL_ERR_FLOOR = 1e-4; /* remembered error never below this (no runaway growth) */
+
+static const mrc__ode_method *ode_method_of(int id);
 
 /* ---- options ------------------------------------------------------------------------------- */
 static void ode_defaults(mrc_ode_options *o) {
@@ -73,22 +55,26 @@ int mrc_ode_options_init(mrc_ode_options *o, size_t size) {
  * to err (may be NULL). */
 static int ode_options_read(const mrc_ode_options *opt, mrc_ode_options *dst, char *err) {
   mrc_ode_options o, d;
+  const mrc__ode_method *m;
   int rc;
   ode_defaults(&d);
   rc = mrc__options_read(&o, &d, sizeof o, MRC__ODE_OPTIONS_V1_SIZE, opt, "mrc_ode_options", err);
   if (rc != MRC_OK) return rc;
-  if (o.method != MRC_METHOD_RK4 && o.method != MRC_METHOD_RK45 && o.method != MRC_METHOD_RODAS)
-    return mrc__fail(err, MRC_ERR_METHOD, "method id %d is not an mrc_method", o.method);
+  if (o.method == MRC_METHOD_RK45_HYST)
+    return mrc__fail(err, MRC_ERR_METHOD, "method RK45_HYST (id %d) is a crash-run formulation (mrc_sim_run), not "
+                                          "an integration method", o.method);
+  m = ode_method_of(o.method);
+  if (m == NULL) return mrc__fail(err, MRC_ERR_METHOD, "method id %d is not an mrc_method", o.method);
   if (!mrc__finite(o.rtol) || o.rtol < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "rtol = %g must be finite and >= 0", o.rtol);
   if (!mrc__finite(o.atol) || o.atol < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "atol = %g must be finite and >= 0", o.atol);
-  if (o.method != MRC_METHOD_RK4 && o.rtol == 0.0 && o.atol == 0.0)
+  if (m->error_order > 0 && o.rtol == 0.0 && o.atol == 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "rtol and atol are both 0: no error test is possible");
   if (!mrc__finite(o.h) || o.h < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "h = %g must be finite and >= 0", o.h);
-  if (o.method == MRC_METHOD_RK4 && o.h == 0.0)
-    return mrc__fail(err, MRC_ERR_VALUE, "RK4 needs its fixed step: h must be > 0");
+  if (m->error_order == 0 && o.h == 0.0)
+    return mrc__fail(err, MRC_ERR_VALUE, "%s needs its fixed step: h must be > 0", m->name);
   if (!mrc__finite(o.hmin) || o.hmin < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "hmin = %g must be finite and >= 0", o.hmin);
   if (!mrc__finite(o.hmax) || o.hmax < 0.0)
@@ -109,54 +95,48 @@ int mrc__ode_check_options(const mrc_ode_options *opt, char *err) {
 }
 
 /* ---- lifetime ------------------------------------------------------------------------------ */
-/* Stage arrays per set of a method. */
-static size_t ode_stage_count(int method) {
-  switch (method) {
-  case MRC_METHOD_RK4: return MRC__RK4_STAGES;
-  case MRC_METHOD_RODAS: return MRC__RODAS_STAGES;
-  default: return MRC__DP_STAGES;
-  }
+/* The stepper of a method id; NULL for an id that is not an integration method. */
+static const mrc__ode_method *ode_method_of(int id) {
+  static const mrc__ode_method *const table[] = {&mrc__rk4_method, &mrc__dopri5_method, &mrc__rodas_method};
+  size_t i;
+  for (i = 0; i < sizeof table / sizeof table[0]; ++i)
+    if (table[i]->id == id) return table[i];
+  return NULL;
 }
 
-/* Bytes of the one block holding an integrator for n components with validated options o: the
- * struct, then y, y_prev, y_new, y_stage and two stage sets, then the Rosenbrock work arrays and
- * its pivots (size_t, last, so that every double array stays aligned). 0 if it would overflow. */
-static size_t ode_block_bytes(size_t n, const mrc_ode_options *o) {
-  const size_t arrays = 4 + 2 * ode_stage_count(o->method);
+/* Bytes of the one block holding an integrator for n components with method m: the struct, then
+ * y, y_prev, y_new, y_stage and two stage sets, then the method's work doubles and its indices
+ * (size_t, last, so that every double array stays aligned). 0 if it would overflow. */
+static size_t ode_block_bytes(size_t n, const mrc__ode_method *m) {
+  const size_t arrays = 4 + 2 * m->stages;
   const size_t cap = ((size_t)-1 - sizeof(mrc_ode)) / 2;
-  size_t doubles, extra_doubles = 0, pivots = 0;
+  size_t doubles, extra_doubles = 0, indices = 0;
   if (n > cap / sizeof(double) / arrays) return 0;
   doubles = arrays * n;
-  if (o->method == MRC_METHOD_RODAS) {
-    /* 2 n^2 + 2 n <= 4 n^2 doubles: guard that first, without forming n^2 */
-    if (n > cap / (4 * sizeof(double)) / n) return 0;
-    extra_doubles = mrc__rodas_work_doubles(n);
-    if (extra_doubles > cap / sizeof(double) - doubles) return 0;
-    pivots = n;
-  }
+  if (m->work_size != NULL && !m->work_size(n, &extra_doubles, &indices)) return 0;
+  if (extra_doubles > cap / sizeof(double) - doubles) return 0;
   doubles += extra_doubles;
-  if (pivots > (cap - doubles * sizeof(double)) / sizeof(size_t)) return 0;
-  return sizeof(mrc_ode) + doubles * sizeof(double) + pivots * sizeof(size_t);
+  if (indices > (cap - doubles * sizeof(double)) / sizeof(size_t)) return 0;
+  return sizeof(mrc_ode) + doubles * sizeof(double) + indices * sizeof(size_t);
 }
 
-/* Lays the integrator out in zeroed memory of ode_block_bytes(n, o) bytes. */
+/* Lays the integrator out in zeroed memory of ode_block_bytes(n, method) bytes. */
 static mrc_ode *ode_place(void *mem, size_t n, const mrc_ode_options *o, const mrc_allocator *a) {
   mrc_ode *ode = (mrc_ode *)mem;
-  const size_t stages = ode_stage_count(o->method);
-  size_t s, j;
+  const mrc__ode_method *m = ode_method_of(o->method);
+  size_t s, j, extra = 0, indices = 0;
   double *p;
   ode->alloc = *a;
   ode->n = n;
+  ode->method = m;
   ode->opt = *o;
   ode->hmax = o->hmax > 0.0 ? o->hmax : HUGE_VAL;
   ode->hmin = o->hmin;
-  ode->stages = (int)stages;
-  ode->kend = (int)stages - 1;
-  ode->adaptive = o->method != MRC_METHOD_RK4;
-  /* Order of the propagated solution and of the error estimate (q): Dormand-Prince 5 and 4,
-   * RODAS 4 and 3. The PI controller's exponent of the current error is 1/(q+1) - 0.75 beta. */
-  ode->order = o->method == MRC_METHOD_RODAS ? 4 : 5;
-  ode->ctrl_alpha = 1.0 / (double)ode->order - 0.75 * CTRL_BETA;
+  ode->kend = (int)m->stages - 1;
+  ode->adaptive = m->error_order > 0;
+  /* The PI controller's exponent of the current error is 1/(q+1) - 0.75 beta, q the order of the
+   * error estimate (Dormand-Prince 4, RODAS 3). */
+  ode->ctrl_alpha = ode->adaptive ? 1.0 / (double)(m->error_order + 1) - 0.75 * CTRL_BETA : 0.0;
   p = (double *)(void *)(ode + 1);
   ode->y = p;
   ode->y_prev = p + n;
@@ -164,15 +144,9 @@ static mrc_ode *ode_place(void *mem, size_t n, const mrc_ode_options *o, const m
   ode->y_stage = p + 3 * n;
   p += 4 * n;
   for (s = 0; s < 2; ++s)
-    for (j = 0; j < stages; ++j, p += n) ode->k[s][j] = p;
-  if (o->method == MRC_METHOD_RODAS) {
-    ode->jac_m = p;
-    ode->lu = p + n * n;
-    ode->dfdt = p + 2 * n * n;
-    ode->colscale = ode->dfdt + n;
-    p += mrc__rodas_work_doubles(n);
-    ode->piv = (size_t *)(void *)p;
-  }
+    for (j = 0; j < m->stages; ++j, p += n) ode->k[s][j] = p;
+  if (m->work_size != NULL) (void)m->work_size(n, &extra, &indices);
+  if (m->place != NULL) m->place(ode, p, (size_t *)(void *)(p + extra));
   return ode;
 }
 
@@ -191,7 +165,7 @@ int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mr
     rc = ode_options_read(opt, &o, NULL);
     if (rc != MRC_OK) return rc;
   }
-  bytes = ode_block_bytes(n, &o);
+  bytes = ode_block_bytes(n, ode_method_of(o.method));
   if (bytes == 0) return MRC_ERR_NOMEM;
   mrc__allocator_init(&a, alloc);
   /* One block: the struct's size is a multiple of its alignment, which covers double's. */
@@ -208,7 +182,7 @@ int mrc__ode_footprint(size_t n, const mrc_ode_options *opt, size_t *bytes, char
   if (n == 0) return mrc__fail(err, MRC_ERR_ARG, "an integrator needs n >= 1 components");
   rc = ode_options_read(opt, &o, err);
   if (rc != MRC_OK) return rc;
-  *bytes = ode_block_bytes(n, &o);
+  *bytes = ode_block_bytes(n, ode_method_of(o.method));
   if (*bytes == 0) return mrc__fail(err, MRC_ERR_NOMEM, "n = %zu components is too many", n);
   return MRC_OK;
 }
@@ -217,7 +191,7 @@ mrc_ode *mrc__ode_place(void *mem, size_t n, const mrc_ode_options *opt) {
   mrc_ode_options o;
   mrc_allocator none;
   if (mem == NULL || ode_options_read(opt, &o, NULL) != MRC_OK) return NULL;
-  memset(mem, 0, ode_block_bytes(n, &o));
+  memset(mem, 0, ode_block_bytes(n, ode_method_of(o.method)));
   /* The owner frees the memory; mrc_ode_free must not be called on a placed integrator. */
   none.alloc = NULL;
   none.free = NULL;
@@ -225,8 +199,11 @@ mrc_ode *mrc__ode_place(void *mem, size_t n, const mrc_ode_options *opt) {
   return ode_place(mem, n, &o, &none);
 }
 
+/* Freeing cannot fail; called from inside one of the integrator's own callbacks (busy), it does
+ * nothing rather than free the memory the step in progress is using: free it after the call that
+ * runs the callback has returned. */
 void mrc_ode_free(mrc_ode *ode) {
-  if (ode != NULL && ode->alloc.free != NULL) {
+  if (ode != NULL && !ode->busy && ode->alloc.free != NULL) {
     const mrc_allocator a = ode->alloc;
     mrc__free(&a, ode);
   }
@@ -278,6 +255,11 @@ static inline double ode_hmin(const mrc_ode *ode, double t) {
   return ode->hmin > roundoff ? ode->hmin : roundoff;
 }
 
+/* A failed step is at its floor when it is within this fraction above the floor: the rounded step
+ * t_new - t of a step planned at the floor exceeds it by up to an ulp of t, about 2 % of the
+ * round-off floor 1e-14 |t|. */
+static const double ODE_FLOOR_SLACK = 1.0 / 16.0;
+
 static int ode_fail_max_steps(mrc_ode *ode) {
   return mrc__fail(ode->err, MRC_ERR_MAX_STEPS, "max_steps = %" PRId64 " step attempts used up at t = %.12g",
                    ode->opt.max_steps, ode->t);
@@ -287,7 +269,7 @@ static int ode_fail_max_steps(mrc_ode *ode) {
 /* Chooses the step from t toward t_stop given the wanted size h. The last step before t_stop lands
  * on it exactly; a remainder that would leave a sliver is absorbed by stretching the step by at
  * most 1% (adaptive only: a fixed step is never lengthened beyond round-off) or split into two
- * equal steps. Returns 1 when the step was shortened below h. */
+ * equal steps. A fixed step lands on its grid. Returns 1 when the step was shortened below h. */
 static int ode_plan(const mrc_ode *ode, double h, double t_stop, double *hstep, double *t_new) {
   const double t = ode->t;
   const double r = t_stop - t;
@@ -303,11 +285,7 @@ static int ode_plan(const mrc_ode *ode, double h, double t_stop, double *hstep, 
     *hstep = *t_new - t;
     return 1;
   }
-  if (ode->opt.method == MRC_METHOD_RK4) {
-    *t_new = ode->grid_t0 + (double)(ode->grid_k + 1) * h;
-  } else {
-    *t_new = t + h;
-  }
+  *t_new = ode->adaptive ? t + h : ode->grid_t0 + (double)(ode->grid_k + 1) * h;
   *hstep = *t_new - t;
   return 0;
 }
@@ -327,187 +305,105 @@ static void ode_accept(mrc_ode *ode, double hstep, double t_new) {
   ode->t = t_new;
   ode->h_last = hstep;
   ode->has_step = 1;
-  ode->jac_valid = 0; /* RODAS: the Jacobian belongs to the point just left */
   ode->stat[MRC_STAT_ACCEPTED]++;
+  if (ode->method->accepted != NULL) ode->method->accepted(ode);
 }
 
-/* ---- classical RK4 ------------------------------------------------------------------------- */
-static int rk4_step(mrc_ode *ode, double t_stop) {
-  const size_t n = ode->n;
-  const double t = ode->t;
-  const double *restrict y = ode->y;
-  double *const *kw = ode->k[ode->cur ^ 1];
-  const double *restrict k1 = kw[0];
-  double *restrict k2 = kw[1], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict kend = kw[4];
-  double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
-  double h, t_new, th;
-  size_t i;
-  int shortened, out;
-  char why[160];
-
-  if (ode->stat[MRC_STAT_STEPS] >= ode->opt.max_steps) return ode_fail_max_steps(ode);
-  shortened = ode_plan(ode, ode->h, t_stop, &h, &t_new);
-  if (!(t_new > t) || (t_new != t_stop && h < MRC__ROUNDOFF_STEP * fabs(t)))
-    return mrc__fail(ode->err, MRC_ERR_STEP_UNDERFLOW, "fixed step h = %.6g is below the round-off level at t = %.12g",
-                     ode->h, t);
-  ode->stat[MRC_STAT_STEPS]++;
-  th = t + 0.5 * h;
-  {
-    const double c = 0.5 * h;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + c * k1[i];
-  }
-  out = mrc__ode_eval(ode, th, ys, k2);
-  if (out == OUT_OK) {
-    const double c = 0.5 * h;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + c * k2[i];
-    out = mrc__ode_eval(ode, th, ys, k3);
-  }
-  if (out == OUT_OK) {
-    for (i = 0; i < n; ++i) ys[i] = y[i] + h * k3[i];
-    out = mrc__ode_eval(ode, t_new, ys, k4);
-  }
-  if (out == OUT_OK) {
-    const double c = h / 6.0;
-    for (i = 0; i < n; ++i) yn[i] = y[i] + c * ((k1[i] + k4[i]) + 2.0 * (k2[i] + k3[i]));
-    out = mrc__ode_check_state(ode, yn, t_new);
-  }
-  if (out == OUT_OK) out = mrc__ode_eval(ode, t_new, yn, kend);
-  if (out != OUT_OK) {
-    ode->stat[MRC_STAT_REJECTED]++;
-    ode_why_text(ode, why, sizeof why);
-    if (out == OUT_NONFINITE)
-      return mrc__fail(ode->err, MRC_ERR_NONFINITE, "%s, in the RK4 step from t = %.12g (h = %.6g)", why, t, h);
-    return mrc__fail(ode->err, MRC_ERR_CALLBACK, "%s, in the RK4 step from t = %.12g (h = %.6g)%s", why, t, h,
-                     out == OUT_REJECT ? "; a fixed-step method cannot retry with a smaller step" : "");
-  }
-  ode_accept(ode, h, t_new);
-  if (shortened || t_new == t_stop) {
-    ode->grid_t0 = t_new; /* a landing or split step restarts the grid at the new time */
-    ode->grid_k = 0;
+/* ---- the step loop ------------------------------------------------------------------------- */
+/* The next step after an accepted one of size hstep with error norm errnorm <= 1. PI controller:
+ * h_new = h * safety * err^-alpha * err_prev^beta, within [0.2, 10], never larger right after a
+ * rejection; a step shortened to land on t_stop says nothing against the size h_wanted it replaced. */
+static double ode_next_step(mrc_ode *ode, double hstep, double t_new, double errnorm, double h_wanted, int shortened) {
+  double fac, h_new, floor_h;
+  if (errnorm > 0.0) {
+    const double log_err = log(errnorm);
+    fac = CTRL_SAFETY * exp(CTRL_BETA * ode->log_err_prev - ode->ctrl_alpha * log_err);
+    ode->log_err_prev = errnorm > CTRL_ERR_FLOOR ? log_err : log(CTRL_ERR_FLOOR);
   } else {
-    ode->grid_k++;
+    fac = CTRL_FAC_MAX;
+    ode->log_err_prev = log(CTRL_ERR_FLOOR);
   }
-  return MRC_OK;
+  if (fac > CTRL_FAC_MAX) fac = CTRL_FAC_MAX;
+  if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
+  if (ode->rejected && fac > 1.0) fac = 1.0; /* just failed: do not grow again at once */
+  h_new = hstep * fac;
+  if (shortened && !ode->rejected && h_new < h_wanted) h_new = h_wanted;
+  floor_h = ode_hmin(ode, t_new);
+  if (h_new < floor_h) h_new = floor_h;
+  if (h_new > ode->hmax) h_new = ode->hmax;
+  if (!(h_new > 0.0)) h_new = hstep; /* a subnormal step times 0.2: keep a positive step */
+  return h_new;
 }
 
-/* ---- Dormand-Prince 5(4) ------------------------------------------------------------------- */
-/* One attempt of size h from (t, y) to t_new into the scratch set; *errnorm is the RMS of the
- * scaled local error estimate when the outcome is OUT_OK. */
-static int dp_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
-  const size_t n = ode->n;
-  const double t = ode->t;
-  const double *restrict y = ode->y;
-  double *const *kw = ode->k[ode->cur ^ 1];
-  const double *restrict k1 = kw[0];
-  double *restrict k2 = kw[1], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
-  double *restrict k6 = kw[5], *restrict k7 = kw[6];
-  double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
-  const double rtol = ode->opt.rtol, atol = ode->opt.atol;
-  double sum = 0.0;
-  size_t i;
-  int out;
-  {
-    const double a1 = h * DP_A21;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + a1 * k1[i];
-  }
-  if ((out = mrc__ode_eval(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
-  {
-    const double a1 = h * DP_A31, a2 = h * DP_A32;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i]);
-  }
-  if ((out = mrc__ode_eval(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
-  {
-    const double a1 = h * DP_A41, a2 = h * DP_A42, a3 = h * DP_A43;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
-  }
-  if ((out = mrc__ode_eval(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
-  {
-    const double a1 = h * DP_A51, a2 = h * DP_A52, a3 = h * DP_A53, a4 = h * DP_A54;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i]);
-  }
-  if ((out = mrc__ode_eval(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
-  {
-    const double a1 = h * DP_A61, a2 = h * DP_A62, a3 = h * DP_A63, a4 = h * DP_A64, a5 = h * DP_A65;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i] + a5 * k5[i]);
-  }
-  if ((out = mrc__ode_eval(ode, t_new, ys, k6)) != OUT_OK) return out;
-  {
-    const double b1 = h * DP_B1, b3 = h * DP_B3, b4 = h * DP_B4, b5 = h * DP_B5, b6 = h * DP_B6;
-    for (i = 0; i < n; ++i) yn[i] = y[i] + (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
-  }
-  if ((out = mrc__ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
-  if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
-  {
-    const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
-    for (i = 0; i < n; ++i) {
-      const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
-      const double ay = fabs(y[i]), an = fabs(yn[i]);
-      const double sc = atol + rtol * (ay > an ? ay : an);
-      /* sc is 0 only with atol = 0 on a component that is 0 at both ends */
-      const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
-      sum += q * q;
-    }
-  }
-  *errnorm = sqrt(sum / (double)n);
-  return OUT_OK;
+/* The status of a failed attempt (outcome out) that cannot be retried. */
+static int ode_fail_code(int out) {
+  return out == OUT_NONFINITE ? MRC_ERR_NONFINITE : out == OUT_SINGULAR ? MRC_ERR_SINGULAR : MRC_ERR_STEP_UNDERFLOW;
 }
 
-/* The step loop of the adaptive methods: attempts of the method until one passes the error test,
- * then the PI controller's next step. A rejected attempt (failed error test, a callback asking for
- * a smaller step, a non-finite value, a singular stage matrix) is retried smaller; a step at the
- * floor that still fails ends the step with the status of its cause. */
-static int ode_adaptive_step(mrc_ode *ode, double t_stop) {
+/* A fixed-step method cannot retry a failed attempt smaller: the step ends with its cause. */
+static int ode_fail_fixed(mrc_ode *ode, int out, double hstep) {
+  char why[160];
+  ode_why_text(ode, why, sizeof why);
+  if (out == OUT_REJECT)
+    return mrc__fail(ode->err, MRC_ERR_CALLBACK,
+                     "%s, in the %s step from t = %.12g (h = %.6g); a fixed-step method cannot retry with a smaller "
+                     "step",
+                     why, ode->method->name, ode->t, hstep);
+  return mrc__fail(ode->err, ode_fail_code(out), "%s, in the %s step from t = %.12g (h = %.6g)", why,
+                   ode->method->name, ode->t, hstep);
+}
+
+/* One accepted step toward t_stop: attempts of the method until one passes (errnorm <= 1), then
+ * the next step size. An attempt that fails (failed error test, a callback asking for a smaller
+ * step, a non-finite value, a singular stage matrix) is retried smaller by an adaptive method
+ * (the last three carry no error information and get the largest reduction, 1/5). The step is at
+ * its floor when the failed attempt was no longer than the floor (hmin or 1e-14 |t|) within
+ * ODE_FLOOR_SLACK, or when the next attempt could not be shorter in floating point (t + h rounds
+ * to t or to the same end time): then the step ends at once with the status of the cause
+ * (NONFINITE, SINGULAR, else STEP_UNDERFLOW). A step of length 0 is never attempted. */
+static int ode_step_loop(mrc_ode *ode, double t_stop) {
   const double h_wanted = ode->h;
-  const double alpha = ode->ctrl_alpha;
   double h = h_wanted;
   char why[160];
   for (;;) {
-    double hstep, t_new, errnorm = 0.0, fac, floor_h;
+    double hstep, t_new, errnorm = 0.0, fac, floor_h, next;
     int shortened, out;
     if (ode->stat[MRC_STAT_STEPS] >= ode->opt.max_steps) return ode_fail_max_steps(ode);
     shortened = ode_plan(ode, h, t_stop, &hstep, &t_new);
+    if (!(t_new > ode->t) || !(hstep > 0.0) || (!ode->adaptive && t_new != t_stop && hstep < MRC__ROUNDOFF_STEP * fabs(ode->t)))
+      return mrc__fail(ode->err, MRC_ERR_STEP_UNDERFLOW,
+                       "the step h = %.6g does not advance the time beyond the round-off level at t = %.12g", h, ode->t);
     ode->stat[MRC_STAT_STEPS]++;
-    out = ode->opt.method == MRC_METHOD_RODAS ? mrc__rodas_attempt(ode, hstep, t_new, &errnorm)
-                                              : dp_attempt(ode, hstep, t_new, &errnorm);
+    out = ode->method->attempt(ode, hstep, t_new, &errnorm);
     if (out == OUT_ABORT) {
       ode->stat[MRC_STAT_REJECTED]++;
       ode_why_text(ode, why, sizeof why);
       return mrc__fail(ode->err, MRC_ERR_CALLBACK, "%s, in the step from t = %.12g (h = %.6g)", why, ode->t, hstep);
     }
     if (out == OUT_OK && errnorm <= 1.0) {
-      /* PI controller: h_new = h * safety * err^-alpha * err_prev^beta, within [0.2, 10] */
-      double h_new;
-      if (errnorm > 0.0) {
-        const double log_err = log(errnorm);
-        fac = CTRL_SAFETY * exp(CTRL_BETA * ode->log_err_prev - alpha * log_err);
-        ode->log_err_prev = errnorm > CTRL_ERR_FLOOR ? log_err : log(CTRL_ERR_FLOOR);
+      if (ode->adaptive) {
+        const double h_new = ode_next_step(ode, hstep, t_new, errnorm, h_wanted, shortened);
+        ode->rejected = 0;
+        ode_accept(ode, hstep, t_new);
+        ode->h = h_new;
       } else {
-        fac = CTRL_FAC_MAX;
-        ode->log_err_prev = log(CTRL_ERR_FLOOR);
+        ode_accept(ode, hstep, t_new);
+        if (shortened || t_new == t_stop) {
+          ode->grid_t0 = t_new; /* a landing or split step restarts the grid at the new time */
+          ode->grid_k = 0;
+        } else {
+          ode->grid_k++;
+        }
       }
-      if (fac > CTRL_FAC_MAX) fac = CTRL_FAC_MAX;
-      if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
-      if (ode->rejected && fac > 1.0) fac = 1.0; /* just failed: do not grow again at once */
-      h_new = hstep * fac;
-      /* A step shortened to land on t_stop says nothing against the size it replaced. */
-      if (shortened && !ode->rejected && h_new < h_wanted) h_new = h_wanted;
-      ode->rejected = 0;
-      ode_accept(ode, hstep, t_new);
-      floor_h = ode_hmin(ode, ode->t);
-      if (h_new < floor_h) h_new = floor_h;
-      if (h_new > ode->hmax) h_new = ode->hmax;
-      ode->h = h_new;
       return MRC_OK;
     }
-    /* rejected: error test failed, a callback asked for a smaller step, something was not finite
-     * or the stage matrix was singular (the last three carry no error information and get the
-     * largest reduction) */
     ode->stat[MRC_STAT_REJECTED]++;
+    if (!ode->adaptive) return ode_fail_fixed(ode, out, hstep);
     ode->rejected = 1;
     if (out == OUT_OK) {
       ode->why = WHY_ERROR_TEST;
       ode->why_err = errnorm;
-      fac = CTRL_SAFETY * exp(-alpha * log(errnorm)); /* errnorm > 1 (or +inf) here */
+      fac = CTRL_SAFETY * exp(-ode->ctrl_alpha * log(errnorm)); /* errnorm > 1 (or +inf) here */
       if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
     } else {
       fac = CTRL_FAC_MIN;
@@ -515,41 +411,72 @@ static int ode_adaptive_step(mrc_ode *ode, double t_stop) {
     floor_h = ode_hmin(ode, ode->t);
     h = hstep * fac;
     if (h < floor_h) h = floor_h;
-    if (hstep <= floor_h || !(ode->t + h > ode->t)) {
-      const int code = out == OUT_NONFINITE ? MRC_ERR_NONFINITE
-                       : out == OUT_SINGULAR ? MRC_ERR_SINGULAR
-                                             : MRC_ERR_STEP_UNDERFLOW;
+    next = (ode->t + h) - ode->t; /* the step the next attempt would take */
+    if (hstep <= (1.0 + ODE_FLOOR_SLACK) * floor_h || !(next > 0.0) || !(next < hstep)) {
       ode_why_text(ode, why, sizeof why);
-      return mrc__fail(ode->err, code, "at t = %.12g the step could not be reduced below h = %.3g (minimum %.3g): %s",
-                       ode->t, hstep, floor_h, why);
+      return mrc__fail(ode->err, ode_fail_code(out),
+                       "at t = %.12g the step could not be reduced below h = %.3g (minimum %.3g): %s", ode->t, hstep,
+                       floor_h, why);
     }
   }
+}
+
+/* ---- the first step ------------------------------------------------------------------------ */
+/* The RMS norm sqrt((1/n) sum (x_i/sc_i)^2), sc_i = atol + rtol |y0_i| (a zero scale gives no
+ * length information: skipped), and in *ln its logarithm, which stays finite when the norm
+ * overflows (|f|/tol beyond 1e154): each term is then taken relative to the largest, in
+ * logarithms. *ln is -inf when every term is 0. */
+static double ode_norm(const mrc_ode *ode, const double *x, const double *y0, double *ln) {
+  const size_t n = ode->n;
+  double sum = 0.0, lmax = -HUGE_VAL;
+  size_t i;
+  for (i = 0; i < n; ++i) {
+    const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
+    if (sc > 0.0) sum += (x[i] / sc) * (x[i] / sc);
+  }
+  if (sum <= DBL_MAX) {
+    const double norm = sqrt(sum / (double)n);
+    *ln = log(norm);
+    return norm;
+  }
+  for (i = 0; i < n; ++i) {
+    const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
+    if (sc > 0.0 && x[i] != 0.0 && log(fabs(x[i])) - log(sc) > lmax) lmax = log(fabs(x[i])) - log(sc);
+  }
+  sum = 0.0;
+  for (i = 0; i < n; ++i) {
+    const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
+    if (sc > 0.0 && x[i] != 0.0) sum += exp(2.0 * (log(fabs(x[i])) - log(sc) - lmax));
+  }
+  *ln = lmax + 0.5 * log(sum / (double)n);
+  return HUGE_VAL;
 }
 
 /* Hairer's starting step (Solving ODEs I, II.4): h0 = 0.01 ||y0||/||f0||, corrected by a
  * difference estimate of the second derivative from one explicit Euler trial so that
  * h^p max(||f0||, ||y''||) is about 0.01, p the order of the method (5 for Dormand-Prince, 4 for
- * RODAS). Norms are the RMS norms of the error test. */
+ * RODAS). Norms are the RMS norms of the error test. When a norm overflows (y' = 1e150 from y = 0
+ * at atol 1e-9), the same formulas are evaluated in logarithms, so the step is still finite and
+ * positive instead of 0. */
 static int ode_initial_step(mrc_ode *ode, double *h_out) {
   const size_t n = ode->n;
   const double t0 = ode->t;
   const double *y0 = ode->y;
   const double *f0 = ode->k[ode->cur][ode->kend];
   double *y1 = ode->y_stage, *f1 = ode->k[ode->cur ^ 1][1];
-  double d0 = 0.0, d1 = 0.0, d2 = 0.0, h0, h1, dmax;
+  double d0, d1, d2, ln_d0, ln_d1, ln_d2, dmax, ln_dmax, h0, h1;
   size_t i;
   int out;
-  for (i = 0; i < n; ++i) {
-    const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
-    if (sc > 0.0) { /* a zero scale (atol = 0, y0_i = 0) gives no length information */
-      d0 += (y0[i] / sc) * (y0[i] / sc);
-      d1 += (f0[i] / sc) * (f0[i] / sc);
-    }
-  }
-  d0 = sqrt(d0 / (double)n);
-  d1 = sqrt(d1 / (double)n);
-  h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  d0 = ode_norm(ode, y0, y0, &ln_d0);
+  d1 = ode_norm(ode, f0, y0, &ln_d1);
+  if (d0 < 1e-5 || d1 < 1e-5)
+    h0 = 1e-6;
+  else if (d0 <= DBL_MAX && d1 <= DBL_MAX)
+    h0 = 0.01 * d0 / d1;
+  else
+    h0 = exp(log(0.01) + ln_d0 - ln_d1);
   if (h0 > ode->hmax) h0 = ode->hmax;
+  if (!(h0 <= DBL_MAX)) h0 = DBL_MAX;
   for (i = 0; i < n; ++i) y1[i] = y0[i] + h0 * f0[i];
   out = mrc__ode_eval(ode, t0 + h0, y1, f1);
   if (out == OUT_ABORT) return out;
@@ -558,14 +485,25 @@ static int ode_initial_step(mrc_ode *ode, double *h_out) {
     *h_out = h0;
     return OUT_OK;
   }
-  for (i = 0; i < n; ++i) {
-    const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
-    const double q = sc > 0.0 ? (f1[i] - f0[i]) / sc : 0.0;
-    d2 += q * q;
+  for (i = 0; i < n; ++i) y1[i] = f1[i] - f0[i];
+  d2 = ode_norm(ode, y1, y0, &ln_d2);
+  if (mrc__ode_first_nonfinite(y1, n) < n) {
+    /* the difference of two finite derivatives overflowed: halve it first */
+    for (i = 0; i < n; ++i) y1[i] = 0.5 * f1[i] - 0.5 * f0[i];
+    (void)ode_norm(ode, y1, y0, &ln_d2);
+    ln_d2 += log(2.0);
+    d2 = HUGE_VAL;
   }
-  d2 = sqrt(d2 / (double)n) / h0;
+  d2 /= h0;
+  ln_d2 -= log(h0);
   dmax = d1 > d2 ? d1 : d2;
-  h1 = dmax <= 1e-15 ? (h0 * 1e-3 > 1e-6 ? h0 * 1e-3 : 1e-6) : pow(0.01 / dmax, 1.0 / (double)ode->order);
+  ln_dmax = ln_d1 > ln_d2 ? ln_d1 : ln_d2;
+  if (dmax <= 1e-15)
+    h1 = h0 * 1e-3 > 1e-6 ? h0 * 1e-3 : 1e-6;
+  else if (dmax <= DBL_MAX)
+    h1 = pow(0.01 / dmax, 1.0 / (double)ode->method->order);
+  else
+    h1 = exp((log(0.01) - ln_dmax) / (double)ode->method->order);
   *h_out = h1 < 100.0 * h0 ? h1 : 100.0 * h0;
   return OUT_OK;
 }
@@ -598,7 +536,6 @@ static int ode_start(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
   ode->log_err_prev = log(CTRL_ERR_FLOOR);
   ode->grid_t0 = t0;
   ode->grid_k = 0;
-  ode->jac_valid = 0;
   ode->hmin = hmin;
   memcpy(ode->y, y0, ode->n * sizeof(double));
   memcpy(ode->y_prev, y0, ode->n * sizeof(double));
@@ -609,7 +546,8 @@ static int ode_start(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
                      "%s, evaluating the initial derivative at t = %.12g", why, t0);
   }
   memcpy(ode->k[1][0], ode->k[0][ode->kend], ode->n * sizeof(double));
-  if (ode->opt.method == MRC_METHOD_RK4) {
+  if (ode->method->start != NULL) ode->method->start(ode);
+  if (!ode->adaptive) {
     ode->h = h0;
   } else {
     double h = h0, floor_h;
@@ -623,35 +561,60 @@ static int ode_start(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
     floor_h = ode_hmin(ode, t0);
     if (h < floor_h) h = floor_h;
     if (h > ode->hmax) h = ode->hmax;
+    if (!(h > 0.0)) h = DBL_MIN; /* only at t0 = 0 without hmin, for an estimate below every double */
     ode->h = h;
   }
   ode->ready = 1;
   return MRC_OK;
 }
 
+/* Calls that change the integrator are refused while it is busy: from inside one of its own
+ * callbacks they would pull the state, stages or step size from under the step in progress. */
+static int ode_refuse_busy(mrc_ode *ode, const char *what) {
+  return mrc__fail(ode->err, MRC_ERR_STATE,
+                   "%s called while the integrator is in use (from inside one of its own callbacks, at t = %.12g)",
+                   what, ode->t);
+}
+
 int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0) {
+  int rc;
   if (ode == NULL) return MRC_ERR_NULL;
-  return ode_start(ode, f, user, t0, y0, ode->opt.h, ode->opt.hmin);
+  if (ode->busy) return ode_refuse_busy(ode, "mrc_ode_init");
+  ode->busy = 1;
+  rc = ode_start(ode, f, user, t0, y0, ode->opt.h, ode->opt.hmin);
+  ode->busy = 0;
+  return rc;
 }
 
 int mrc__ode_restart(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0, double h0, double hmin) {
+  int rc;
   if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "a restart");
   if (!ode->adaptive) return mrc__fail(ode->err, MRC_ERR_METHOD, "a restart with a first step needs an adaptive method");
   if (!(mrc__finite(h0) && h0 >= 0.0) || !(mrc__finite(hmin) && hmin >= 0.0))
     return mrc__fail(ode->err, MRC_ERR_VALUE, "first step h0 = %g and floor hmin = %g must be finite and >= 0", h0, hmin);
-  return ode_start(ode, f, user, t0, y0, h0, hmin);
+  ode->busy = 1;
+  rc = ode_start(ode, f, user, t0, y0, h0, hmin);
+  ode->busy = 0;
+  return rc;
 }
 
 int mrc_ode_step(mrc_ode *ode, double t_stop) {
+  int rc;
   if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "mrc_ode_step");
   if (!ode->ready) return mrc__fail(ode->err, MRC_ERR_STATE, "mrc_ode_init has not succeeded");
   if (!(t_stop > ode->t))
     return mrc__fail(ode->err, MRC_ERR_ARG, "t_stop = %.12g is not after the current time t = %.12g", t_stop, ode->t);
-  return ode->opt.method == MRC_METHOD_RK4 ? rk4_step(ode, t_stop) : ode_adaptive_step(ode, t_stop);
+  ode->busy = 1;
+  rc = ode_step_loop(ode, t_stop);
+  ode->busy = 0;
+  return rc;
 }
 
 int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y) {
   if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "mrc_ode_evolve");
   if (!ode->ready) return mrc__fail(ode->err, MRC_ERR_STATE, "mrc_ode_init has not succeeded");
   if (!mrc__finite(t_out) || t_out < ode->t)
     return mrc__fail(ode->err, MRC_ERR_ARG, "t_out = %.12g is not finite or before the current time t = %.12g", t_out,
@@ -667,11 +630,12 @@ int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y) {
 /* ---- dense output -------------------------------------------------------------------------- */
 /* Every method uses Hairer's nested form on theta = (t - t_prev)/(t_cur - t_prev):
  *   y(theta) = r1 + theta (r2 + (1 - theta)(r3 + theta (r4 + (1 - theta) r5)))
- * with r1 = y_prev, r2 = y - y_prev. For the explicit methods r3 = h f_prev - r2 and
- * r4 = r2 - h f - r3: with r5 = 0 this is the cubic Hermite interpolant through (y, f) at both
- * ends (RK4); Dormand-Prince adds r5 = h sum_j d_j k_j, which raises the interpolant to fourth
- * order. RODAS's continuous extension has the same shape with r5 = 0 and its own r3, r4
- * (combinations of its stages, rodas.c), so the saved layout of RK4 serves it too. */
+ * with r1 = y_prev, r2 = y - y_prev, and r3, r4 (and r5 when the table's dense_blocks is 5) from
+ * the stepper. For the explicit methods r3 = h f_prev - r2 and r4 = r2 - h f - r3: with r5 = 0
+ * this is the cubic Hermite interpolant through (y, f) at both ends (RK4); Dormand-Prince adds
+ * r5 = h sum_j d_j k_j, which raises the interpolant to fourth order. RODAS's continuous extension
+ * has the same shape with r5 = 0 and its own r3, r4 (combinations of its stages), so one saved
+ * layout of 4 or 5 blocks serves every method. */
 static inline double dense_theta(double t_prev, double t_cur, double t) {
   const double span = t_cur - t_prev;
   return span > 0.0 ? (t - t_prev) / span : 0.0;
@@ -682,25 +646,12 @@ static inline double dense_poly(double r1, double r2, double r3, double r4, doub
   return r1 + th * (r2 + th1 * (r3 + th * (r4 + th1 * r5)));
 }
 
-/* The coefficients of component i of the last accepted step. */
+/* The coefficients of component i of the last accepted step (r[4] = 0 for a 4-block method). */
 static inline void dense_coefs(const mrc_ode *ode, size_t i, double *r) {
-  double *const *k = ode->k[ode->cur];
-  const double h = ode->h_last;
-  const double *k1 = k[0], *kend = k[ode->kend];
   r[0] = ode->y_prev[i];
   r[1] = ode->y[i] - ode->y_prev[i];
-  if (ode->opt.method == MRC_METHOD_RODAS) {
-    mrc__rodas_dense_coefs(ode, i, &r[2], &r[3]);
-    r[4] = 0.0;
-    return;
-  }
-  r[2] = h * k1[i] - r[1];
-  r[3] = r[1] - h * kend[i] - r[2];
-  if (ode->opt.method == MRC_METHOD_RK45)
-    r[4] = h * (DP_D1 * k1[i] + DP_D3 * k[2][i] + DP_D4 * k[3][i] + DP_D5 * k[4][i] + DP_D6 * k[5][i] +
-                DP_D7 * k[6][i]);
-  else
-    r[4] = 0.0;
+  r[4] = 0.0;
+  ode->method->dense_coefs(ode, i, r);
 }
 
 int mrc_ode_dense(const mrc_ode *ode, double t, double *y) {
@@ -723,15 +674,15 @@ int mrc_ode_dense(const mrc_ode *ode, double t, double *y) {
   return MRC_OK;
 }
 
-/* Saved layout: [t_prev, t, r1..r4 (n each), r5 (Dormand-Prince only)]. */
+/* Saved layout: [t_prev, t, r1..r4 (n each), r5 (methods with 5 blocks: Dormand-Prince)]. */
 size_t mrc__ode_dense_size(const mrc_ode *ode) {
   if (ode == NULL) return 0;
-  return 2 + (ode->opt.method == MRC_METHOD_RK45 ? 5 : 4) * ode->n;
+  return 2 + ode->method->dense_blocks * ode->n;
 }
 
 void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
   const size_t n = ode->n;
-  const size_t blocks = ode->opt.method == MRC_METHOD_RK45 ? 5 : 4;
+  const size_t blocks = ode->method->dense_blocks;
   size_t i, b;
   double r[5];
   if (!ode->has_step) {
@@ -755,8 +706,9 @@ void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
 void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, double *y) {
   const double th = dense_theta(buf[0], buf[1], t);
   const double *r1 = buf + 2, *r2 = r1 + n, *r3 = r2 + n, *r4 = r3 + n;
+  const mrc__ode_method *m = ode_method_of(method);
   size_t i;
-  if (method == MRC_METHOD_RK45) {
+  if (m != NULL && m->dense_blocks == 5) {
     const double *r5 = r4 + n;
     for (i = 0; i < n; ++i) y[i] = dense_poly(r1[i], r2[i], r3[i], r4[i], r5[i], th);
   } else {

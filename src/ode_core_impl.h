@@ -1,10 +1,11 @@
-/* ode_core_impl.h -- the layout of the integrator object and the pieces every method's step
- * shares, for the two files that implement mrc_ode: ode.c (options, lifetime, the explicit
- * methods, the common adaptive step loop with its step-size control and failure reporting, dense
- * output, queries) and rodas.c (the Rosenbrock method: its stages, Jacobian and linear algebra).
- * A method's attempt of one step computes into scratch arrays and reports an outcome and an error
- * norm; the shared loop decides acceptance, the next step size and the failure status, so every
- * adaptive method behaves the same way on rejection, non-finite values, callbacks and limits.
+/* ode_core_impl.h -- the layout of the integrator object, the private method table and the pieces
+ * every stepper shares, for the files that implement mrc_ode: ode.c (options, lifetime, the step
+ * loop with its step-size control, limits, statistics and failure reporting, dense output,
+ * queries) and one file per stepper behind the table (rk4.c, dopri5.c, rodas.c, in the manner of
+ * GSL's ode-initval2). A stepper's attempt of one step computes into scratch arrays and reports
+ * an outcome and an error norm; the loop decides acceptance, the next step size and the failure
+ * status from the table's properties alone, so every method behaves the same way on rejection,
+ * non-finite values, callbacks and limits, and a new method is one new file and one table entry.
  * Nothing here is part of the public interface. */
 #ifndef MRC_ODE_CORE_IMPL_H
 #define MRC_ODE_CORE_IMPL_H
@@ -14,11 +15,7 @@
 #include <float.h>
 #include <stddef.h>
 
-/* Stage arrays per set. RK4 keeps k1..k4 and the end derivative; Dormand-Prince k1..k7 (k7 is the
- * derivative at the end of the step, the next step's k1); RODAS f(t, y), U1..U6 and f at the end. */
-#define MRC__RK4_STAGES 5
-#define MRC__DP_STAGES 7
-#define MRC__RODAS_STAGES 8
+/* Largest number of stage arrays of any method (RODAS: f(t, y), U1..U6, f at the end). */
 #define MRC__MAX_STAGES 8
 
 /* Steps below this fraction of |t| cannot advance the time meaningfully in double precision. */
@@ -41,16 +38,50 @@ enum mrc__ode_why {
 /* Outcome of one right-hand side evaluation or one step attempt. */
 enum mrc__ode_outcome { OUT_OK = 0, OUT_REJECT, OUT_ABORT, OUT_NONFINITE, OUT_SINGULAR };
 
+typedef struct mrc__ode_method mrc__ode_method;
+
+/* One stepper. The loop in ode.c reads only these entries; the stepper reads and writes the
+ * integrator's arrays as described at struct mrc_ode. Stage set conventions: stage 0 is f at the
+ * start of the step (the loop copies the last accepted step's end derivative there), stage
+ * `stages - 1` is f at its end (the current derivative of mrc__ode_current_deriv). */
+struct mrc__ode_method {
+  const char *name;   /* in messages: "RK4", "RK45", "RODAS" */
+  int id;             /* the mrc_method it implements */
+  int order;          /* order p of the propagated solution (Hairer's starting step) */
+  int error_order;    /* order q of the embedded error estimate; 0 = a fixed-step method without
+                         one, whose steps lie on a grid and are never retried smaller */
+  size_t stages;      /* arrays of n doubles per stage set (two sets alternate) */
+  size_t dense_blocks; /* coefficient blocks of n doubles in a saved step (4 or 5, see ode.c) */
+  /* Work beyond the state and stage arrays for n components: doubles, then size_t indices (the
+   * loop places them in that order, indices last). Returns 0 if the sizes overflow; NULL = none. */
+  int (*work_size)(size_t n, size_t *doubles, size_t *indices);
+  void (*place)(mrc_ode *ode, double *work, size_t *indices); /* NULL = no work arrays */
+  void (*start)(mrc_ode *ode);    /* a run starts (mrc_ode_init); NULL = nothing to do */
+  /* One attempt of size h from (t, y) to t_new into the scratch stage set and y_new. Returns an
+   * mrc__ode_outcome; on OUT_OK *errnorm is the scaled error norm (fixed step: 0), and when it is
+   * <= 1 the end derivative has been evaluated into stage `stages - 1` too. Records the cause of
+   * any failure (why, why_t, ...). */
+  int (*attempt)(mrc_ode *ode, double h, double t_new, double *errnorm);
+  void (*accepted)(mrc_ode *ode); /* after the loop committed a step; NULL = nothing to do */
+  /* r[2 .. dense_blocks-1] of component i of the last accepted step (r[0], r[1] are set: y_prev
+   * and y - y_prev), in the nested form of ode.c's dense output */
+  void (*dense_coefs)(const mrc_ode *ode, size_t i, double *r);
+};
+
+/* The steppers (rk4.c, dopri5.c, rodas.c). */
+extern const mrc__ode_method mrc__rk4_method;
+extern const mrc__ode_method mrc__dopri5_method;
+extern const mrc__ode_method mrc__rodas_method;
+
 struct mrc_ode {
   mrc_allocator alloc;
   size_t n;
+  const mrc__ode_method *method; /* the stepper of opt.method */
   mrc_ode_options opt; /* validated copy, size = sizeof */
   double hmax;         /* effective upper step limit: +inf when opt.hmax is 0 */
   double hmin;         /* the user's step floor (opt.hmin, or the one given by mrc__ode_restart) */
-  int stages;          /* arrays per stage set */
-  int kend;            /* index of the end-of-step derivative in a stage set */
-  int adaptive;        /* error-controlled method (RK45, RODAS) */
-  int order;           /* order of the propagated solution (the starting-step estimate) */
+  int kend;            /* index of the end-of-step derivative in a stage set: stages - 1 */
+  int adaptive;        /* the method has an error estimate (error_order > 0) */
   double ctrl_alpha;   /* PI exponent of the current error: 1/(q+1) - 0.75 beta, q the order of
                           the error estimate */
 
@@ -60,6 +91,8 @@ struct mrc_ode {
   void *jac_user;
   int ready;    /* mrc_ode_init succeeded */
   int has_step; /* a step was accepted since init: dense output is defined */
+  int busy;     /* inside init or a step, i.e. possibly inside one of its own callbacks: calls
+                   that would change the object are refused (MRC_ERR_STATE) */
   int jac_valid; /* RODAS: jac_m and dfdt hold the Jacobian at the current (t, y) */
 
   double t;        /* current time */
@@ -68,7 +101,7 @@ struct mrc_ode {
   double h;        /* next step: the controller's proposal (adaptive) or the fixed step (RK4) */
   double log_err_prev; /* PI memory: log of the last accepted error norm, >= log(CTRL_ERR_FLOOR) */
   int rejected;        /* a rejection happened since the last acceptance: do not grow h */
-  double grid_t0;      /* RK4: full steps land on grid_t0 + k*h, free of accumulated round-off */
+  double grid_t0;      /* fixed step: full steps land on grid_t0 + k*h, free of accumulated round-off */
   int64_t grid_k;
 
   int64_t stat[MRC_STAT_COUNT];
@@ -86,7 +119,7 @@ struct mrc_ode {
   double *y_stage; /* scratch: stage argument */
   double *k[2][MRC__MAX_STAGES]; /* k[cur]: stages of the last accepted step; k[cur ^ 1]: scratch */
   int cur;
-  /* RODAS only (NULL otherwise) */
+  /* RODAS only (NULL otherwise), placed by its table entry */
   double *jac_m; /* n x n row-major df/dy at (t, y) */
   double *dfdt;  /* n, df/dt at (t, y) */
   double *lu;    /* n x n LU factors of the stage matrix, row-major, rows permuted */
@@ -156,17 +189,5 @@ static inline double mrc__ode_error_norm(const mrc_ode *ode, const double *y, co
   }
   return sqrt(sum / (double)ode->n);
 }
-
-/* ---- RODAS (rodas.c) ----------------------------------------------------------------------- */
-/* Doubles of the Rosenbrock work arrays beyond the stage sets, for an n-component system: the
- * Jacobian, the LU factors, df/dt and the column scales (ode.c places the n pivots after them). */
-size_t mrc__rodas_work_doubles(size_t n);
-/* One attempt of size h from (t, y) to t_new into the scratch stage set, with the error norm in
- * *errnorm when the outcome is OUT_OK; when the step passes the error test, the derivative at the
- * new state is evaluated too (and its failure is the attempt's outcome). */
-int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm);
-/* The continuous extension's r3, r4 (r5 = 0) of component i of the last accepted step, in the
- * nested form of ode.c's dense output. */
-void mrc__rodas_dense_coefs(const mrc_ode *ode, size_t i, double *r3, double *r4);
 
 #endif /* MRC_ODE_CORE_IMPL_H */

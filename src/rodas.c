@@ -1,13 +1,13 @@
-/* rodas.c -- the Rosenbrock method behind MRC_METHOD_RODAS: Hairer and Wanner's RODAS, six stages
- * of order 4 with an embedded order-3 solution, both stiffly accurate, so that the method is
- * L-stable; its order-3 continuous extension; the Jacobian df/dy (and df/dt) from a user callback
- * or by finite differences; and the LU factorisation with partial pivoting of the stage matrix.
- * A step costs one Jacobian (reused when the step is retried at the same point), one
- * factorisation and six solves; the stage derivatives are five right-hand side calls, plus one at
- * the new state once the step has passed the error test. Only the attempt of one step lives here:
- * acceptance, step-size control, landing and the failure statuses are the loop that every
- * adaptive method shares (ode.c), so RODAS behaves exactly like Dormand-Prince on rejections,
- * callbacks, non-finite values and limits. All work arrays are part of the integrator's one
+/* rodas.c -- the stepper behind MRC_METHOD_RODAS: Hairer and Wanner's RODAS, six stages of order 4
+ * with an embedded order-3 solution, both stiffly accurate, so that the method is L-stable; its
+ * order-3 continuous extension; the Jacobian df/dy (and df/dt) from a user callback or by finite
+ * differences; and the LU factorisation with partial pivoting of the stage matrix. A step costs
+ * one Jacobian (reused when the step is retried at the same point), one factorisation and six
+ * solves; the stage derivatives are five right-hand side calls, plus one at the new state once the
+ * step has passed the error test. Only the attempt of one step lives here, behind the method table
+ * of ode_core_impl.h: acceptance, step-size control, landing and the failure statuses are the loop
+ * that every method shares (ode.c), so RODAS behaves exactly like Dormand-Prince on rejections,
+ * callbacks, non-finite values and limits. Its work arrays are part of the integrator's one
  * allocation. The method, its source and its properties are described in docs/numerics.md
  * ("Rosenbrock method (RODAS)"). */
 #include "ode_core_impl.h"
@@ -55,11 +55,32 @@ static const double RODAS_DENSE3[5] = {-0.6762803392801253e+00, 0.60877146516800
                                        0.2476722511418386e+02, -0.6594389125716872e+01};
 
 /* Work arrays beyond the stage sets: J (n x n), the LU factors (n x n), df/dt and the column
- * magnitudes of the stage matrix (n each); the pivots are size_t (ode.c places them last). */
-size_t mrc__rodas_work_doubles(size_t n) { return 2 * n * n + 2 * n; }
+ * magnitudes of the stage matrix (n each), then the n pivots. */
+static int rodas_work_size(size_t n, size_t *doubles, size_t *indices) {
+  /* 2 n^2 + 2 n <= 4 n^2 doubles: guard that first, without forming n^2 */
+  if (n > (size_t)-1 / (4 * sizeof(double)) / n) return 0;
+  *doubles = 2 * n * n + 2 * n;
+  *indices = n;
+  return 1;
+}
+
+static void rodas_place(mrc_ode *ode, double *work, size_t *indices) {
+  const size_t n = ode->n;
+  ode->jac_m = work;
+  ode->lu = work + n * n;
+  ode->dfdt = work + 2 * n * n;
+  ode->colscale = ode->dfdt + n;
+  ode->piv = indices;
+}
+
+/* The Jacobian belongs to the point it was taken at: a new run or an accepted step leaves it. */
+static void rodas_forget_jacobian(mrc_ode *ode) { ode->jac_valid = 0; }
 
 int mrc_ode_set_jacobian(mrc_ode *ode, mrc_jac_fn jac, void *user) {
   if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy)
+    return mrc__fail(ode->err, MRC_ERR_STATE, "mrc_ode_set_jacobian called while the integrator is in use (from "
+                                              "inside one of its own callbacks)");
   ode->jac = jac;
   ode->jac_user = jac != NULL ? user : NULL;
   ode->jac_valid = 0; /* the next step evaluates the new one */
@@ -156,20 +177,24 @@ static int rodas_check_jacobian(mrc_ode *ode) {
 /* One difference quotient of f along one argument: *arg is a component of the state y or the
  * time *tm, moved by the increment inc, and f(*tm, y) goes to fp. The forward increment is tried
  * first, the backward one when the right-hand side refuses the forward point or gives a
- * non-finite value there (a state at a physical bound). *step is the signed increment actually
- * used, exactly representable; *arg is restored. */
-static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double *tm, const double *y, double *fp,
-                            double *step) {
+ * non-finite value there (a state at a physical bound). Column entry i is (hi[i] - lo[i]) / *den,
+ * with the increment actually represented; *arg is restored. */
+static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double *tm, const double *y,
+                            const double *f0, double *fp, double *fm, const double **hi, const double **lo,
+                            double *den) {
   const double base = *arg;
   int out = OUT_OK, side;
+  (void)fm;
   for (side = 0; side < 2; ++side) {
     const double moved = side == 0 ? base + inc : base - inc;
-    *step = moved - base;
+    *den = moved - base;
     *arg = moved;
     out = mrc__ode_eval(ode, *tm, y, fp);
     if (out == OUT_OK || out == OUT_ABORT) break;
   }
   *arg = base;
+  *hi = fp;
+  *lo = f0;
   return out;
 }
 
@@ -196,7 +221,8 @@ static const double RODAS_FD_REL = 4.76837158203125e-07;
 static int rodas_jacobian(mrc_ode *ode, double h) {
   const size_t n = ode->n;
   const double t = ode->t;
-  const double *f0 = ode->k[ode->cur ^ 1][0];
+  double *const *kw = ode->k[ode->cur ^ 1];
+  const double *f0 = kw[0];
   double *J = ode->jac_m, *ft = ode->dfdt;
   int out;
   size_t i, j;
@@ -215,20 +241,22 @@ static int rodas_jacobian(mrc_ode *ode, double h) {
     const double rel = RODAS_FD_REL, sqeps = sqrt(DBL_EPSILON);
     const double r = ode->opt.rtol > sqeps ? ode->opt.rtol : sqeps;
     const double level = ode->opt.atol / r;
-    double *ys = ode->y_stage, *fp = ode->k[ode->cur ^ 1][6]; /* stage U6's array: free until then */
-    double tm = t, step;
+    /* the arrays of stages U5 and U6: free until the stages are computed */
+    double *ys = ode->y_stage, *fp = kw[6], *fm = kw[5];
+    const double *hi, *lo;
+    double tm = t, den;
     memcpy(ys, ode->y, n * sizeof(double));
     for (j = 0; j < n; ++j) {
       double inc = fabs(ys[j]);
       if (fabs(h * f0[j]) > inc) inc = fabs(h * f0[j]);
       if (level > inc) inc = level;
       inc = inc > 0.0 ? rel * inc : rel;
-      if ((out = rodas_difference(ode, &ys[j], inc, &tm, ys, fp, &step)) != OUT_OK) return out;
-      for (i = 0; i < n; ++i) J[i * n + j] = (fp[i] - f0[i]) / step;
+      if ((out = rodas_difference(ode, &ys[j], inc, &tm, ys, f0, fp, fm, &hi, &lo, &den)) != OUT_OK) return out;
+      for (i = 0; i < n; ++i) J[i * n + j] = (hi[i] - lo[i]) / den;
     }
-    if ((out = rodas_difference(ode, &tm, sqeps * (fabs(t) > h ? fabs(t) : h), &tm, ys, fp, &step)) != OUT_OK)
-      return out;
-    for (i = 0; i < n; ++i) ft[i] = (fp[i] - f0[i]) / step;
+    out = rodas_difference(ode, &tm, sqeps * (fabs(t) > h ? fabs(t) : h), &tm, ys, f0, fp, fm, &hi, &lo, &den);
+    if (out != OUT_OK) return out;
+    for (i = 0; i < n; ++i) ft[i] = (hi[i] - lo[i]) / den;
   }
   out = rodas_check_jacobian(ode);
   if (out != OUT_OK) return out;
@@ -237,7 +265,7 @@ static int rodas_jacobian(mrc_ode *ode, double h) {
 }
 
 /* ---- one step ------------------------------------------------------------------------------- */
-int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
+static int rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
   const size_t n = ode->n;
   const double t = ode->t;
   const double *restrict y = ode->y;
@@ -308,7 +336,8 @@ int mrc__rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
 }
 
 /* ---- continuous extension ------------------------------------------------------------------- */
-void mrc__rodas_dense_coefs(const mrc_ode *ode, size_t i, double *r3, double *r4) {
+/* r3 = D2, r4 = D3 of the nested form (r5 = 0). */
+static void rodas_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
   double *const *U = ode->k[ode->cur] + 1;
   double d2 = 0.0, d3 = 0.0;
   int j;
@@ -316,6 +345,21 @@ void mrc__rodas_dense_coefs(const mrc_ode *ode, size_t i, double *r3, double *r4
     d2 += RODAS_DENSE2[j] * U[j][i];
     d3 += RODAS_DENSE3[j] * U[j][i];
   }
-  *r3 = d2;
-  *r4 = d3;
+  r[2] = d2;
+  r[3] = d3;
 }
+
+const mrc__ode_method mrc__rodas_method = {
+    "RODAS",               /* name */
+    MRC_METHOD_RODAS,      /* id */
+    4,                     /* order */
+    3,                     /* error_order */
+    8,                     /* stages: f(t, y), U1..U6, f at the new state */
+    4,                     /* dense_blocks */
+    rodas_work_size,       /* work_size */
+    rodas_place,           /* place */
+    rodas_forget_jacobian, /* start */
+    rodas_attempt,         /* attempt */
+    rodas_forget_jacobian, /* accepted */
+    rodas_dense_coefs,     /* dense_coefs */
+};

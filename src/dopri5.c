@@ -1,0 +1,116 @@
+/* dopri5.c -- the stepper behind MRC_METHOD_RK45: Dormand and Prince's explicit Runge-Kutta pair
+ * 5(4) with first-same-as-last stages (the seventh stage, the derivative at the new state, is the
+ * next step's first), local extrapolation (the fifth-order solution is propagated, the embedded
+ * fourth-order one only measures the error) and Hairer's fourth-order continuous extension. Six
+ * right-hand side calls per attempt. Only the attempt lives here; acceptance, the step-size
+ * controller and the failure statuses are the loop of ode.c. The method, its source and its
+ * properties are described in docs/numerics.md. */
+#include "ode_core_impl.h"
+
+/* ---- Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner, Solving
+ * ODEs I, Table II.5.2). The nodes c6 = c7 = 1, so stages 6 and 7 are at the end of the step. ---- */
+static const double DP_C2 = 1.0 / 5.0, DP_C3 = 3.0 / 10.0, DP_C4 = 4.0 / 5.0, DP_C5 = 8.0 / 9.0;
+static const double DP_A21 = 1.0 / 5.0;
+static const double DP_A31 = 3.0 / 40.0, DP_A32 = 9.0 / 40.0;
+static const double DP_A41 = 44.0 / 45.0, DP_A42 = -56.0 / 15.0, DP_A43 = 32.0 / 9.0;
+static const double DP_A51 = 19372.0 / 6561.0, DP_A52 = -25360.0 / 2187.0, DP_A53 = 64448.0 / 6561.0,
+                    DP_A54 = -212.0 / 729.0;
+static const double DP_A61 = 9017.0 / 3168.0, DP_A62 = -355.0 / 33.0, DP_A63 = 46732.0 / 5247.0,
+                    DP_A64 = 49.0 / 176.0, DP_A65 = -5103.0 / 18656.0;
+/* Fifth-order weights (the propagated solution, local extrapolation); b2 = b7 = 0. */
+static const double DP_B1 = 35.0 / 384.0, DP_B3 = 500.0 / 1113.0, DP_B4 = 125.0 / 192.0,
+                    DP_B5 = -2187.0 / 6784.0, DP_B6 = 11.0 / 84.0;
+/* Error weights b - bhat against the embedded fourth-order solution; e2 = 0. */
+static const double DP_E1 = 71.0 / 57600.0, DP_E3 = -71.0 / 16695.0, DP_E4 = 71.0 / 1920.0,
+                    DP_E5 = -17253.0 / 339200.0, DP_E6 = 22.0 / 525.0, DP_E7 = -1.0 / 40.0;
+/* Hairer's continuous extension (the fifth coefficient vector of his dense output); d2 = 0. */
+static const double DP_D1 = -12715105075.0 / 11282082432.0, DP_D3 = 87487479700.0 / 32700410799.0,
+                    DP_D4 = -10690763975.0 / 1880347072.0, DP_D5 = 701980252875.0 / 199316789632.0,
+                    DP_D6 = -1453857185.0 / 822651844.0, DP_D7 = 69997945.0 / 29380423.0;
+
+/* One attempt of size h from (t, y) to t_new into the scratch set; *errnorm is the RMS of the
+ * scaled local error estimate when the outcome is OUT_OK. */
+static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
+  const size_t n = ode->n;
+  const double t = ode->t;
+  const double *restrict y = ode->y;
+  double *const *kw = ode->k[ode->cur ^ 1];
+  const double *restrict k1 = kw[0];
+  double *restrict k2 = kw[1], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
+  double *restrict k6 = kw[5], *restrict k7 = kw[6];
+  double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
+  const double rtol = ode->opt.rtol, atol = ode->opt.atol;
+  double sum = 0.0;
+  size_t i;
+  int out;
+  {
+    const double a1 = h * DP_A21;
+    for (i = 0; i < n; ++i) ys[i] = y[i] + a1 * k1[i];
+  }
+  if ((out = mrc__ode_eval(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
+  {
+    const double a1 = h * DP_A31, a2 = h * DP_A32;
+    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i]);
+  }
+  if ((out = mrc__ode_eval(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
+  {
+    const double a1 = h * DP_A41, a2 = h * DP_A42, a3 = h * DP_A43;
+    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+  }
+  if ((out = mrc__ode_eval(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
+  {
+    const double a1 = h * DP_A51, a2 = h * DP_A52, a3 = h * DP_A53, a4 = h * DP_A54;
+    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i]);
+  }
+  if ((out = mrc__ode_eval(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
+  {
+    const double a1 = h * DP_A61, a2 = h * DP_A62, a3 = h * DP_A63, a4 = h * DP_A64, a5 = h * DP_A65;
+    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i] + a5 * k5[i]);
+  }
+  if ((out = mrc__ode_eval(ode, t_new, ys, k6)) != OUT_OK) return out;
+  {
+    const double b1 = h * DP_B1, b3 = h * DP_B3, b4 = h * DP_B4, b5 = h * DP_B5, b6 = h * DP_B6;
+    for (i = 0; i < n; ++i) yn[i] = y[i] + (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+  }
+  if ((out = mrc__ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
+  if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
+  {
+    const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
+    for (i = 0; i < n; ++i) {
+      const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
+      const double ay = fabs(y[i]), an = fabs(yn[i]);
+      const double sc = atol + rtol * (ay > an ? ay : an);
+      /* sc is 0 only with atol = 0 on a component that is 0 at both ends */
+      const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
+      sum += q * q;
+    }
+  }
+  *errnorm = sqrt(sum / (double)n);
+  return OUT_OK;
+}
+
+/* Hairer's continuous extension adds r5 = h sum_j d_j k_j to the cubic Hermite interpolant, which
+ * raises the dense output to fourth order. */
+static void dopri5_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
+  double *const *k = ode->k[ode->cur];
+  const double h = ode->h_last;
+  r[2] = h * k[0][i] - r[1];
+  r[3] = r[1] - h * k[6][i] - r[2];
+  r[4] = h * (DP_D1 * k[0][i] + DP_D3 * k[2][i] + DP_D4 * k[3][i] + DP_D5 * k[4][i] + DP_D6 * k[5][i] +
+              DP_D7 * k[6][i]);
+}
+
+const mrc__ode_method mrc__dopri5_method = {
+    "RK45",             /* name */
+    MRC_METHOD_RK45,    /* id */
+    5,                  /* order */
+    4,                  /* error_order */
+    7,                  /* stages: k1..k7, k7 = f at the new state */
+    5,                  /* dense_blocks */
+    NULL,               /* work_size */
+    NULL,               /* place */
+    NULL,               /* start */
+    dopri5_attempt,     /* attempt */
+    NULL,               /* accepted */
+    dopri5_dense_coefs, /* dense_coefs */
+};
