@@ -734,6 +734,181 @@ static void test_rk45_underflow_at_hmin(void **state) {
   mrc_ode_free(ode);
 }
 
+/* y' = -1 up to a time beyond which the right-hand side always fails: from `after` on it returns
+ * `code` (> 0 reject) or, with code 0, a NaN derivative. Counts its calls. */
+typedef struct {
+  double after;
+  int code;
+  long calls;
+} wall_ctx;
+
+static int rhs_slope_wall(double t, const double *y, double *dydt, void *user) {
+  wall_ctx *c = (wall_ctx *)user;
+  (void)y;
+  c->calls++;
+  if (t > c->after) {
+    if (c->code != 0) return c->code;
+    dydt[0] = NAN;
+    return 0;
+  }
+  dydt[0] = -1.0;
+  return 0;
+}
+
+/* A persistent failure ends at once with its own status, at the wall, after a small number of
+ * attempts: the steps shrink by at most 5x per rejection from about 1e-2 to the round-off floor
+ * 1e-14 t (fewer than 20 reductions), with accepted steps in between as the wall is approached.
+ * The walls at 0.5 and 0.02 are where a step planned at the floor rounds to slightly more than the
+ * floor (t + h - t > h), which used to repeat that same attempt until max_steps (10 million at
+ * t = 0.49999999999999684). max_steps is 100,000 here only so that such a spin fails quickly. */
+static void test_persistent_failure_ends_at_once(void **state) {
+  const double walls[2] = {0.5, 0.02};
+  const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int m, w, kind;
+  (void)state;
+  for (m = 0; m < 2; ++m)
+    for (w = 0; w < 2; ++w)
+      for (kind = 0; kind < 2; ++kind) {
+        wall_ctx c = {walls[w], kind == 0 ? 0 : 1, 0};
+        const int expected = kind == 0 ? MRC_ERR_NONFINITE : MRC_ERR_STEP_UNDERFLOW;
+        mrc_ode_options o;
+        mrc_ode *ode;
+        double y = 1.0, t;
+        assert_ok(mrc_ode_options_init(&o, sizeof o));
+        o.method = methods[m];
+        o.max_steps = 100000;
+        assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+        assert_ok(mrc_ode_init(ode, rhs_slope_wall, &c, 0.0, &y));
+        assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
+        t = time_of(ode);
+        assert_le(t, walls[w]);
+        assert_gt(t, walls[w] - 1e-12);
+        assert_message_has_time(ode, kind == 0 ? "not finite" : "rejected");
+        assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 300);
+        assert_in_range(c.calls, 1, 3000);
+        assert_ok(mrc_ode_state(ode, &y));
+        assert_close(y, 1.0 - t, 1e-12, 0.0);
+        mrc_ode_free(ode);
+      }
+}
+
+/* y' = 1e150 from y = 0 at t0 = 0: |f|/atol = 1e159 overflows the squared norm of the starting-step
+ * estimate, which used to give a first step of 0 and then zero-length steps "accepted" until
+ * max_steps. The first step must be finite and positive, every accepted step must advance the
+ * time, and the solution y = 1e150 t is integrated (exactly, up to rounding) in a few dozen steps:
+ * the estimate h = (0.01/||f||)^(1/p) is about 1e-32 (RK45) and the controller grows it 10x a step. */
+static int rhs_huge_slope(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)user;
+  dydt[0] = 1e150;
+  return 0;
+}
+
+static void test_first_step_when_the_norm_overflows(void **state) {
+  const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int m;
+  (void)state;
+  for (m = 0; m < 2; ++m) {
+    mrc_ode_options o;
+    mrc_ode *ode;
+    double y = 0.0, t_prev, t, h_next;
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.method = methods[m];
+    o.max_steps = 100000;
+    assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+    assert_ok(mrc_ode_init(ode, rhs_huge_slope, NULL, 0.0, &y));
+    assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_next));
+    assert_gt(h_next, 0.0);
+    assert_lt(h_next, 1e-20);
+    do {
+      assert_ok(mrc_ode_step(ode, 1.0));
+      assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+      assert_gt(t, t_prev);
+      assert_gt(h_next, 0.0);
+    } while (t < 1.0 && stat_of(ode, MRC_STAT_STEPS) < 1000);
+    assert_true(t == 1.0);
+    assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 200);
+    assert_ok(mrc_ode_state(ode, &y));
+    assert_close(y, 1e150, 1e-12, 0.0);
+    mrc_ode_free(ode);
+  }
+}
+
+/* Calls on an integrator from inside its own right-hand side (or Jacobian) callback: stepping,
+ * evolving, restarting and setting the Jacobian are refused with MRC_ERR_STATE and a message, free
+ * does nothing, and the outer integration goes on exactly as if nothing had been called: the same
+ * state to the last bit and the same counters as a clean run. */
+typedef struct {
+  mrc_ode *ode; /* the integrator whose callback this is (NULL: behave) */
+  int rc[4];    /* the nested calls' statuses, last seen */
+  int nested;   /* nested calls made */
+} nested_ctx;
+
+static void nested_calls(nested_ctx *c) {
+  double y = 2.0;
+  c->rc[0] = mrc_ode_step(c->ode, 10.0);
+  c->rc[1] = mrc_ode_evolve(c->ode, 10.0, &y);
+  c->rc[2] = mrc_ode_init(c->ode, rhs_unit_slope, NULL, 5.0, &y);
+  c->rc[3] = mrc_ode_set_jacobian(c->ode, NULL, NULL);
+  mrc_ode_free(c->ode);
+  c->nested++;
+}
+
+static int rhs_nested(double t, const double *y, double *dydt, void *user) {
+  nested_ctx *c = (nested_ctx *)user;
+  (void)t;
+  if (c->ode != NULL) nested_calls(c);
+  dydt[0] = -y[0];
+  return 0;
+}
+
+static int jac_nested(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  nested_ctx *c = (nested_ctx *)user;
+  (void)t;
+  (void)y;
+  (void)f;
+  (void)dfdt;
+  if (c->ode != NULL) nested_calls(c);
+  dfdy[0] = -1.0;
+  return 0;
+}
+
+static void test_nested_calls_refused(void **state) {
+  int method, pass, k;
+  (void)state;
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RODAS; method = next_method(method)) {
+    double y[2];
+    int64_t steps[2], calls[2];
+    for (pass = 0; pass < 2; ++pass) {
+      nested_ctx c = {NULL, {0, 0, 0, 0}, 0};
+      mrc_ode *ode = make(method, 1e-8, 1e-10, method == MRC_METHOD_RK4 ? 0.05 : 0.0, 1);
+      if (pass == 1) c.ode = ode;
+      if (method == MRC_METHOD_RODAS) assert_ok(mrc_ode_set_jacobian(ode, jac_nested, &c));
+      y[pass] = 1.0;
+      assert_ok(mrc_ode_init(ode, rhs_nested, &c, 0.0, &y[pass]));
+      assert_ok(mrc_ode_evolve(ode, 2.0, &y[pass]));
+      steps[pass] = stat_of(ode, MRC_STAT_STEPS);
+      calls[pass] = stat_of(ode, MRC_STAT_RHS_CALLS);
+      if (pass == 1) {
+        assert_true(c.nested > 0);
+        for (k = 0; k < 4; ++k) assert_int_equal(c.rc[k], MRC_ERR_STATE);
+        if (strstr(mrc_ode_errmsg(ode), "in use") == NULL) {
+          print_error("errmsg \"%s\" does not say the integrator is in use\n", mrc_ode_errmsg(ode));
+          fail();
+        }
+        /* outside the callbacks the integrator is usable again */
+        assert_ok(mrc_ode_step(ode, 3.0));
+      }
+      mrc_ode_free(ode);
+    }
+    assert_true(y[1] == y[0]);
+    assert_close(y[0], exp(-2.0), 1e-6, 0.0);
+    assert_int_equal(steps[1], steps[0]);
+    assert_int_equal(calls[1], calls[0]);
+  }
+}
+
 static void test_callback_abort(void **state) {
   int method;
   (void)state;
@@ -1683,6 +1858,9 @@ int main(void) {
       cmocka_unit_test(test_rk45_nonfinite_fails_at_hmin),
       cmocka_unit_test(test_rk45_persistent_reject_underflows),
       cmocka_unit_test(test_rk45_underflow_at_hmin),
+      cmocka_unit_test(test_persistent_failure_ends_at_once),
+      cmocka_unit_test(test_first_step_when_the_norm_overflows),
+      cmocka_unit_test(test_nested_calls_refused),
       cmocka_unit_test(test_callback_abort),
       cmocka_unit_test(test_rk4_failures),
       cmocka_unit_test(test_max_steps),
