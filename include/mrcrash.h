@@ -355,7 +355,7 @@ typedef enum mrc_method {
    * estimate, stiffly accurate and L-stable, order-3 continuous extension; each step solves with
    * one LU factorisation of W = I - h*gamma*J (gamma = 1/4). For stiff systems: its step follows
    * the accuracy asked for, not the fastest decaying mode. J = df/dy from the callback set by
-   * mrc_ode_set_jacobian, else by finite differences (n + 1 RHS calls per Jacobian, df/dt
+   * mrc_ode_set_jacobian, else by central differences (2 (n + 1) RHS calls per Jacobian, df/dt
    * included). Same tolerances, step control, limits and statuses as RK45; a singular W is
    * retried with a smaller step, then fails with MRC_ERR_SINGULAR. Any system size; the work per
    * step grows as n^3. See docs/numerics.md. */
@@ -381,17 +381,24 @@ typedef struct mrc_ode mrc_ode;
  *  MRC_ERR_NULL, MRC_ERR_ARG (n = 0), MRC_ERR_SIZE, MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance
  *  or step), MRC_ERR_NOMEM. */
 MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc);
+/*! mrc_ode_free() : cannot fail; called from inside one of the integrator's own callbacks it does
+ *  nothing (the step in progress uses the memory): free it after that call has returned. */
 MRC_API void mrc_ode_free(mrc_ode *ode);
 MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
 /*! mrc_ode_init() : (re)starts at (t0, y0[n]) with the callback; statistics are zeroed. Evaluates
  *  f(t0, y0) (one RHS call) and, for RK45 and RODAS with h = 0, one more for the starting step.
  *  A Jacobian set with mrc_ode_set_jacobian is kept.
- *  Errors: MRC_ERR_NULL, MRC_ERR_VALUE (t0 or y0 not finite), MRC_ERR_CALLBACK, MRC_ERR_NONFINITE. */
+ *  Errors: MRC_ERR_NULL, MRC_ERR_VALUE (t0 or y0 not finite), MRC_ERR_CALLBACK, MRC_ERR_NONFINITE,
+ *  MRC_ERR_STATE (called from inside one of this integrator's own callbacks; nothing changes). */
 MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
 /*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time; +inf = no
  *  limit). On failure the time, state and dense output stay at the last accepted step: the time at
- *  which the failure happened. Errors: MRC_ERR_NONFINITE, MRC_ERR_STEP_UNDERFLOW,
- *  MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK, MRC_ERR_ARG (t_stop), MRC_ERR_STATE (not initialised). */
+ *  which the failure happened. A failure that persists at the step floor (hmin, or 1e-14 |t|)
+ *  ends the step at once: MRC_ERR_NONFINITE (a non-finite value), MRC_ERR_SINGULAR (RODAS),
+ *  MRC_ERR_STEP_UNDERFLOW (the error test, or a callback asking for a smaller step). RK4 cannot
+ *  shrink its step: any failed attempt ends at once (a callback's request: MRC_ERR_CALLBACK).
+ *  Errors also: MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK, MRC_ERR_ARG (t_stop), MRC_ERR_STATE (not
+ *  initialised, or called from inside one of this integrator's own callbacks). */
 MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
 /*! mrc_ode_evolve() : steps until the time reaches t_out exactly; y (may be NULL) gets y(t_out).
  *  Errors: those of mrc_ode_step; MRC_ERR_ARG (t_out not finite or before the current time). */
@@ -415,7 +422,8 @@ MRC_API int mrc_ode_last_step(const mrc_ode *ode, double *t_prev, double *t, dou
 typedef int (*mrc_jac_fn)(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user);
 /*! mrc_ode_set_jacobian() : the Jacobian callback and its user pointer, used by MRC_METHOD_RODAS
  *  from the next Jacobian on (the explicit methods never call it); jac = NULL returns to finite
- *  differences. Kept across mrc_ode_init. Errors: MRC_ERR_NULL (ode). */
+ *  differences. Kept across mrc_ode_init. Errors: MRC_ERR_NULL (ode), MRC_ERR_STATE (called from
+ *  inside one of this integrator's own callbacks). */
 MRC_API int mrc_ode_set_jacobian(mrc_ode *ode, mrc_jac_fn jac, void *user);
 
 /* Statistics keys (pinned). */

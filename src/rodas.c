@@ -1,6 +1,6 @@
 /* rodas.c -- the stepper behind MRC_METHOD_RODAS: Hairer and Wanner's RODAS, six stages of order 4
  * with an embedded order-3 solution, both stiffly accurate, so that the method is L-stable; its
- * order-3 continuous extension; the Jacobian df/dy (and df/dt) from a user callback or by finite
+ * order-3 continuous extension; the Jacobian df/dy (and df/dt) from a user callback or by central
  * differences; and the LU factorisation with partial pivoting of the stage matrix. A step costs
  * one Jacobian (reused when the step is retried at the same point), one factorisation and six
  * solves; the stage derivatives are five right-hand side calls, plus one at the new state once the
@@ -174,28 +174,40 @@ static int rodas_check_jacobian(mrc_ode *ode) {
   return OUT_NONFINITE;
 }
 
-/* One difference quotient of f along one argument: *arg is a component of the state y or the
- * time *tm, moved by the increment inc, and f(*tm, y) goes to fp. The forward increment is tried
- * first, the backward one when the right-hand side refuses the forward point or gives a
- * non-finite value there (a state at a physical bound). Column entry i is (hi[i] - lo[i]) / *den,
- * with the increment actually represented; *arg is restored. */
+/* One central difference of f along one argument: *arg is a component of the state y or the time
+ * *tm, moved by +inc and by -inc, with f(*tm, y) at the two points into fp and fm. Column entry i
+ * is then (hi[i] - lo[i]) / *den, with the increments actually represented. When the right-hand
+ * side refuses one of the points or gives a non-finite value there (a state at a physical bound),
+ * the one-sided difference against f0 = f(t, y) from the other point is used. *arg is restored. */
 static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double *tm, const double *y,
                             const double *f0, double *fp, double *fm, const double **hi, const double **lo,
                             double *den) {
   const double base = *arg;
-  int out = OUT_OK, side;
-  (void)fm;
-  for (side = 0; side < 2; ++side) {
-    const double moved = side == 0 ? base + inc : base - inc;
-    *den = moved - base;
-    *arg = moved;
-    out = mrc__ode_eval(ode, *tm, y, fp);
-    if (out == OUT_OK || out == OUT_ABORT) break;
+  double sp, sm;
+  int out_p, out_m;
+  *arg = base + inc;
+  sp = *arg - base;
+  out_p = mrc__ode_eval(ode, *tm, y, fp);
+  if (out_p == OUT_ABORT) {
+    *arg = base;
+    return out_p;
   }
+  *arg = base - inc;
+  sm = base - *arg;
+  out_m = mrc__ode_eval(ode, *tm, y, fm);
   *arg = base;
-  *hi = fp;
-  *lo = f0;
-  return out;
+  if (out_m == OUT_ABORT) return out_m;
+  if (out_p == OUT_OK) {
+    *hi = fp;
+    *lo = out_m == OUT_OK ? fm : f0;
+    *den = out_m == OUT_OK ? sp + sm : sp;
+    return OUT_OK;
+  }
+  if (out_m != OUT_OK) return out_m;
+  *hi = f0;
+  *lo = fm;
+  *den = sm;
+  return OUT_OK;
 }
 
 /* Relative increment of the difference Jacobian, 2^-21 = 32 sqrt(eps) (about 4.8e-7). The
@@ -203,21 +215,32 @@ static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double 
  * of its own size; where f is a small difference of large terms (the Bouc-Wen law near
  * saturation, A - (gamma+beta) z^2 -> 0) its rounding is much larger, and the resulting noise in J
  * made the error estimate jitter at tight tolerances (on the 1-DoF MRA crash at rtol 1e-11: 1494
- * rejections in 7260 steps). A larger increment trades that noise for a smooth truncation error
- * of order 1e-7 relative, which a Rosenbrock step tolerates: there 48 rejections in 4441 steps,
- * and on van der Pol (mu = 1000), Robertson and a stiff scalar problem the same or fewer steps at
- * rtol 1e-6 to 1e-11 (up to 100 sqrt(eps), which begins to cost steps on the crash). */
+ * rejections in 7260 steps with forward differences). A larger increment trades that noise for a
+ * truncation error, which central differences make of second order (about 1e-13 relative).
+ *
+ * Why central: a forward difference errs by inc/2 times the second derivative, and a network has
+ * second derivatives far larger than its Jacobian suggests. The absorbed-energy states integrate
+ * f * ddot, quadratic in the state; through a massless node held by a spring k and a dashpot c,
+ * d(ddot)/dx = -k/c, so that term's second derivative is about k^2/c. With k = 1e12 N/m (a nearly
+ * rigid link) a forward difference put an error of 1e20 * inc into the energy rows, which the
+ * error estimate saw as a local error growing like h^2: every step was cut to about 1e-10 s and the
+ * run ended at max_steps. A central difference is exact on quadratic terms; the same run
+ * (bench command in docs/numerics.md) now takes a few hundred steps, and at rtol 1e-11 the
+ * paper's 2-DoF MRA crashes take about 60 % fewer steps. The price is n more right-hand side calls
+ * per Jacobian. */
 static const double RODAS_FD_REL = 4.76837158203125e-07;
 
 /* The Jacobian at the current point (t, y), whose derivative f(t, y) is the scratch set's first
- * stage. By differences, column j uses the increment RODAS_FD_REL * max(|y_j|, |h f_j|, atol/r)
- * with r = max(rtol, sqrt(eps)): relative to the component, to its change over the step, or to
- * the level below which the absolute tolerance rules (RODAS_FD_REL itself if all three vanish).
- * df/dt uses sqrt(eps) * max(|t|, h): weighted by h in the stage equations, its rounding error
- * stays about sqrt(eps) relative to the stages, and its truncation error grows with |t| rather
- * than with the solution's own time scale, so the larger relative increment is not used there
- * (it cost steps on the Prothero-Robinson problem at tight tolerances). n + 1 right-hand side
- * calls. */
+ * stage. By central differences, column j uses the increment RODAS_FD_REL * max(|y_j|, |h f_j|,
+ * atol/r) with r = max(rtol, sqrt(eps)): relative to the component, to its change over the step,
+ * or to the level below which the absolute tolerance rules (RODAS_FD_REL itself if all three
+ * vanish); df/dt uses RODAS_FD_REL * max(|t|, h). (With forward differences df/dt had to use
+ * sqrt(eps), since a larger increment's first-order truncation cost steps on the Prothero-Robinson
+ * problem at tight tolerances; the central difference's second-order truncation allows the larger
+ * one, whose rounding error is 30 times smaller. That matters where a stiff component follows a
+ * moving point, f = -b (y - V t) with b = 1e8: the rounding of y - V t, amplified by b, made df/dt
+ * wrong by sqrt(eps) relative, and the error estimate cut the steps 5-fold.) 2 (n + 1) right-hand
+ * side calls. */
 static int rodas_jacobian(mrc_ode *ode, double h) {
   const size_t n = ode->n;
   const double t = ode->t;
@@ -254,7 +277,7 @@ static int rodas_jacobian(mrc_ode *ode, double h) {
       if ((out = rodas_difference(ode, &ys[j], inc, &tm, ys, f0, fp, fm, &hi, &lo, &den)) != OUT_OK) return out;
       for (i = 0; i < n; ++i) J[i * n + j] = (hi[i] - lo[i]) / den;
     }
-    out = rodas_difference(ode, &tm, sqeps * (fabs(t) > h ? fabs(t) : h), &tm, ys, f0, fp, fm, &hi, &lo, &den);
+    out = rodas_difference(ode, &tm, rel * (fabs(t) > h ? fabs(t) : h), &tm, ys, f0, fp, fm, &hi, &lo, &den);
     if (out != OUT_OK) return out;
     for (i = 0; i < n; ++i) ft[i] = (hi[i] - lo[i]) / den;
   }

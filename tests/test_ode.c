@@ -1487,8 +1487,9 @@ static void test_rodas_van_der_pol(void **state) {
 }
 
 /* The difference Jacobian against the analytic one at a generic point of a forced van der Pol
- * oscillator (non-autonomous, so df/dt is differenced too): agreement to about 1e-6 of the
- * largest entry, the accuracy the increments are chosen for. */
+ * oscillator (non-autonomous, so df/dt is differenced too): central differences with relative
+ * increments of about 5e-7 agree to about 1e-10 of the largest entry (truncation of order 1e-13,
+ * rounding of order eps/5e-7). */
 static void test_rodas_difference_jacobian(void **state) {
   vdp_ctx c = {50.0, 3.0};
   const double t0 = 0.7;
@@ -1502,12 +1503,13 @@ static void test_rodas_difference_jacobian(void **state) {
   rhs_vdp(t0, y, f, &c);
   jac_vdp(t0, y, f, J, ft, &c);
   for (i = 0; i < 4; ++i) jmax = fmax(jmax, fabs(J[i]));
-  for (i = 0; i < 4; ++i) assert_close(ode->jac_m[i], J[i], 0.0, 1e-6 * jmax);
+  for (i = 0; i < 4; ++i) assert_close(ode->jac_m[i], J[i], 0.0, 1e-10 * jmax);
   assert_close(ode->dfdt[0], 0.0, 0.0, 1e-12);
-  assert_close(ode->dfdt[1], ft[1], 1e-6, 0.0);
-  /* 1 (init) + 1 (start step) + n + 1 (Jacobian) + 5 stages + 1 end derivative per accepted step */
+  assert_close(ode->dfdt[1], ft[1], 1e-9, 0.0);
+  /* 1 (init) + 1 (start step) + 2 (n + 1) (Jacobian) + 5 stages + 1 end derivative per accepted
+   * step */
   assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS),
-                   2 + 3 * stat_of(ode, MRC_STAT_JACOBIANS) + 5 * stat_of(ode, MRC_STAT_STEPS) +
+                   2 + 6 * stat_of(ode, MRC_STAT_JACOBIANS) + 5 * stat_of(ode, MRC_STAT_STEPS) +
                        stat_of(ode, MRC_STAT_ACCEPTED));
   mrc_ode_free(ode);
 }
@@ -1558,7 +1560,7 @@ static void test_rodas_call_pattern(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
   assert_int_equal(stat_of(ode, MRC_STAT_LU), steps);
   assert_close(y, exp(-100.0), 1e-6, 1e-12);
-  /* back to differences: n + 1 more calls per Jacobian */
+  /* back to differences: 2 (n + 1) more calls per Jacobian */
   assert_ok(mrc_ode_set_jacobian(ode, NULL, NULL));
   y = 1.0;
   c.calls = 0;
@@ -1567,7 +1569,7 @@ static void test_rodas_call_pattern(void **state) {
   steps = stat_of(ode, MRC_STAT_STEPS);
   acc = stat_of(ode, MRC_STAT_ACCEPTED);
   assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
-  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc + 2 * acc);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc + 4 * acc);
   assert_close(y, exp(-100.0), 1e-6, 1e-12);
   /* the explicit methods count neither */
   mrc_ode_free(ode);
@@ -1682,6 +1684,59 @@ static void test_rodas_jacobian_callback(void **state) {
 /* RODAS against the closed forms of the explicit methods' tests, non-stiff: the global error
  * tracks the tolerance, and the continuous extension between steps is about as accurate as the
  * steps. */
+/* A nearly rigid link, as a crash network has it with a spring of 1e12 N/m at a massless node: the
+ * node s is pulled by a spring k toward the point V t and held back by a dashpot c to the ground,
+ * k (s - V t) + c s' = 0, with the energy the dashpot absorbs as a quadrature, E' = c s'^2. With
+ * b = k/c and a = V/b, from s = 0:
+ *   s = V t - a (1 - e^{-b t}),  E = c V^2 (t - 2 (1 - e^{-b t})/b + (1 - e^{-2 b t})/(2 b)).
+ * The mode b = 1e8 /s decays at once; after it the solution is a straight line and a parabola, so
+ * an L-stable method takes steps set by the tolerance: 73 with the exact Jacobian at rtol 1e-6,
+ * about 150 with differences (the rounding of s - V t, amplified by b, is noise in the difference
+ * quotients that the analytic Jacobian does not have). The energy row
+ * is quadratic in s with the second derivative 2 c b^2 = 2e20: a forward-difference Jacobian
+ * (increment about 5e-6 at s = 10 m) put an error of order 1e14 into it, seen by the error
+ * estimate as a local error growing like h^2, and cut every step to about 1e-8 s (to 1e-10 s in
+ * the crash network with such a spring) until max_steps. Central differences are exact on
+ * quadratic terms, and df/dt with its larger increment is accurate enough not to cut the steps.
+ * max_steps is 100,000 here so that the old behaviour fails quickly. (The
+ * spring's own energy k u u' is left out: u' = -b u - V is a difference of two numbers near V
+ * that cancel, so its rounding noise alone would exceed the tolerance.) */
+typedef struct {
+  double k, c, V;
+} link_ctx;
+
+static int rhs_stiff_link(double t, const double *y, double *dydt, void *user) {
+  const link_ctx *L = (const link_ctx *)user;
+  const double sdot = -(L->k / L->c) * (y[0] - L->V * t);
+  dydt[0] = sdot;
+  dydt[1] = L->c * sdot * sdot;
+  return 0;
+}
+
+static void test_rodas_stiff_link_difference_jacobian(void **state) {
+  const link_ctx L = {1e12, 1e4, 10.0};
+  const double b = L.k / L.c, a = L.V / b, t_end = 1.0;
+  const double s_end = L.V * t_end - a * (1.0 - exp(-b * t_end));
+  const double e_end =
+      L.c * L.V * L.V * (t_end - 2.0 * (1.0 - exp(-b * t_end)) / b + (1.0 - exp(-2.0 * b * t_end)) / (2.0 * b));
+  double y[2] = {0.0, 0.0};
+  mrc_ode_options o;
+  mrc_ode *ode;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = MRC_METHOD_RODAS;
+  o.max_steps = 100000; /* rtol 1e-6, atol 1e-9 */
+  assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_stiff_link, (void *)&L, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, t_end, y));
+  print_message("stiff link (k = 1e12, c = 1e4): %lld steps, %lld rejected\n", (long long)stat_of(ode, MRC_STAT_STEPS),
+                (long long)stat_of(ode, MRC_STAT_REJECTED));
+  assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 400);
+  assert_close(y[0], s_end, 1e-12, 0.0);
+  assert_close(y[1], e_end, 1e-5, 0.0);
+  mrc_ode_free(ode);
+}
+
 static void test_rodas_nonstiff_and_dense(void **state) {
   const double tols[2] = {1e-6, 1e-9};
   double err[2];
@@ -1878,6 +1933,7 @@ int main(void) {
       cmocka_unit_test(test_rodas_call_pattern),
       cmocka_unit_test(test_rodas_singular),
       cmocka_unit_test(test_rodas_jacobian_callback),
+      cmocka_unit_test(test_rodas_stiff_link_difference_jacobian),
       cmocka_unit_test(test_rodas_nonstiff_and_dense),
       cmocka_unit_test(test_private_dense_save_eval),
       cmocka_unit_test(test_no_allocation_after_create),

@@ -6,7 +6,9 @@
  * Dormand-Prince's steps at the same tolerance. The same holds for a Bouc-Wen exponent n = 1.5,
  * which has no closed form (the hysteresis-exact method refuses it), and for the extended model
  * with its massless series node. The integrator's counters are checked against the method's call
- * pattern (difference Jacobian: n + 1 right-hand side calls per step). */
+ * pattern (central-difference Jacobian: 2 (n + 1) right-hand side calls per step). A nearly rigid
+ * structure (k2 = 1e12 N/m at the massless node) agrees with the MRA alone and takes steps set by
+ * accuracy, not by the link's 1e8 /s mode. */
 #include "mrc_test.h"
 
 #include <stdlib.h>
@@ -22,12 +24,15 @@ typedef struct crash {
   double n_exp;         /* the Bouc-Wen exponent */
 } crash;
 
-static crash build(int model, double n_exp) {
+/* The model with its 1-DoF structure (k2, c2); negative values keep the defaults. */
+static crash build_structure(int model, double n_exp, double k2, double c2) {
   crash c;
   mrc_model_options mo;
   assert_ok(mrc_model_options_init(&mo, sizeof mo));
   mo.m = MASS;
   mo.speed = SPEED;
+  if (k2 >= 0.0) mo.k2 = k2;
+  if (c2 >= 0.0) mo.c2 = c2;
   c.model = model;
   c.n_exp = n_exp;
   assert_ok(mrc_model_build(model, &mo, NULL, &c.net));
@@ -36,6 +41,8 @@ static crash build(int model, double n_exp) {
   if (n_exp != 2.0) assert_ok(mrc_net_set_mra_param(c.net, c.mra, MRC_MRA_N, n_exp));
   return c;
 }
+
+static crash build(int model, double n_exp) { return build_structure(model, n_exp, -1.0, -1.0); }
 
 static mrc_result *run(const crash *c, int method, double rtol, double sample_dt) {
   mrc_sim_options o;
@@ -102,7 +109,8 @@ static double force_series_error(const crash *c, const mrc_result *r, const mrc_
   double *f, *fr, peak = 0.0, worst = 0.0;
   assert_ok(mrc_result_sample_count(r, &n));
   assert_ok(mrc_result_sample_count(ref, &m));
-  assert_true(n == m && n > 100);
+  assert_int_equal(n, m);
+  assert_in_range(n, 101, SIZE_MAX);
   f = (double *)malloc(n * sizeof(double));
   fr = (double *)malloc(n * sizeof(double));
   assert_non_null(f);
@@ -119,8 +127,8 @@ static double force_series_error(const crash *c, const mrc_result *r, const mrc_
 }
 
 /* RODAS's counters follow its call pattern: f(t0) and the starting-step trial at init, then per
- * attempt 5 stage calls, per accepted step one call at the new state and one difference Jacobian
- * (n + 1 calls), reused across rejections; one factorisation per attempt. */
+ * attempt 5 stage calls, per accepted step one call at the new state and one central-difference
+ * Jacobian (2 (n + 1) calls), reused across rejections; one factorisation per attempt. */
 static void check_counters(const crash *c, const mrc_result *r) {
   size_t n;
   const int64_t steps = stat_of(r, MRC_STAT_STEPS), acc = stat_of(r, MRC_STAT_ACCEPTED);
@@ -128,7 +136,7 @@ static void check_counters(const crash *c, const mrc_result *r) {
   assert_int_equal(acc + stat_of(r, MRC_STAT_REJECTED), steps);
   assert_int_equal(stat_of(r, MRC_STAT_JACOBIANS), acc);
   assert_int_equal(stat_of(r, MRC_STAT_LU), steps);
-  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + ((int64_t)n + 1) * acc);
+  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + 2 * ((int64_t)n + 1) * acc);
 }
 
 /* RODAS on one network against RK45 at rtol 1e-11, at rtol 1e-6 and 1e-8; RK45 at rtol 1e-8 for
@@ -150,10 +158,10 @@ static void rodas_against_rk45(const crash *c) {
     /* the global error of a run at rtol is about rtol: the peaks within 10 rtol, the sampled force
      * within 100 rtol of its peak (interpolated, the continuous extension being of order 3) */
     compare_peaks(c, r, ref, 10.0 * tols[j]);
-    assert_true(df < 100.0 * tols[j]);
-    assert_true(bal < 10.0 * tols[j]);
+    assert_lt(df, 100.0 * tols[j]);
+    assert_lt(bal, 10.0 * tols[j]);
     check_counters(c, r);
-    if (j == 1) assert_true(20 * stat_of(r, MRC_STAT_ACCEPTED) < stat_of(rk45, MRC_STAT_ACCEPTED));
+    if (j == 1) assert_in_range(20 * stat_of(r, MRC_STAT_ACCEPTED), 0, stat_of(rk45, MRC_STAT_ACCEPTED) - 1);
     mrc_result_free(r);
   }
   mrc_result_free(rk45);
@@ -192,11 +200,46 @@ static void test_extended_crash(void **state) {
   mrc_net_free(c.net);
 }
 
+/* A nearly rigid structure: the extended model with k2 = 1e12 N/m behind its massless series node
+ * is, to within the structure's compliance (force / k2, about 1e-7 m against a crush of 1.1 m),
+ * the MRA alone between the mass and the barrier, which the integrated model with k2 = c2 = 0 is
+ * exactly: that run by the hysteresis-exact method at rtol 1e-10 is the reference. The link's mode
+ * (k2 / c, about 1e8 /s) is what RODAS, being L-stable, may step over; a forward-difference
+ * Jacobian of the energy rows (quadratic in the node's position, second derivative about
+ * k2^2 / c) cut the steps to 1e-10 s instead, and the run ended at max_steps (here 100,000; by
+ * default 10 million steps, 51 s of CPU). */
+static void test_extended_rigid_structure(void **state) {
+  crash c = build_structure(MRC_MODEL_1DOF_EXTENDED, 2.0, 1e12, -1.0);
+  crash bare = build_structure(MRC_MODEL_1DOF_INTEGRATED, 2.0, 0.0, 0.0);
+  mrc_result *ref = run(&bare, MRC_METHOD_RK45_HYST, 1e-10, 0.0), *r = NULL;
+  mrc_sim_options o;
+  (void)state;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RODAS;
+  o.ode.rtol = 1e-6;
+  o.ode.atol = 1e-9;
+  o.ode.max_steps = 100000;
+  o.t_end = T_END;
+  o.sample_dt = 0.0;
+  assert_ok(mrc_sim_run(c.net, &o, &r));
+  print_message("1dof_extended, k2 = 1e12: RODAS rtol 1e-6: %lld steps (%lld rejected), energy balance %.2e\n",
+                (long long)stat_of(r, MRC_STAT_ACCEPTED), (long long)stat_of(r, MRC_STAT_REJECTED), balance(&c, r));
+  compare_peaks(&c, r, ref, 1e-5);
+  assert_lt(balance(&c, r), 1e-5);
+  assert_in_range(stat_of(r, MRC_STAT_STEPS), 1, 10000);
+  check_counters(&c, r);
+  mrc_result_free(r);
+  mrc_result_free(ref);
+  mrc_net_free(c.net);
+  mrc_net_free(bare.net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_integrated_crash),
       cmocka_unit_test(test_integrated_crash_n15),
       cmocka_unit_test(test_extended_crash),
+      cmocka_unit_test(test_extended_rigid_structure),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

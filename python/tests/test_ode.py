@@ -128,9 +128,9 @@ class Rosenbrock(Case):
                 self.assertEqual(s["jacobians"], s["accepted"])
                 self.assertEqual(s["lu"], s["steps"])
                 # f(t0) and the starting-step trial, 5 stages per attempt, the new state per
-                # accepted step; differences add n + 1 = 2 calls per Jacobian
+                # accepted step; central differences add 2 (n + 1) = 4 calls per Jacobian
                 self.assertEqual(s["rhs_calls"], 2 + 5 * s["steps"] + s["accepted"]
-                                 + (0 if use_jac else 2 * s["jacobians"]))
+                                 + (0 if use_jac else 4 * s["jacobians"]))
 
     def test_flat_jacobian_and_back_to_differences(self):
         rhs, _ = prothero_robinson(-1e3)
