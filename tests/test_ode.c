@@ -159,7 +159,11 @@ static void test_options_defaults_and_versioning(void **state) {
   assert_ok(mrc_ode_options_init(&o, sizeof o));
   assert_int_equal(o.size, sizeof o);
   assert_int_equal(o.method, MRC_METHOD_RK45);
-  assert_true(o.rtol == 1e-6 && o.atol == 1e-9 && o.h == 0.0 && o.hmin == 0.0 && o.hmax == 0.0);
+  assert_close(o.rtol, 1e-6, 0.0, 0.0);
+  assert_close(o.atol, 1e-9, 0.0, 0.0);
+  assert_close(o.h, 0.0, 0.0, 0.0);
+  assert_close(o.hmin, 0.0, 0.0, 0.0);
+  assert_close(o.hmax, 0.0, 0.0, 0.0);
   assert_true(o.max_steps == 10000000);
   assert_status(mrc_ode_options_init(NULL, sizeof o), MRC_ERR_NULL);
   assert_status(mrc_ode_options_init(&o, 0), MRC_ERR_SIZE);
@@ -168,7 +172,8 @@ static void test_options_defaults_and_versioning(void **state) {
   /* a caller built against a later, longer layout: accepted, only the known prefix is read */
   assert_ok(mrc_ode_options_init(&longer.o, sizeof longer));
   assert_int_equal(longer.o.size, sizeof longer);
-  assert_true(longer.future[0] == 0.0 && longer.future[2] == 0.0);
+  assert_close(longer.future[0], 0.0, 0.0, 0.0);
+  assert_close(longer.future[2], 0.0, 0.0, 0.0);
   longer.future[0] = NAN;
   assert_ok(mrc_ode_create(&ode, 3, &longer.o, NULL));
   mrc_ode_free(ode);
@@ -313,13 +318,15 @@ static void test_rk45_error_tracks_tolerance(void **state) {
     assert_ok(mrc_ode_evolve(ode, 8.0, &y));
     err_log[j] = fabs(y - logistic_exact(0.1, 8.0));
     mrc_ode_free(ode);
-    assert_true(err_osc[j] < 100.0 * tols[j]);
-    assert_true(err_log[j] < 100.0 * tols[j]);
+    assert_lt(err_osc[j], 100.0 * tols[j]);
+    assert_lt(err_log[j], 100.0 * tols[j]);
   }
   print_message("oscillator errors %.3g %.3g, logistic errors %.3g %.3g\n", err_osc[0], err_osc[1], err_log[0],
                 err_log[1]);
-  assert_true(err_osc[0] / err_osc[1] > 10.0 && err_osc[0] / err_osc[1] < 10000.0);
-  assert_true(err_log[0] / err_log[1] > 10.0 && err_log[0] / err_log[1] < 10000.0);
+  assert_gt(err_osc[0] / err_osc[1], 10.0);
+  assert_lt(err_osc[0] / err_osc[1], 10000.0);
+  assert_gt(err_log[0] / err_log[1], 10.0);
+  assert_lt(err_log[0] / err_log[1], 10000.0);
 }
 
 /* The continuous extension between steps is as accurate as the steps themselves. */
@@ -351,9 +358,9 @@ static void test_rk45_dense_between_steps(void **state) {
   }
   print_message("%d steps, worst error at steps %.3g, between steps %.3g\n", steps, worst_ends, worst_dense);
   assert_true(steps > 20);
-  assert_true(worst_dense < 100.0 * tol);
+  assert_lt(worst_dense, 100.0 * tol);
   /* interpolation adds no more than a few times the step error */
-  assert_true(worst_dense < 5.0 * worst_ends);
+  assert_lt(worst_dense, 5.0 * worst_ends);
   mrc_ode_free(ode);
 }
 
@@ -383,8 +390,10 @@ static void test_rk4_fourth_order(void **state) {
   const double e3 = oscillator_error(MRC_METHOD_RK4, 0, 0.025, 5.0);
   (void)state;
   print_message("RK4 errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
-  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
-  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+  assert_gt(e1 / e2, 14.0);
+  assert_lt(e1 / e2, 18.0);
+  assert_gt(e2 / e3, 14.0);
+  assert_lt(e2 / e3, 18.0);
 }
 
 /* Largest error of RK4's cubic Hermite dense output at interior points of every step. */
@@ -411,8 +420,10 @@ static void test_rk4_dense_fourth_order(void **state) {
   const double e1 = rk4_dense_error(0.1), e2 = rk4_dense_error(0.05), e3 = rk4_dense_error(0.025);
   (void)state;
   print_message("RK4 dense errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
-  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
-  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+  assert_gt(e1 / e2, 14.0);
+  assert_lt(e1 / e2, 18.0);
+  assert_gt(e2 / e3, 14.0);
+  assert_lt(e2 / e3, 18.0);
 }
 
 /* ---- call pattern and statistics ----------------------------------------------------------- */
@@ -471,10 +482,10 @@ static void test_statistics_and_controller(void **state) {
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
     width = t - t_prev;
     if (t < 2.0) {
-      assert_true(h_next <= 10.0 * width * (1.0 + 1e-12));
-      assert_true(h_next >= 0.2 * width * (1.0 - 1e-12));
+      assert_le(h_next, 10.0 * width * (1.0 + 1e-12));
+      assert_ge(h_next, 0.2 * width * (1.0 - 1e-12));
       /* no growth right after a rejection */
-      if (stat_of(ode, MRC_STAT_REJECTED) > rejected_before) assert_true(h_next <= width * (1.0 + 1e-12));
+      if (stat_of(ode, MRC_STAT_REJECTED) > rejected_before) assert_le(h_next, width * (1.0 + 1e-12));
     }
   }
   assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
@@ -489,7 +500,7 @@ static void test_statistics_and_controller(void **state) {
   /* re-initialising zeroes the statistics and restarts the clock */
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 5.0, &y));
-  assert_true(time_of(ode) == 5.0);
+  assert_close(time_of(ode), 5.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
@@ -512,7 +523,7 @@ static void test_hmax_respected(void **state) {
   while (time_of(ode) < 1.0) {
     assert_ok(mrc_ode_step(ode, 1.0));
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
-    assert_true(t - t_prev <= 0.01 * (1.0 + 1e-12));
+    assert_le(t - t_prev, 0.01 * (1.0 + 1e-12));
   }
   assert_true(stat_of(ode, MRC_STAT_ACCEPTED) >= 100);
   mrc_ode_free(ode);
@@ -570,7 +581,7 @@ static void test_nonfinite_shrink_factor(void **state) {
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
   assert_close(t - t_prev, 0.2, 1e-15, 0.0);
   /* that step's error is far below the tolerance, but right after a rejection h must not grow */
-  assert_true(h_next == t - t_prev);
+  assert_close(h_next, t - t_prev, 0.0, 0.0);
   mrc_ode_free(ode);
 }
 
@@ -591,7 +602,8 @@ static void test_rms_norm_independent_of_copies(void **state) {
   assert_ok(mrc_ode_evolve(four, 7.0, y4));
   assert_int_equal(stat_of(one, MRC_STAT_STEPS), stat_of(four, MRC_STAT_STEPS));
   for (i = 0; i < 4; ++i) {
-    assert_true(y4[2 * i] == y1[0] && y4[2 * i + 1] == y1[1]);
+    assert_close(y4[2 * i], y1[0], 0.0, 0.0);
+    assert_close(y4[2 * i + 1], y1[1], 0.0, 0.0);
   }
   mrc_ode_free(one);
   mrc_ode_free(four);
@@ -639,7 +651,7 @@ static void test_landing_keeps_step_size(void **state) {
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
   assert_ok(mrc_ode_evolve(ode, 1.0 + 1e-9, y));
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_after));
-  assert_true(h_after >= h_before);
+  assert_ge(h_after, h_before);
   mrc_ode_free(ode);
 }
 
@@ -658,7 +670,7 @@ static void recover_from(int code) {
   assert_ok(mrc_ode_step(ode, 5.0));
   assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
-  assert_true(h_next <= (t - t_prev) * (1.0 + 1e-12));
+  assert_le(h_next, (t - t_prev) * (1.0 + 1e-12));
   assert_ok(mrc_ode_evolve(ode, 5.0, &y));
   assert_close(y, exp(-5.0), 100.0 * tol, 0.0);
   mrc_ode_free(ode);
@@ -686,7 +698,8 @@ static void fail_at_wall(int method, int rhs_code, int expected, const char *wha
   assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
   t = time_of(ode);
-  assert_true(t <= wall && t > wall - 1e-9);
+  assert_le(t, wall);
+  assert_gt(t, wall - 1e-9);
   assert_message_has_time(ode, what);
   assert_ok(mrc_ode_state(ode, &y));
   assert_close(y, exp(-t), 1e-6, 0.0);
@@ -726,10 +739,10 @@ static void test_rk45_underflow_at_hmin(void **state) {
   assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_STEP_UNDERFLOW);
-  assert_true(time_of(ode) == 0.25);
+  assert_close(time_of(ode), 0.25, 0.0, 0.0);
   assert_message_has_time(ode, "error norm");
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == 1.0);
+  assert_close(y, 1.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   mrc_ode_free(ode);
 }
@@ -827,7 +840,7 @@ static void test_first_step_when_the_norm_overflows(void **state) {
       assert_gt(t, t_prev);
       assert_gt(h_next, 0.0);
     } while (t < 1.0 && stat_of(ode, MRC_STAT_STEPS) < 1000);
-    assert_true(t == 1.0);
+    assert_close(t, 1.0, 0.0, 0.0);
     assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 200);
     assert_ok(mrc_ode_state(ode, &y));
     assert_close(y, 1e150, 1e-12, 0.0);
@@ -902,7 +915,7 @@ static void test_nested_calls_refused(void **state) {
       }
       mrc_ode_free(ode);
     }
-    assert_true(y[1] == y[0]);
+    assert_close(y[1], y[0], 0.0, 0.0);
     assert_close(y[0], exp(-2.0), 1e-6, 0.0);
     assert_int_equal(steps[1], steps[0]);
     assert_int_equal(calls[1], calls[0]);
@@ -918,7 +931,7 @@ static void test_callback_abort(void **state) {
     mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.1 : 0.0, 1);
     assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
     assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
-    assert_true(time_of(ode) <= 0.5);
+    assert_le(time_of(ode), 0.5);
     assert_message_has_time(ode, "returned -7");
     assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
     mrc_ode_free(ode);
@@ -937,10 +950,10 @@ static void test_rk4_failures(void **state) {
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_faulty, &nan_after, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_NONFINITE);
-  assert_true(time_of(ode) == 0.5);
+  assert_close(time_of(ode), 0.5, 0.0, 0.0);
   assert_message_has_time(ode, "dydt[0] is not finite");
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == y_ref);
+  assert_close(y, y_ref, 0.0, 0.0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
   assert_ok(mrc_ode_dense(ode, t, &yd));
   assert_close(yd, y, 1e-14, 0.0);
@@ -950,14 +963,14 @@ static void test_rk4_failures(void **state) {
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_faulty, &reject_after, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
-  assert_true(time_of(ode) == 0.5);
+  assert_close(time_of(ode), 0.5, 0.0, 0.0);
   assert_message_has_time(ode, "fixed-step");
   /* a new state that overflows */
   y = 0.0;
   assert_ok(mrc_ode_init(ode, rhs_huge, NULL, 0.0, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_NONFINITE);
   assert_message_has_time(ode, "state component 0 is not finite");
-  assert_true(time_of(ode) == 0.0);
+  assert_close(time_of(ode), 0.0, 0.0, 0.0);
   mrc_ode_free(ode);
   mrc_ode_free(ref);
 }
@@ -1037,7 +1050,9 @@ static void test_argument_and_state_errors(void **state) {
   assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
   assert_true(strlen(mrc_ode_errmsg(ode)) == 0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
-  assert_true(t_prev == 0.0 && t == 0.0 && h > 0.0);
+  assert_close(t_prev, 0.0, 0.0, 0.0);
+  assert_close(t, 0.0, 0.0, 0.0);
+  assert_gt(h, 0.0);
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, NULL));
   assert_status(mrc_ode_step(ode, 0.0), MRC_ERR_ARG);
   assert_message_has_time(ode, "t_stop");
@@ -1055,7 +1070,8 @@ static void test_argument_and_state_errors(void **state) {
     double ya[2], yb[2];
     assert_ok(mrc_ode_dense(ode, t, ya));
     assert_ok(mrc_ode_dense(ode, nextafter(t, 2.0 * t), yb));
-    assert_true(ya[0] == yb[0] && ya[1] == yb[1]);
+    assert_close(ya[0], yb[0], 0.0, 0.0);
+    assert_close(ya[1], yb[1], 0.0, 0.0);
   }
   assert_status(mrc_ode_dense(ode, NAN, y), MRC_ERR_RANGE);
   assert_status(mrc_ode_dense(ode, t, NULL), MRC_ERR_NULL);
@@ -1088,9 +1104,10 @@ static void test_evolve_lands_exactly(void **state) {
     assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
     for (i = 0; i < sizeof outs / sizeof outs[0]; ++i) {
       assert_ok(mrc_ode_evolve(ode, outs[i], y));
-      assert_true(time_of(ode) == outs[i]);
+      assert_close(time_of(ode), outs[i], 0.0, 0.0);
       assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
-      assert_true(t == outs[i] && t_prev < t);
+      assert_close(t, outs[i], 0.0, 0.0);
+      assert_lt(t_prev, t);
       oscillator_exact(w, outs[i], ex);
       assert_close(y[0], ex[0], 0.0, 1e-7);
       assert_close(y[1], ex[1], 0.0, 1e-7 * w);
@@ -1111,7 +1128,7 @@ static void test_rk4_grid(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 10);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
   assert_close(t - t_prev, 0.1, 1e-12, 0.0);
-  assert_true(h == 0.1);
+  assert_close(h, 0.1, 0.0, 0.0);
   /* remainder 0.1005 < 1.01 h: two steps of 0.05025 */
   assert_ok(mrc_ode_evolve(ode, 1.1005, y));
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 12);
@@ -1122,7 +1139,7 @@ static void test_rk4_grid(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 14);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
   assert_close(t - t_prev, 0.05, 1e-9, 0.0);
-  assert_true(t == 1.2505);
+  assert_close(t, 1.2505, 0.0, 0.0);
   mrc_ode_free(ode);
 }
 
@@ -1279,11 +1296,11 @@ static void test_rodas_stiff_closed_form(void **state) {
       print_message("RODAS, lambda %g, hmax %g: %lld accepted, %lld rejected, largest h*|lambda| %.3g, error %.2e at "
                     "steps, %.2e between\n",
                     lambda, o.hmax, (long long)acc, (long long)rej, max_h * fabs(lambda), max_err, max_dense);
-      assert_true(max_err < 10.0 * tol);
-      assert_true(max_h * fabs(lambda) > 3.3 * (limited ? 5.0 : 50.0));
+      assert_lt(max_err, 10.0 * tol);
+      assert_gt(max_h * fabs(lambda), 3.3 * (limited ? 5.0 : 50.0));
       assert_true(10 * rej < acc);
       if (limited) {
-        assert_true(max_dense < tol);
+        assert_lt(max_dense, tol);
         assert_true(acc < 600); /* 500 steps of hmax */
       } else {
         assert_true(acc < 500);
@@ -1323,13 +1340,16 @@ static void test_rodas_dense_stiff_order(void **state) {
                   end[1], end[2]);
     for (k = 0; k < 2; ++k) {
       const double r = quarter[k] / quarter[k + 1];
-      if (j == 0)
-        assert_true(r > 13.0 && r < 19.0);
-      else
-        assert_true(r > 7.0 && r < 9.0);
+      if (j == 0) {
+        assert_gt(r, 13.0);
+        assert_lt(r, 19.0);
+      } else {
+        assert_gt(r, 7.0);
+        assert_lt(r, 9.0);
+      }
     }
     if (j == 1)
-      for (k = 0; k < 3; ++k) assert_true(end[k] < 1e-3 * quarter[k]);
+      for (k = 0; k < 3; ++k) assert_lt(end[k], 1e-3 * quarter[k]);
   }
 }
 
@@ -1351,7 +1371,7 @@ static void test_rodas_l_stability(void **state) {
       assert_ok(mrc_ode_step(ode, (double)s));
       assert_ok(mrc_ode_state(ode, &y));
       /* |R(z)| < 10/|z|, the same factor every step */
-      assert_true(fabs(y) < 10.0 / fabs(zs[j]) * fabs(prev));
+      assert_lt(fabs(y), 10.0 / fabs(zs[j]) * fabs(prev));
       prev = y;
     }
     assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
@@ -1366,7 +1386,7 @@ static void test_rodas_l_stability(void **state) {
       assert_ok(mrc_ode_step(ode, 1.0));
       assert_ok(mrc_ode_state(ode, y));
       /* the oscillator in (x, v) with v = w * (rotation coordinate): compare in rotated units */
-      assert_true(y[0] * y[0] + (y[1] / w) * (y[1] / w) <= 1.0 + 1e-12);
+      assert_le(y[0] * y[0] + (y[1] / w) * (y[1] / w), 1.0 + 1e-12);
       mrc_ode_free(ode);
     }
   }
@@ -1409,9 +1429,12 @@ static void test_rodas_order(void **state) {
                 loc[0], loc[1], loc[2], loc[0] / loc[1], loc[1] / loc[2], mid[0], mid[1], mid[2], mid[0] / mid[1],
                 mid[1] / mid[2]);
   for (j = 0; j < 2; ++j) {
-    assert_true(glob[j] / glob[j + 1] > 14.0 && glob[j] / glob[j + 1] < 18.5);
-    assert_true(loc[j] / loc[j + 1] > 26.0 && loc[j] / loc[j + 1] < 38.0);
-    assert_true(mid[j] / mid[j + 1] > 13.0 && mid[j] / mid[j + 1] < 19.5);
+    assert_gt(glob[j] / glob[j + 1], 14.0);
+    assert_lt(glob[j] / glob[j + 1], 18.5);
+    assert_gt(loc[j] / loc[j + 1], 26.0);
+    assert_lt(loc[j] / loc[j + 1], 38.0);
+    assert_gt(mid[j] / mid[j + 1], 13.0);
+    assert_lt(mid[j] / mid[j + 1], 19.5);
   }
 }
 
@@ -1612,9 +1635,9 @@ static void test_rodas_singular(void **state) {
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_SINGULAR);
   assert_message_has_time(ode, "singular");
-  assert_true(time_of(ode) == 0.25);
+  assert_close(time_of(ode), 0.25, 0.0, 0.0);
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == 1.0);
+  assert_close(y, 1.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   mrc_ode_free(ode);
 }
@@ -1673,7 +1696,7 @@ static void test_rodas_jacobian_callback(void **state) {
       assert_close(y, exp(-1.0), 1e-6, 0.0);
     } else {
       assert_status(mrc_ode_evolve(ode, 1.5, &y), cases[i].status);
-      assert_true(time_of(ode) == 0.5);
+      assert_close(time_of(ode), 0.5, 0.0, 0.0);
       assert_message_has_time(ode, cases[i].what);
       assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
     }
@@ -1763,14 +1786,14 @@ static void test_rodas_nonstiff_and_dense(void **state) {
     }
     print_message("RODAS oscillator tol %g: %lld steps, error %.2e at steps, %.2e between\n", tols[j],
                   (long long)stat_of(ode, MRC_STAT_STEPS), at_steps, between);
-    assert_true(at_steps < 100.0 * tols[j]);
-    assert_true(between < 2.0 * at_steps + 10.0 * tols[j]);
+    assert_lt(at_steps, 100.0 * tols[j]);
+    assert_lt(between, 2.0 * at_steps + 10.0 * tols[j]);
     err[j] = at_steps;
     mrc_ode_free(ode);
   }
   /* h ~ tol^(1/4) for an order-4 method with an order-3 estimate: 1000x tighter is far more
    * accurate */
-  assert_true(err[0] / err[1] > 100.0);
+  assert_gt(err[0] / err[1], 100.0);
 }
 
 /* ---- the private interface of the crash-run layer ------------------------------------------ */
@@ -1785,16 +1808,19 @@ static void check_private_dense(int method) {
   /* the derivative at t0 is there right after init */
   f = mrc__ode_current_deriv(ode);
   assert_non_null(f);
-  assert_true(f[0] == 0.0 && f[1] == -w * w);
+  assert_close(f[0], 0.0, 0.0, 0.0);
+  assert_close(f[1], -w * w, 0.0, 0.0);
   /* before any step the saved buffer is the degenerate step holding the state */
   mrc__ode_dense_save(ode, saved);
   mrc__ode_dense_eval(method, 2, saved, 0.0, yd);
-  assert_true(yd[0] == 1.0 && yd[1] == 0.0);
+  assert_close(yd[0], 1.0, 0.0, 0.0);
+  assert_close(yd[1], 0.0, 0.0, 0.0);
   for (s = 0; s < 5; ++s) {
     assert_ok(mrc_ode_step(ode, 10.0));
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
     mrc__ode_dense_save(ode, saved);
-    assert_true(saved[0] == t_prev && saved[1] == t);
+    assert_close(saved[0], t_prev, 0.0, 0.0);
+    assert_close(saved[1], t, 0.0, 0.0);
     for (j = 0; j <= 6; ++j) {
       const double tj = t_prev + (t - t_prev) * j / 6.0;
       assert_ok(mrc_ode_dense(ode, tj, yd));
@@ -1808,13 +1834,15 @@ static void check_private_dense(int method) {
     /* the current derivative is f(t, y) at the state reached */
     assert_ok(mrc_ode_state(ode, y));
     f = mrc__ode_current_deriv(ode);
-    assert_true(f[0] == y[1] && f[1] == -w * w * y[0]);
+    assert_close(f[0], y[1], 0.0, 0.0);
+    assert_close(f[1], -w * w * y[0], 0.0, 0.0);
   }
   /* a saved step stays valid after the integrator has moved on */
   assert_ok(mrc_ode_step(ode, 10.0));
   for (j = 0; j <= 6; ++j) {
     mrc__ode_dense_eval(method, 2, saved, kept_t[j], ye);
-    assert_true(ye[0] == kept[j][0] && ye[1] == kept[j][1]);
+    assert_close(ye[0], kept[j][0], 0.0, 0.0);
+    assert_close(ye[1], kept[j][1], 0.0, 0.0);
   }
   mrc_ode_free(ode);
 }
