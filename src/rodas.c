@@ -224,10 +224,10 @@ static int rodas_difference(mrc_ode *ode, double *arg, double inc, const double 
  * d(ddot)/dx = -k/c, so that term's second derivative is about k^2/c. With k = 1e12 N/m (a nearly
  * rigid link) a forward difference put an error of 1e20 * inc into the energy rows, which the
  * error estimate saw as a local error growing like h^2: every step was cut to about 1e-10 s and the
- * run ended at max_steps. A central difference is exact on quadratic terms; the same run
- * (bench command in docs/numerics.md) now takes a few hundred steps, and at rtol 1e-11 the
- * paper's 2-DoF MRA crashes take about 60 % fewer steps. The price is n more right-hand side calls
- * per Jacobian. */
+ * run ended at max_steps. A central difference is exact on quadratic terms: the 1-DoF extended
+ * crash with k2 = 1e12 now takes about 4,000 steps (tests/test_stiff.c), and the paper's crashes
+ * take the same steps or fewer (bench_solvers: 541 against 623 per crash at rtol 1e-8). The price
+ * is n more right-hand side calls per Jacobian. */
 static const double RODAS_FD_REL = 4.76837158203125e-07;
 
 /* The Jacobian at the current point (t, y), whose derivative f(t, y) is the scratch set's first
