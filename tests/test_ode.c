@@ -5,11 +5,13 @@
  * stiff problems (Prothero-Robinson in closed form, Robertson against Dormand-Prince, van der Pol
  * at mu = 1000 against a tight reference), its L-stability, its convergence orders (solution,
  * local step, continuous extension, and the extension's lower order in the stiff limit), its
- * difference Jacobian against the analytic one, singular stage matrices and the Jacobian
- * callback's return codes; the right-hand side call pattern of each method; the statistics; every
- * failure path with its status code, the time it reports and the state it leaves; option
- * validation and versioning; exact landing on output times; no allocation after creation; and the
- * private dense save/eval functions used by the crash-run layer. */
+ * difference Jacobian against the analytic one and on a nearly rigid link in closed form,
+ * singular stage matrices and the Jacobian callback's return codes; the right-hand side call
+ * pattern of each method; the statistics; every failure path with its status code, the time it
+ * reports and the state it leaves, a persistent failure ending at once at the step floor; a
+ * finite positive first step when the norms overflow; calls from inside the callbacks refused;
+ * option validation and versioning; exact landing on output times; no allocation after creation;
+ * and the private dense save/eval functions used by the crash-run layer. */
 #include "mrc_test.h"
 
 #include "ode_impl.h"
