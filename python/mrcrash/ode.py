@@ -15,7 +15,8 @@ import ctypes
 from ctypes import byref, c_double, c_int64, sizeof
 
 from . import _arrays
-from ._core import CallbackGuard, Handle, Method, Stat, check, enum_value, lib
+from ._core import (CallbackGuard, Handle, Method, MrcrashError, Stat, Status, check, enum_value,
+                    lib)
 from ._lib import JAC_FN, RHS_FN, SCALAR_FN, OdeOptions, OdePtr
 from .network import Network
 
@@ -123,6 +124,7 @@ class Ode(Handle):
         if code < 0:
             check(code)
         super().__init__(ptr)
+        self._running = 0  # calls in progress that may run the callbacks
         self._n = n
         try:
             self._method = Method(o.method)
@@ -171,9 +173,24 @@ class Ode(Handle):
             self._owner._h
         return self._h
 
-    def _call(self, code):
+    def _call(self, fn, *args):
+        """fn(self._hr, *args), a call that may run the callbacks, with its status checked."""
+        self._running += 1
+        try:
+            code = fn(self._hr, *args)
+        finally:
+            self._running -= 1
         self._guard.raise_pending(code, self.errmsg if code < 0 else None)
         return self._check(code)
+
+    def close(self):
+        """Releases the C handle now. Inside one of the integrator's own callbacks it raises
+        MrcrashError (MRC_ERR_STATE) instead, and the handle stays open: the step in progress uses
+        it. Further use after closing raises ClosedError; closing twice is harmless."""
+        if getattr(self, "_running", 0):
+            raise MrcrashError(Status.ERR_STATE, "Ode.close() called from inside the integrator's own "
+                               "callback; close it after the call has returned")
+        super().close()
 
     @property
     def n(self):
@@ -189,19 +206,19 @@ class Ode(Handle):
         """Restarts at (t0, y0) with the same right-hand side; statistics are zeroed."""
         keep, y0p, _ = _arrays.doubles(y0, "y0", self._n)
         self._guard.error = None
-        self._call(lib.mrc_ode_init(self._hr, self._callback, self._user, t0, y0p))
+        self._call(lib.mrc_ode_init, self._callback, self._user, t0, y0p)
 
     def step(self, t_stop):
         """Takes one accepted step, never beyond t_stop; returns the new time (s)."""
         self._guard.error = None
-        self._call(lib.mrc_ode_step(self._hr, t_stop))
+        self._call(lib.mrc_ode_step, t_stop)
         return self.t
 
     def evolve(self, t_out):
         """Steps until the time is t_out exactly; returns y(t_out)."""
         out, ptr = _arrays.new(self._n)
         self._guard.error = None
-        self._call(lib.mrc_ode_evolve(self._hr, t_out, ptr))
+        self._call(lib.mrc_ode_evolve, t_out, ptr)
         return out
 
     def solve(self, times):

@@ -290,6 +290,26 @@ class Refusals(Case):
                 ode.evolve(1.0)
             self.assertStatus(ctx, Status.ERR_MAX_STEPS)
 
+    def test_close_inside_own_callback_raises(self):
+        box = {}
+
+        def rhs(t, y):
+            if "ode" in box:
+                box["ode"].close()
+            return [-y[0]]
+
+        ode = Ode(rhs, [1.0])
+        box["ode"] = ode
+        with self.assertRaises(mrcrash.CallbackError) as ctx:
+            ode.evolve(1.0)
+        self.assertIsInstance(ctx.exception.__cause__, MrcrashError)
+        self.assertEqual(ctx.exception.__cause__.code, Status.ERR_STATE)
+        self.assertFalse(ode.closed)
+        box.clear()
+        self.assertClose(ode.evolve(1.0)[0], math.exp(-1.0), 1e-5, 0)
+        ode.close()
+        self.assertTrue(ode.closed)
+
     def test_use_after_close(self):
         ode = Ode(oscillator, [0.0, 1.0])
         ode.close()
