@@ -5,11 +5,13 @@
  * stiff problems (Prothero-Robinson in closed form, Robertson against Dormand-Prince, van der Pol
  * at mu = 1000 against a tight reference), its L-stability, its convergence orders (solution,
  * local step, continuous extension, and the extension's lower order in the stiff limit), its
- * difference Jacobian against the analytic one, singular stage matrices and the Jacobian
- * callback's return codes; the right-hand side call pattern of each method; the statistics; every
- * failure path with its status code, the time it reports and the state it leaves; option
- * validation and versioning; exact landing on output times; no allocation after creation; and the
- * private dense save/eval functions used by the crash-run layer. */
+ * difference Jacobian against the analytic one and on a nearly rigid link in closed form,
+ * singular stage matrices and the Jacobian callback's return codes; the right-hand side call
+ * pattern of each method; the statistics; every failure path with its status code, the time it
+ * reports and the state it leaves, a persistent failure ending at once at the step floor; a
+ * finite positive first step when the norms overflow; calls from inside the callbacks refused;
+ * option validation and versioning; exact landing on output times; no allocation after creation;
+ * and the private dense save/eval functions used by the crash-run layer. */
 #include "mrc_test.h"
 
 #include "ode_impl.h"
@@ -159,7 +161,11 @@ static void test_options_defaults_and_versioning(void **state) {
   assert_ok(mrc_ode_options_init(&o, sizeof o));
   assert_int_equal(o.size, sizeof o);
   assert_int_equal(o.method, MRC_METHOD_RK45);
-  assert_true(o.rtol == 1e-6 && o.atol == 1e-9 && o.h == 0.0 && o.hmin == 0.0 && o.hmax == 0.0);
+  assert_close(o.rtol, 1e-6, 0.0, 0.0);
+  assert_close(o.atol, 1e-9, 0.0, 0.0);
+  assert_close(o.h, 0.0, 0.0, 0.0);
+  assert_close(o.hmin, 0.0, 0.0, 0.0);
+  assert_close(o.hmax, 0.0, 0.0, 0.0);
   assert_true(o.max_steps == 10000000);
   assert_status(mrc_ode_options_init(NULL, sizeof o), MRC_ERR_NULL);
   assert_status(mrc_ode_options_init(&o, 0), MRC_ERR_SIZE);
@@ -168,7 +174,8 @@ static void test_options_defaults_and_versioning(void **state) {
   /* a caller built against a later, longer layout: accepted, only the known prefix is read */
   assert_ok(mrc_ode_options_init(&longer.o, sizeof longer));
   assert_int_equal(longer.o.size, sizeof longer);
-  assert_true(longer.future[0] == 0.0 && longer.future[2] == 0.0);
+  assert_close(longer.future[0], 0.0, 0.0, 0.0);
+  assert_close(longer.future[2], 0.0, 0.0, 0.0);
   longer.future[0] = NAN;
   assert_ok(mrc_ode_create(&ode, 3, &longer.o, NULL));
   mrc_ode_free(ode);
@@ -313,13 +320,15 @@ static void test_rk45_error_tracks_tolerance(void **state) {
     assert_ok(mrc_ode_evolve(ode, 8.0, &y));
     err_log[j] = fabs(y - logistic_exact(0.1, 8.0));
     mrc_ode_free(ode);
-    assert_true(err_osc[j] < 100.0 * tols[j]);
-    assert_true(err_log[j] < 100.0 * tols[j]);
+    assert_lt(err_osc[j], 100.0 * tols[j]);
+    assert_lt(err_log[j], 100.0 * tols[j]);
   }
   print_message("oscillator errors %.3g %.3g, logistic errors %.3g %.3g\n", err_osc[0], err_osc[1], err_log[0],
                 err_log[1]);
-  assert_true(err_osc[0] / err_osc[1] > 10.0 && err_osc[0] / err_osc[1] < 10000.0);
-  assert_true(err_log[0] / err_log[1] > 10.0 && err_log[0] / err_log[1] < 10000.0);
+  assert_gt(err_osc[0] / err_osc[1], 10.0);
+  assert_lt(err_osc[0] / err_osc[1], 10000.0);
+  assert_gt(err_log[0] / err_log[1], 10.0);
+  assert_lt(err_log[0] / err_log[1], 10000.0);
 }
 
 /* The continuous extension between steps is as accurate as the steps themselves. */
@@ -351,9 +360,9 @@ static void test_rk45_dense_between_steps(void **state) {
   }
   print_message("%d steps, worst error at steps %.3g, between steps %.3g\n", steps, worst_ends, worst_dense);
   assert_true(steps > 20);
-  assert_true(worst_dense < 100.0 * tol);
+  assert_lt(worst_dense, 100.0 * tol);
   /* interpolation adds no more than a few times the step error */
-  assert_true(worst_dense < 5.0 * worst_ends);
+  assert_lt(worst_dense, 5.0 * worst_ends);
   mrc_ode_free(ode);
 }
 
@@ -383,8 +392,10 @@ static void test_rk4_fourth_order(void **state) {
   const double e3 = oscillator_error(MRC_METHOD_RK4, 0, 0.025, 5.0);
   (void)state;
   print_message("RK4 errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
-  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
-  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+  assert_gt(e1 / e2, 14.0);
+  assert_lt(e1 / e2, 18.0);
+  assert_gt(e2 / e3, 14.0);
+  assert_lt(e2 / e3, 18.0);
 }
 
 /* Largest error of RK4's cubic Hermite dense output at interior points of every step. */
@@ -411,8 +422,10 @@ static void test_rk4_dense_fourth_order(void **state) {
   const double e1 = rk4_dense_error(0.1), e2 = rk4_dense_error(0.05), e3 = rk4_dense_error(0.025);
   (void)state;
   print_message("RK4 dense errors %.4g %.4g %.4g, ratios %.3f %.3f\n", e1, e2, e3, e1 / e2, e2 / e3);
-  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
-  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+  assert_gt(e1 / e2, 14.0);
+  assert_lt(e1 / e2, 18.0);
+  assert_gt(e2 / e3, 14.0);
+  assert_lt(e2 / e3, 18.0);
 }
 
 /* ---- call pattern and statistics ----------------------------------------------------------- */
@@ -471,10 +484,10 @@ static void test_statistics_and_controller(void **state) {
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
     width = t - t_prev;
     if (t < 2.0) {
-      assert_true(h_next <= 10.0 * width * (1.0 + 1e-12));
-      assert_true(h_next >= 0.2 * width * (1.0 - 1e-12));
+      assert_le(h_next, 10.0 * width * (1.0 + 1e-12));
+      assert_ge(h_next, 0.2 * width * (1.0 - 1e-12));
       /* no growth right after a rejection */
-      if (stat_of(ode, MRC_STAT_REJECTED) > rejected_before) assert_true(h_next <= width * (1.0 + 1e-12));
+      if (stat_of(ode, MRC_STAT_REJECTED) > rejected_before) assert_le(h_next, width * (1.0 + 1e-12));
     }
   }
   assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
@@ -489,7 +502,7 @@ static void test_statistics_and_controller(void **state) {
   /* re-initialising zeroes the statistics and restarts the clock */
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 5.0, &y));
-  assert_true(time_of(ode) == 5.0);
+  assert_close(time_of(ode), 5.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
@@ -512,7 +525,7 @@ static void test_hmax_respected(void **state) {
   while (time_of(ode) < 1.0) {
     assert_ok(mrc_ode_step(ode, 1.0));
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
-    assert_true(t - t_prev <= 0.01 * (1.0 + 1e-12));
+    assert_le(t - t_prev, 0.01 * (1.0 + 1e-12));
   }
   assert_true(stat_of(ode, MRC_STAT_ACCEPTED) >= 100);
   mrc_ode_free(ode);
@@ -570,7 +583,7 @@ static void test_nonfinite_shrink_factor(void **state) {
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
   assert_close(t - t_prev, 0.2, 1e-15, 0.0);
   /* that step's error is far below the tolerance, but right after a rejection h must not grow */
-  assert_true(h_next == t - t_prev);
+  assert_close(h_next, t - t_prev, 0.0, 0.0);
   mrc_ode_free(ode);
 }
 
@@ -591,7 +604,8 @@ static void test_rms_norm_independent_of_copies(void **state) {
   assert_ok(mrc_ode_evolve(four, 7.0, y4));
   assert_int_equal(stat_of(one, MRC_STAT_STEPS), stat_of(four, MRC_STAT_STEPS));
   for (i = 0; i < 4; ++i) {
-    assert_true(y4[2 * i] == y1[0] && y4[2 * i + 1] == y1[1]);
+    assert_close(y4[2 * i], y1[0], 0.0, 0.0);
+    assert_close(y4[2 * i + 1], y1[1], 0.0, 0.0);
   }
   mrc_ode_free(one);
   mrc_ode_free(four);
@@ -639,7 +653,7 @@ static void test_landing_keeps_step_size(void **state) {
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
   assert_ok(mrc_ode_evolve(ode, 1.0 + 1e-9, y));
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_after));
-  assert_true(h_after >= h_before);
+  assert_ge(h_after, h_before);
   mrc_ode_free(ode);
 }
 
@@ -658,7 +672,7 @@ static void recover_from(int code) {
   assert_ok(mrc_ode_step(ode, 5.0));
   assert_true(stat_of(ode, MRC_STAT_REJECTED) > 0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
-  assert_true(h_next <= (t - t_prev) * (1.0 + 1e-12));
+  assert_le(h_next, (t - t_prev) * (1.0 + 1e-12));
   assert_ok(mrc_ode_evolve(ode, 5.0, &y));
   assert_close(y, exp(-5.0), 100.0 * tol, 0.0);
   mrc_ode_free(ode);
@@ -686,7 +700,8 @@ static void fail_at_wall(int method, int rhs_code, int expected, const char *wha
   assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
   t = time_of(ode);
-  assert_true(t <= wall && t > wall - 1e-9);
+  assert_le(t, wall);
+  assert_gt(t, wall - 1e-9);
   assert_message_has_time(ode, what);
   assert_ok(mrc_ode_state(ode, &y));
   assert_close(y, exp(-t), 1e-6, 0.0);
@@ -726,12 +741,187 @@ static void test_rk45_underflow_at_hmin(void **state) {
   assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_STEP_UNDERFLOW);
-  assert_true(time_of(ode) == 0.25);
+  assert_close(time_of(ode), 0.25, 0.0, 0.0);
   assert_message_has_time(ode, "error norm");
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == 1.0);
+  assert_close(y, 1.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   mrc_ode_free(ode);
+}
+
+/* y' = -1 up to a time beyond which the right-hand side always fails: from `after` on it returns
+ * `code` (> 0 reject) or, with code 0, a NaN derivative. Counts its calls. */
+typedef struct {
+  double after;
+  int code;
+  long calls;
+} wall_ctx;
+
+static int rhs_slope_wall(double t, const double *y, double *dydt, void *user) {
+  wall_ctx *c = (wall_ctx *)user;
+  (void)y;
+  c->calls++;
+  if (t > c->after) {
+    if (c->code != 0) return c->code;
+    dydt[0] = NAN;
+    return 0;
+  }
+  dydt[0] = -1.0;
+  return 0;
+}
+
+/* A persistent failure ends at once with its own status, at the wall, after a small number of
+ * attempts: the steps shrink by at most 5x per rejection from about 1e-2 to the round-off floor
+ * 1e-14 t (fewer than 20 reductions), with accepted steps in between as the wall is approached.
+ * The walls at 0.5 and 0.02 are where a step planned at the floor rounds to slightly more than the
+ * floor (t + h - t > h), which used to repeat that same attempt until max_steps (10 million at
+ * t = 0.49999999999999684). max_steps is 100,000 here only so that such a spin fails quickly. */
+static void test_persistent_failure_ends_at_once(void **state) {
+  const double walls[2] = {0.5, 0.02};
+  const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int m, w, kind;
+  (void)state;
+  for (m = 0; m < 2; ++m)
+    for (w = 0; w < 2; ++w)
+      for (kind = 0; kind < 2; ++kind) {
+        wall_ctx c = {walls[w], kind == 0 ? 0 : 1, 0};
+        const int expected = kind == 0 ? MRC_ERR_NONFINITE : MRC_ERR_STEP_UNDERFLOW;
+        mrc_ode_options o;
+        mrc_ode *ode;
+        double y = 1.0, t;
+        assert_ok(mrc_ode_options_init(&o, sizeof o));
+        o.method = methods[m];
+        o.max_steps = 100000;
+        assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+        assert_ok(mrc_ode_init(ode, rhs_slope_wall, &c, 0.0, &y));
+        assert_status(mrc_ode_evolve(ode, 1.0, &y), expected);
+        t = time_of(ode);
+        assert_le(t, walls[w]);
+        assert_gt(t, walls[w] - 1e-12);
+        assert_message_has_time(ode, kind == 0 ? "not finite" : "rejected");
+        assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 300);
+        assert_in_range(c.calls, 1, 3000);
+        assert_ok(mrc_ode_state(ode, &y));
+        assert_close(y, 1.0 - t, 1e-12, 0.0);
+        mrc_ode_free(ode);
+      }
+}
+
+/* y' = 1e150 from y = 0 at t0 = 0: |f|/atol = 1e159 overflows the squared norm of the starting-step
+ * estimate, which used to give a first step of 0 and then zero-length steps "accepted" until
+ * max_steps. The first step must be finite and positive, every accepted step must advance the
+ * time, and the solution y = 1e150 t is integrated (exactly, up to rounding) in a few dozen steps:
+ * the estimate h = (0.01/||f||)^(1/p) is about 1e-32 (RK45) and the controller grows it 10x a step. */
+static int rhs_huge_slope(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)y;
+  (void)user;
+  dydt[0] = 1e150;
+  return 0;
+}
+
+static void test_first_step_when_the_norm_overflows(void **state) {
+  const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int m;
+  (void)state;
+  for (m = 0; m < 2; ++m) {
+    mrc_ode_options o;
+    mrc_ode *ode;
+    double y = 0.0, t_prev, t, h_next;
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.method = methods[m];
+    o.max_steps = 100000;
+    assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+    assert_ok(mrc_ode_init(ode, rhs_huge_slope, NULL, 0.0, &y));
+    assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_next));
+    assert_gt(h_next, 0.0);
+    assert_lt(h_next, 1e-20);
+    do {
+      assert_ok(mrc_ode_step(ode, 1.0));
+      assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h_next));
+      assert_gt(t, t_prev);
+      assert_gt(h_next, 0.0);
+    } while (t < 1.0 && stat_of(ode, MRC_STAT_STEPS) < 1000);
+    assert_close(t, 1.0, 0.0, 0.0);
+    assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 200);
+    assert_ok(mrc_ode_state(ode, &y));
+    assert_close(y, 1e150, 1e-12, 0.0);
+    mrc_ode_free(ode);
+  }
+}
+
+/* Calls on an integrator from inside its own right-hand side (or Jacobian) callback: stepping,
+ * evolving, restarting and setting the Jacobian are refused with MRC_ERR_STATE and a message, free
+ * does nothing, and the outer integration goes on exactly as if nothing had been called: the same
+ * state to the last bit and the same counters as a clean run. */
+typedef struct {
+  mrc_ode *ode; /* the integrator whose callback this is (NULL: behave) */
+  int rc[4];    /* the nested calls' statuses, last seen */
+  int nested;   /* nested calls made */
+} nested_ctx;
+
+static void nested_calls(nested_ctx *c) {
+  double y = 2.0;
+  c->rc[0] = mrc_ode_step(c->ode, 10.0);
+  c->rc[1] = mrc_ode_evolve(c->ode, 10.0, &y);
+  c->rc[2] = mrc_ode_init(c->ode, rhs_unit_slope, NULL, 5.0, &y);
+  c->rc[3] = mrc_ode_set_jacobian(c->ode, NULL, NULL);
+  mrc_ode_free(c->ode);
+  c->nested++;
+}
+
+static int rhs_nested(double t, const double *y, double *dydt, void *user) {
+  nested_ctx *c = (nested_ctx *)user;
+  (void)t;
+  if (c->ode != NULL) nested_calls(c);
+  dydt[0] = -y[0];
+  return 0;
+}
+
+static int jac_nested(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
+  nested_ctx *c = (nested_ctx *)user;
+  (void)t;
+  (void)y;
+  (void)f;
+  (void)dfdt;
+  if (c->ode != NULL) nested_calls(c);
+  dfdy[0] = -1.0;
+  return 0;
+}
+
+static void test_nested_calls_refused(void **state) {
+  int method, pass, k;
+  (void)state;
+  for (method = MRC_METHOD_RK4; method <= MRC_METHOD_RODAS; method = next_method(method)) {
+    double y[2];
+    int64_t steps[2], calls[2];
+    for (pass = 0; pass < 2; ++pass) {
+      nested_ctx c = {NULL, {0, 0, 0, 0}, 0};
+      mrc_ode *ode = make(method, 1e-8, 1e-10, method == MRC_METHOD_RK4 ? 0.05 : 0.0, 1);
+      if (pass == 1) c.ode = ode;
+      if (method == MRC_METHOD_RODAS) assert_ok(mrc_ode_set_jacobian(ode, jac_nested, &c));
+      y[pass] = 1.0;
+      assert_ok(mrc_ode_init(ode, rhs_nested, &c, 0.0, &y[pass]));
+      assert_ok(mrc_ode_evolve(ode, 2.0, &y[pass]));
+      steps[pass] = stat_of(ode, MRC_STAT_STEPS);
+      calls[pass] = stat_of(ode, MRC_STAT_RHS_CALLS);
+      if (pass == 1) {
+        assert_true(c.nested > 0);
+        for (k = 0; k < 4; ++k) assert_int_equal(c.rc[k], MRC_ERR_STATE);
+        if (strstr(mrc_ode_errmsg(ode), "in use") == NULL) {
+          print_error("errmsg \"%s\" does not say the integrator is in use\n", mrc_ode_errmsg(ode));
+          fail();
+        }
+        /* outside the callbacks the integrator is usable again */
+        assert_ok(mrc_ode_step(ode, 3.0));
+      }
+      mrc_ode_free(ode);
+    }
+    assert_close(y[1], y[0], 0.0, 0.0);
+    assert_close(y[0], exp(-2.0), 1e-6, 0.0);
+    assert_int_equal(steps[1], steps[0]);
+    assert_int_equal(calls[1], calls[0]);
+  }
 }
 
 static void test_callback_abort(void **state) {
@@ -743,7 +933,7 @@ static void test_callback_abort(void **state) {
     mrc_ode *ode = make(method, 1e-6, 1e-9, method == MRC_METHOD_RK4 ? 0.1 : 0.0, 1);
     assert_ok(mrc_ode_init(ode, rhs_faulty, &c, 0.0, &y));
     assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
-    assert_true(time_of(ode) <= 0.5);
+    assert_le(time_of(ode), 0.5);
     assert_message_has_time(ode, "returned -7");
     assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
     mrc_ode_free(ode);
@@ -762,10 +952,10 @@ static void test_rk4_failures(void **state) {
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_faulty, &nan_after, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_NONFINITE);
-  assert_true(time_of(ode) == 0.5);
+  assert_close(time_of(ode), 0.5, 0.0, 0.0);
   assert_message_has_time(ode, "dydt[0] is not finite");
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == y_ref);
+  assert_close(y, y_ref, 0.0, 0.0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
   assert_ok(mrc_ode_dense(ode, t, &yd));
   assert_close(yd, y, 1e-14, 0.0);
@@ -775,14 +965,14 @@ static void test_rk4_failures(void **state) {
   y = 1.0;
   assert_ok(mrc_ode_init(ode, rhs_faulty, &reject_after, 0.0, &y));
   assert_status(mrc_ode_evolve(ode, 1.0, &y), MRC_ERR_CALLBACK);
-  assert_true(time_of(ode) == 0.5);
+  assert_close(time_of(ode), 0.5, 0.0, 0.0);
   assert_message_has_time(ode, "fixed-step");
   /* a new state that overflows */
   y = 0.0;
   assert_ok(mrc_ode_init(ode, rhs_huge, NULL, 0.0, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_NONFINITE);
   assert_message_has_time(ode, "state component 0 is not finite");
-  assert_true(time_of(ode) == 0.0);
+  assert_close(time_of(ode), 0.0, 0.0, 0.0);
   mrc_ode_free(ode);
   mrc_ode_free(ref);
 }
@@ -862,7 +1052,9 @@ static void test_argument_and_state_errors(void **state) {
   assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
   assert_true(strlen(mrc_ode_errmsg(ode)) == 0);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
-  assert_true(t_prev == 0.0 && t == 0.0 && h > 0.0);
+  assert_close(t_prev, 0.0, 0.0, 0.0);
+  assert_close(t, 0.0, 0.0, 0.0);
+  assert_gt(h, 0.0);
   assert_ok(mrc_ode_last_step(ode, NULL, NULL, NULL));
   assert_status(mrc_ode_step(ode, 0.0), MRC_ERR_ARG);
   assert_message_has_time(ode, "t_stop");
@@ -880,7 +1072,8 @@ static void test_argument_and_state_errors(void **state) {
     double ya[2], yb[2];
     assert_ok(mrc_ode_dense(ode, t, ya));
     assert_ok(mrc_ode_dense(ode, nextafter(t, 2.0 * t), yb));
-    assert_true(ya[0] == yb[0] && ya[1] == yb[1]);
+    assert_close(ya[0], yb[0], 0.0, 0.0);
+    assert_close(ya[1], yb[1], 0.0, 0.0);
   }
   assert_status(mrc_ode_dense(ode, NAN, y), MRC_ERR_RANGE);
   assert_status(mrc_ode_dense(ode, t, NULL), MRC_ERR_NULL);
@@ -913,9 +1106,10 @@ static void test_evolve_lands_exactly(void **state) {
     assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y));
     for (i = 0; i < sizeof outs / sizeof outs[0]; ++i) {
       assert_ok(mrc_ode_evolve(ode, outs[i], y));
-      assert_true(time_of(ode) == outs[i]);
+      assert_close(time_of(ode), outs[i], 0.0, 0.0);
       assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
-      assert_true(t == outs[i] && t_prev < t);
+      assert_close(t, outs[i], 0.0, 0.0);
+      assert_lt(t_prev, t);
       oscillator_exact(w, outs[i], ex);
       assert_close(y[0], ex[0], 0.0, 1e-7);
       assert_close(y[1], ex[1], 0.0, 1e-7 * w);
@@ -936,7 +1130,7 @@ static void test_rk4_grid(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 10);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, &h));
   assert_close(t - t_prev, 0.1, 1e-12, 0.0);
-  assert_true(h == 0.1);
+  assert_close(h, 0.1, 0.0, 0.0);
   /* remainder 0.1005 < 1.01 h: two steps of 0.05025 */
   assert_ok(mrc_ode_evolve(ode, 1.1005, y));
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 12);
@@ -947,7 +1141,7 @@ static void test_rk4_grid(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_STEPS), 14);
   assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
   assert_close(t - t_prev, 0.05, 1e-9, 0.0);
-  assert_true(t == 1.2505);
+  assert_close(t, 1.2505, 0.0, 0.0);
   mrc_ode_free(ode);
 }
 
@@ -1104,11 +1298,11 @@ static void test_rodas_stiff_closed_form(void **state) {
       print_message("RODAS, lambda %g, hmax %g: %lld accepted, %lld rejected, largest h*|lambda| %.3g, error %.2e at "
                     "steps, %.2e between\n",
                     lambda, o.hmax, (long long)acc, (long long)rej, max_h * fabs(lambda), max_err, max_dense);
-      assert_true(max_err < 10.0 * tol);
-      assert_true(max_h * fabs(lambda) > 3.3 * (limited ? 5.0 : 50.0));
+      assert_lt(max_err, 10.0 * tol);
+      assert_gt(max_h * fabs(lambda), 3.3 * (limited ? 5.0 : 50.0));
       assert_true(10 * rej < acc);
       if (limited) {
-        assert_true(max_dense < tol);
+        assert_lt(max_dense, tol);
         assert_true(acc < 600); /* 500 steps of hmax */
       } else {
         assert_true(acc < 500);
@@ -1148,13 +1342,16 @@ static void test_rodas_dense_stiff_order(void **state) {
                   end[1], end[2]);
     for (k = 0; k < 2; ++k) {
       const double r = quarter[k] / quarter[k + 1];
-      if (j == 0)
-        assert_true(r > 13.0 && r < 19.0);
-      else
-        assert_true(r > 7.0 && r < 9.0);
+      if (j == 0) {
+        assert_gt(r, 13.0);
+        assert_lt(r, 19.0);
+      } else {
+        assert_gt(r, 7.0);
+        assert_lt(r, 9.0);
+      }
     }
     if (j == 1)
-      for (k = 0; k < 3; ++k) assert_true(end[k] < 1e-3 * quarter[k]);
+      for (k = 0; k < 3; ++k) assert_lt(end[k], 1e-3 * quarter[k]);
   }
 }
 
@@ -1176,7 +1373,7 @@ static void test_rodas_l_stability(void **state) {
       assert_ok(mrc_ode_step(ode, (double)s));
       assert_ok(mrc_ode_state(ode, &y));
       /* |R(z)| < 10/|z|, the same factor every step */
-      assert_true(fabs(y) < 10.0 / fabs(zs[j]) * fabs(prev));
+      assert_lt(fabs(y), 10.0 / fabs(zs[j]) * fabs(prev));
       prev = y;
     }
     assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 0);
@@ -1191,7 +1388,7 @@ static void test_rodas_l_stability(void **state) {
       assert_ok(mrc_ode_step(ode, 1.0));
       assert_ok(mrc_ode_state(ode, y));
       /* the oscillator in (x, v) with v = w * (rotation coordinate): compare in rotated units */
-      assert_true(y[0] * y[0] + (y[1] / w) * (y[1] / w) <= 1.0 + 1e-12);
+      assert_le(y[0] * y[0] + (y[1] / w) * (y[1] / w), 1.0 + 1e-12);
       mrc_ode_free(ode);
     }
   }
@@ -1234,9 +1431,12 @@ static void test_rodas_order(void **state) {
                 loc[0], loc[1], loc[2], loc[0] / loc[1], loc[1] / loc[2], mid[0], mid[1], mid[2], mid[0] / mid[1],
                 mid[1] / mid[2]);
   for (j = 0; j < 2; ++j) {
-    assert_true(glob[j] / glob[j + 1] > 14.0 && glob[j] / glob[j + 1] < 18.5);
-    assert_true(loc[j] / loc[j + 1] > 26.0 && loc[j] / loc[j + 1] < 38.0);
-    assert_true(mid[j] / mid[j + 1] > 13.0 && mid[j] / mid[j + 1] < 19.5);
+    assert_gt(glob[j] / glob[j + 1], 14.0);
+    assert_lt(glob[j] / glob[j + 1], 18.5);
+    assert_gt(loc[j] / loc[j + 1], 26.0);
+    assert_lt(loc[j] / loc[j + 1], 38.0);
+    assert_gt(mid[j] / mid[j + 1], 13.0);
+    assert_lt(mid[j] / mid[j + 1], 19.5);
   }
 }
 
@@ -1312,8 +1512,9 @@ static void test_rodas_van_der_pol(void **state) {
 }
 
 /* The difference Jacobian against the analytic one at a generic point of a forced van der Pol
- * oscillator (non-autonomous, so df/dt is differenced too): agreement to about 1e-6 of the
- * largest entry, the accuracy the increments are chosen for. */
+ * oscillator (non-autonomous, so df/dt is differenced too): central differences with relative
+ * increments of about 5e-7 agree to about 1e-10 of the largest entry (truncation of order 1e-13,
+ * rounding of order eps/5e-7). */
 static void test_rodas_difference_jacobian(void **state) {
   vdp_ctx c = {50.0, 3.0};
   const double t0 = 0.7;
@@ -1327,12 +1528,13 @@ static void test_rodas_difference_jacobian(void **state) {
   rhs_vdp(t0, y, f, &c);
   jac_vdp(t0, y, f, J, ft, &c);
   for (i = 0; i < 4; ++i) jmax = fmax(jmax, fabs(J[i]));
-  for (i = 0; i < 4; ++i) assert_close(ode->jac_m[i], J[i], 0.0, 1e-6 * jmax);
+  for (i = 0; i < 4; ++i) assert_close(ode->jac_m[i], J[i], 0.0, 1e-10 * jmax);
   assert_close(ode->dfdt[0], 0.0, 0.0, 1e-12);
-  assert_close(ode->dfdt[1], ft[1], 1e-6, 0.0);
-  /* 1 (init) + 1 (start step) + n + 1 (Jacobian) + 5 stages + 1 end derivative per accepted step */
+  assert_close(ode->dfdt[1], ft[1], 1e-9, 0.0);
+  /* 1 (init) + 1 (start step) + 2 (n + 1) (Jacobian) + 5 stages + 1 end derivative per accepted
+   * step */
   assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS),
-                   2 + 3 * stat_of(ode, MRC_STAT_JACOBIANS) + 5 * stat_of(ode, MRC_STAT_STEPS) +
+                   2 + 6 * stat_of(ode, MRC_STAT_JACOBIANS) + 5 * stat_of(ode, MRC_STAT_STEPS) +
                        stat_of(ode, MRC_STAT_ACCEPTED));
   mrc_ode_free(ode);
 }
@@ -1383,7 +1585,7 @@ static void test_rodas_call_pattern(void **state) {
   assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
   assert_int_equal(stat_of(ode, MRC_STAT_LU), steps);
   assert_close(y, exp(-100.0), 1e-6, 1e-12);
-  /* back to differences: n + 1 more calls per Jacobian */
+  /* back to differences: 2 (n + 1) more calls per Jacobian */
   assert_ok(mrc_ode_set_jacobian(ode, NULL, NULL));
   y = 1.0;
   c.calls = 0;
@@ -1392,7 +1594,7 @@ static void test_rodas_call_pattern(void **state) {
   steps = stat_of(ode, MRC_STAT_STEPS);
   acc = stat_of(ode, MRC_STAT_ACCEPTED);
   assert_int_equal(stat_of(ode, MRC_STAT_JACOBIANS), acc);
-  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc + 2 * acc);
+  assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + 5 * steps + acc + 4 * acc);
   assert_close(y, exp(-100.0), 1e-6, 1e-12);
   /* the explicit methods count neither */
   mrc_ode_free(ode);
@@ -1435,9 +1637,9 @@ static void test_rodas_singular(void **state) {
   assert_ok(mrc_ode_init(ode, rhs_linear, &c, 0.25, &y));
   assert_status(mrc_ode_step(ode, 10.0), MRC_ERR_SINGULAR);
   assert_message_has_time(ode, "singular");
-  assert_true(time_of(ode) == 0.25);
+  assert_close(time_of(ode), 0.25, 0.0, 0.0);
   assert_ok(mrc_ode_state(ode, &y));
-  assert_true(y == 1.0);
+  assert_close(y, 1.0, 0.0, 0.0);
   assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 0);
   mrc_ode_free(ode);
 }
@@ -1496,7 +1698,7 @@ static void test_rodas_jacobian_callback(void **state) {
       assert_close(y, exp(-1.0), 1e-6, 0.0);
     } else {
       assert_status(mrc_ode_evolve(ode, 1.5, &y), cases[i].status);
-      assert_true(time_of(ode) == 0.5);
+      assert_close(time_of(ode), 0.5, 0.0, 0.0);
       assert_message_has_time(ode, cases[i].what);
       assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED) + stat_of(ode, MRC_STAT_REJECTED), stat_of(ode, MRC_STAT_STEPS));
     }
@@ -1507,6 +1709,59 @@ static void test_rodas_jacobian_callback(void **state) {
 /* RODAS against the closed forms of the explicit methods' tests, non-stiff: the global error
  * tracks the tolerance, and the continuous extension between steps is about as accurate as the
  * steps. */
+/* A nearly rigid link, as a crash network has it with a spring of 1e12 N/m at a massless node: the
+ * node s is pulled by a spring k toward the point V t and held back by a dashpot c to the ground,
+ * k (s - V t) + c s' = 0, with the energy the dashpot absorbs as a quadrature, E' = c s'^2. With
+ * b = k/c and a = V/b, from s = 0:
+ *   s = V t - a (1 - e^{-b t}),  E = c V^2 (t - 2 (1 - e^{-b t})/b + (1 - e^{-2 b t})/(2 b)).
+ * The mode b = 1e8 /s decays at once; after it the solution is a straight line and a parabola, so
+ * an L-stable method takes steps set by the tolerance: 73 with the exact Jacobian at rtol 1e-6,
+ * about 150 with differences (the rounding of s - V t, amplified by b, is noise in the difference
+ * quotients that the analytic Jacobian does not have). The energy row
+ * is quadratic in s with the second derivative 2 c b^2 = 2e20: a forward-difference Jacobian
+ * (increment about 5e-6 at s = 10 m) put an error of order 1e14 into it, seen by the error
+ * estimate as a local error growing like h^2, and cut every step to about 1e-8 s (to 1e-10 s in
+ * the crash network with such a spring) until max_steps. Central differences are exact on
+ * quadratic terms, and df/dt with its larger increment is accurate enough not to cut the steps.
+ * max_steps is 100,000 here so that the old behaviour fails quickly. (The
+ * spring's own energy k u u' is left out: u' = -b u - V is a difference of two numbers near V
+ * that cancel, so its rounding noise alone would exceed the tolerance.) */
+typedef struct {
+  double k, c, V;
+} link_ctx;
+
+static int rhs_stiff_link(double t, const double *y, double *dydt, void *user) {
+  const link_ctx *L = (const link_ctx *)user;
+  const double sdot = -(L->k / L->c) * (y[0] - L->V * t);
+  dydt[0] = sdot;
+  dydt[1] = L->c * sdot * sdot;
+  return 0;
+}
+
+static void test_rodas_stiff_link_difference_jacobian(void **state) {
+  const link_ctx L = {1e12, 1e4, 10.0};
+  const double b = L.k / L.c, a = L.V / b, t_end = 1.0;
+  const double s_end = L.V * t_end - a * (1.0 - exp(-b * t_end));
+  const double e_end =
+      L.c * L.V * L.V * (t_end - 2.0 * (1.0 - exp(-b * t_end)) / b + (1.0 - exp(-2.0 * b * t_end)) / (2.0 * b));
+  double y[2] = {0.0, 0.0};
+  mrc_ode_options o;
+  mrc_ode *ode;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = MRC_METHOD_RODAS;
+  o.max_steps = 100000; /* rtol 1e-6, atol 1e-9 */
+  assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_stiff_link, (void *)&L, 0.0, y));
+  assert_ok(mrc_ode_evolve(ode, t_end, y));
+  print_message("stiff link (k = 1e12, c = 1e4): %lld steps, %lld rejected\n", (long long)stat_of(ode, MRC_STAT_STEPS),
+                (long long)stat_of(ode, MRC_STAT_REJECTED));
+  assert_in_range(stat_of(ode, MRC_STAT_STEPS), 1, 400);
+  assert_close(y[0], s_end, 1e-12, 0.0);
+  assert_close(y[1], e_end, 1e-5, 0.0);
+  mrc_ode_free(ode);
+}
+
 static void test_rodas_nonstiff_and_dense(void **state) {
   const double tols[2] = {1e-6, 1e-9};
   double err[2];
@@ -1533,14 +1788,14 @@ static void test_rodas_nonstiff_and_dense(void **state) {
     }
     print_message("RODAS oscillator tol %g: %lld steps, error %.2e at steps, %.2e between\n", tols[j],
                   (long long)stat_of(ode, MRC_STAT_STEPS), at_steps, between);
-    assert_true(at_steps < 100.0 * tols[j]);
-    assert_true(between < 2.0 * at_steps + 10.0 * tols[j]);
+    assert_lt(at_steps, 100.0 * tols[j]);
+    assert_lt(between, 2.0 * at_steps + 10.0 * tols[j]);
     err[j] = at_steps;
     mrc_ode_free(ode);
   }
   /* h ~ tol^(1/4) for an order-4 method with an order-3 estimate: 1000x tighter is far more
    * accurate */
-  assert_true(err[0] / err[1] > 100.0);
+  assert_gt(err[0] / err[1], 100.0);
 }
 
 /* ---- the private interface of the crash-run layer ------------------------------------------ */
@@ -1555,16 +1810,19 @@ static void check_private_dense(int method) {
   /* the derivative at t0 is there right after init */
   f = mrc__ode_current_deriv(ode);
   assert_non_null(f);
-  assert_true(f[0] == 0.0 && f[1] == -w * w);
+  assert_close(f[0], 0.0, 0.0, 0.0);
+  assert_close(f[1], -w * w, 0.0, 0.0);
   /* before any step the saved buffer is the degenerate step holding the state */
   mrc__ode_dense_save(ode, saved);
   mrc__ode_dense_eval(method, 2, saved, 0.0, yd);
-  assert_true(yd[0] == 1.0 && yd[1] == 0.0);
+  assert_close(yd[0], 1.0, 0.0, 0.0);
+  assert_close(yd[1], 0.0, 0.0, 0.0);
   for (s = 0; s < 5; ++s) {
     assert_ok(mrc_ode_step(ode, 10.0));
     assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
     mrc__ode_dense_save(ode, saved);
-    assert_true(saved[0] == t_prev && saved[1] == t);
+    assert_close(saved[0], t_prev, 0.0, 0.0);
+    assert_close(saved[1], t, 0.0, 0.0);
     for (j = 0; j <= 6; ++j) {
       const double tj = t_prev + (t - t_prev) * j / 6.0;
       assert_ok(mrc_ode_dense(ode, tj, yd));
@@ -1578,13 +1836,15 @@ static void check_private_dense(int method) {
     /* the current derivative is f(t, y) at the state reached */
     assert_ok(mrc_ode_state(ode, y));
     f = mrc__ode_current_deriv(ode);
-    assert_true(f[0] == y[1] && f[1] == -w * w * y[0]);
+    assert_close(f[0], y[1], 0.0, 0.0);
+    assert_close(f[1], -w * w * y[0], 0.0, 0.0);
   }
   /* a saved step stays valid after the integrator has moved on */
   assert_ok(mrc_ode_step(ode, 10.0));
   for (j = 0; j <= 6; ++j) {
     mrc__ode_dense_eval(method, 2, saved, kept_t[j], ye);
-    assert_true(ye[0] == kept[j][0] && ye[1] == kept[j][1]);
+    assert_close(ye[0], kept[j][0], 0.0, 0.0);
+    assert_close(ye[1], kept[j][1], 0.0, 0.0);
   }
   mrc_ode_free(ode);
 }
@@ -1683,6 +1943,9 @@ int main(void) {
       cmocka_unit_test(test_rk45_nonfinite_fails_at_hmin),
       cmocka_unit_test(test_rk45_persistent_reject_underflows),
       cmocka_unit_test(test_rk45_underflow_at_hmin),
+      cmocka_unit_test(test_persistent_failure_ends_at_once),
+      cmocka_unit_test(test_first_step_when_the_norm_overflows),
+      cmocka_unit_test(test_nested_calls_refused),
       cmocka_unit_test(test_callback_abort),
       cmocka_unit_test(test_rk4_failures),
       cmocka_unit_test(test_max_steps),
@@ -1700,6 +1963,7 @@ int main(void) {
       cmocka_unit_test(test_rodas_call_pattern),
       cmocka_unit_test(test_rodas_singular),
       cmocka_unit_test(test_rodas_jacobian_callback),
+      cmocka_unit_test(test_rodas_stiff_link_difference_jacobian),
       cmocka_unit_test(test_rodas_nonstiff_and_dense),
       cmocka_unit_test(test_private_dense_save_eval),
       cmocka_unit_test(test_no_allocation_after_create),

@@ -128,9 +128,9 @@ class Rosenbrock(Case):
                 self.assertEqual(s["jacobians"], s["accepted"])
                 self.assertEqual(s["lu"], s["steps"])
                 # f(t0) and the starting-step trial, 5 stages per attempt, the new state per
-                # accepted step; differences add n + 1 = 2 calls per Jacobian
+                # accepted step; central differences add 2 (n + 1) = 4 calls per Jacobian
                 self.assertEqual(s["rhs_calls"], 2 + 5 * s["steps"] + s["accepted"]
-                                 + (0 if use_jac else 2 * s["jacobians"]))
+                                 + (0 if use_jac else 4 * s["jacobians"]))
 
     def test_flat_jacobian_and_back_to_differences(self):
         rhs, _ = prothero_robinson(-1e3)
@@ -303,6 +303,26 @@ class Refusals(Case):
             with self.assertRaises(MrcrashError) as ctx:
                 ode.evolve(1.0)
             self.assertStatus(ctx, Status.ERR_MAX_STEPS)
+
+    def test_close_inside_own_callback_raises(self):
+        box = {}
+
+        def rhs(t, y):
+            if "ode" in box:
+                box["ode"].close()
+            return [-y[0]]
+
+        ode = Ode(rhs, [1.0])
+        box["ode"] = ode
+        with self.assertRaises(mrcrash.CallbackError) as ctx:
+            ode.evolve(1.0)
+        self.assertIsInstance(ctx.exception.__cause__, MrcrashError)
+        self.assertEqual(ctx.exception.__cause__.code, Status.ERR_STATE)
+        self.assertFalse(ode.closed)
+        box.clear()
+        self.assertClose(ode.evolve(1.0)[0], math.exp(-1.0), 1e-5, 0)
+        ode.close()
+        self.assertTrue(ode.closed)
 
     def test_use_after_close(self):
         ode = Ode(oscillator, [0.0, 1.0])
