@@ -33,3 +33,6 @@ file(GLOB MRC_EXAMPLE_CMAKE CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cma
 foreach(f ${MRC_EXAMPLE_CMAKE})
   include(${f})
 endforeach()
+
+# Programs inside other simulators (hosts/*.cmake), each built only when its host is found.
+include("${CMAKE_CURRENT_SOURCE_DIR}/hosts/mujoco.cmake")
