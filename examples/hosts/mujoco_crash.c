@@ -108,14 +108,31 @@ static int parse_args(int argc, char **argv, crash_args *a) {
   return bad ? 2 : 0;
 }
 
+/* The three quantities from the run's peaks (the MRA energy only for the integrated model). */
+static int library_peaks(const mrc_result *res, int model, const mrc_model_options *o, quantities *q) {
+  int node = 0, elem = 0, rc;
+  double x = 0.0, a = 0.0, e = 0.0;
+  (void)mrc_model_role_id(model, MRC_ROLE_FRONT, &node);
+  rc = mrc_result_peak(res, MRC_PEAK_NODE_MAX_X, node, &x, NULL);
+  if (rc == MRC_OK)
+    rc = mrc_result_peak(res, MRC_PEAK_NODE_MAX_ABS_A, node, &a, NULL);
+  if (rc == MRC_OK && model == MRC_MODEL_1DOF_INTEGRATED) {
+    (void)mrc_model_role_id(model, MRC_ROLE_MRA, &elem);
+    rc = mrc_result_peak(res, MRC_PEAK_ELEM_MAX_ENERGY, elem, &e, NULL);
+  }
+  q->crush = x;
+  q->decel = a / G;
+  q->energy = e / o->mra_count / 1e3;
+  return rc;
+}
+
 /* mrcrash's own run: the network of the model, hysteresis-exact Dormand-Prince at rtol 1e-9 (as
  * the table programs), its peaks located on the dense output. */
 static int library_run(int model, const mrc_model_options *o, quantities *q) {
   mrc_net *net = NULL;
   mrc_result *res = NULL;
   mrc_sim_options so;
-  int node = 0, elem = 0, rc;
-  double x = 0.0, a = 0.0, e = 0.0;
+  int rc;
   (void)mrc_sim_options_init(&so, sizeof so);
   so.ode.method = MRC_METHOD_RK45_HYST;
   so.ode.rtol = 1e-9;
@@ -125,19 +142,11 @@ static int library_run(int model, const mrc_model_options *o, quantities *q) {
   rc = mrc_model_build(model, o, NULL, &net);
   if (rc == MRC_OK)
     rc = mrc_sim_run(net, &so, &res);
-  (void)mrc_model_role_id(model, MRC_ROLE_FRONT, &node);
   if (rc == MRC_OK)
-    rc = mrc_result_peak(res, MRC_PEAK_NODE_MAX_X, node, &x, NULL);
-  if (rc == MRC_OK)
-    rc = mrc_result_peak(res, MRC_PEAK_NODE_MAX_ABS_A, node, &a, NULL);
-  if (rc == MRC_OK && model == MRC_MODEL_1DOF_INTEGRATED && mrc_model_role_id(model, MRC_ROLE_MRA, &elem) == MRC_OK)
-    rc = mrc_result_peak(res, MRC_PEAK_ELEM_MAX_ENERGY, elem, &e, NULL);
+    rc = library_peaks(res, model, o, q);
   if (rc != MRC_OK)
     fprintf(stderr, "mujoco_crash: the library's run failed: %s%s%s\n", mrc_strerror(rc), net ? ": " : "",
             net ? mrc_net_errmsg(net) : "");
-  q->crush = x;
-  q->decel = a / G;
-  q->energy = e / o->mra_count / 1e3;
   mrc_result_free(res);
   mrc_net_free(net);
   return rc != MRC_OK;
@@ -176,8 +185,10 @@ static void print_text(const crash_args *a, const quantities *h, const quantitie
          a->base ? "base" : "integrated", a->kmh, a->volts, host_version(), a->dt, (long long)steps,
          a->coupling == HOST_HOLD ? "held" : "extrapolated", T_END);
   printf("%-12s %14s %14s %11s  %s\n", "quantity", "host", "library", "host/lib-1", "unit");
-  printf("%-12s %14.8f %14.8f %11.3e  %s\n", "max_crush", h->crush, l->crush, relative(h->crush, l->crush), "m");
-  printf("%-12s %14.8f %14.8f %11.3e  %s\n", "max_decel", h->decel, l->decel, relative(h->decel, l->decel), "g");
+  printf("%-12s %14.8f %14.8f %11.3e  %s\n", "max_crush", h->crush, l->crush, relative(h->crush, l->crush),
+         "m");
+  printf("%-12s %14.8f %14.8f %11.3e  %s\n", "max_decel", h->decel, l->decel, relative(h->decel, l->decel),
+         "g");
   if (!a->base)
     printf("%-12s %14.8f %14.8f %11.3e  %s (per device)\n", "mra_energy", h->energy, l->energy,
            relative(h->energy, l->energy), "kJ");
