@@ -36,11 +36,11 @@ static void usage(FILE *f, const char *argv0) {
           "The 1-DoF integrated model in MuJoCo (RK4 at a fixed step) with the MRA pair from mrcrash,\n"
           "against mrcrash's own run of the same model.\n"
           "  --csv          rows quantity,host,library,unit (max_crush m, max_decel g, mra_energy kJ)\n"
-          "  --speed KMH    impact speed, > 0, default 35\n"
-          "  --voltage V    commanded MRA voltage, >= 0, default 2.25\n"
+          "  --speed KMH    impact speed in [0.001, 1000] km/h, default 35\n"
+          "  --voltage V    commanded MRA voltage in [0, 1000] V, default 2.25\n"
           "  --dt S         MuJoCo timestep in [%g, %g] s, default 1e-4\n"
           "  --hold         hold the MRA force of the step's start (first order) instead of\n"
-          "                 extrapolating to the step's middle (second order)\n"
+          "                 extrapolating it to the step's middle (second order for a smooth force)\n"
           "  --base         the structure alone (the 1-DoF base model), no MRA\n",
           argv0, DT_MIN, DT_MAX);
 }

@@ -11,8 +11,9 @@
 /* How the MRA force is held across a MuJoCo step, which sees one constant applied force. */
 enum host_coupling {
   HOST_HOLD = 0,       /* the force at the step's start (zero-order hold): first order in dt */
-  HOST_EXTRAPOLATE = 1 /* the forces at the last two step ends extrapolated to the step's middle:
-                          second order in dt (the default) */
+  HOST_EXTRAPOLATE = 1 /* the forces at the last two step ends extrapolated to the step's middle
+                          (the default): second order in dt for a smooth force, first order with a
+                          small constant through the force's microsecond rise (docs/hosts.md) */
 };
 
 typedef struct host_setup {
