@@ -14,5 +14,5 @@ function net = mrc_model_build(model, varargin)
 if nargin < 1
   error('mrcrash:MRC_ERR_ARG', 'mrc_model_build: expected (model [, opts]), got 0 arguments');
 end
-net = mrcrash_mex('model_build', model, mrc_options(varargin{:}));
+net = mrcrash_mex('model_build', model, mrc_options('mrc_model_build', 2, varargin{:}));
 end

@@ -20,5 +20,5 @@ function r = mrc_sim_run(net, varargin)
 if nargin < 1
   error('mrcrash:MRC_ERR_ARG', 'mrc_sim_run: expected (net [, opts]), got 0 arguments');
 end
-r = mrcrash_mex('sim_run', net, mrc_options(varargin{:}));
+r = mrcrash_mex('sim_run', net, mrc_options('mrc_sim_run', 2, varargin{:}));
 end

@@ -498,10 +498,11 @@ static void cmd_net_free(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
   cmd_free(nlhs, plhs, nrhs, prhs, KIND_NET, "net");
 }
 
-/* The 1-based number of a node or element just added. */
-static void added(mxArray *plhs[], int rc, const mrc_net *net, int id) {
+/* The 1-based number of a node or element just added. The id is read through its pointer, so
+ * after the add call has set it (arguments are evaluated in no fixed order). */
+static void added(mxArray *plhs[], int rc, const mrc_net *net, const int *id) {
   check_net(rc, net);
-  plhs[0] = scalar((double)id + 1.0);
+  plhs[0] = scalar((double)*id + 1.0);
 }
 
 static void cmd_net_add_fixed(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -509,7 +510,7 @@ static void cmd_net_add_fixed(int nlhs, mxArray *plhs[], int nrhs, const mxArray
   double x = nrhs > 1 ? arg_double(prhs[1], 2, "x") : 0.0;
   int id = -1;
   (void)nlhs;
-  added(plhs, mrc_net_add_fixed(net, x, &id), net, id);
+  added(plhs, mrc_net_add_fixed(net, x, &id), net, &id);
 }
 
 static void cmd_net_add_mass(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -518,7 +519,7 @@ static void cmd_net_add_mass(int nlhs, mxArray *plhs[], int nrhs, const mxArray 
   double x0 = nrhs > 2 ? arg_double(prhs[2], 3, "x0") : 0.0, v0 = nrhs > 3 ? arg_double(prhs[3], 4, "v0") : 0.0;
   int id = -1;
   (void)nlhs;
-  added(plhs, mrc_net_add_mass(net, m, x0, v0, &id), net, id);
+  added(plhs, mrc_net_add_mass(net, m, x0, v0, &id), net, &id);
 }
 
 static void cmd_net_add_massless(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -526,7 +527,7 @@ static void cmd_net_add_massless(int nlhs, mxArray *plhs[], int nrhs, const mxAr
   double x0 = nrhs > 1 ? arg_double(prhs[1], 2, "x0") : 0.0;
   int id = -1;
   (void)nlhs;
-  added(plhs, mrc_net_add_massless(net, x0, &id), net, id);
+  added(plhs, mrc_net_add_massless(net, x0, &id), net, &id);
 }
 
 static void cmd_net_add_spring(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -534,7 +535,7 @@ static void cmd_net_add_spring(int nlhs, mxArray *plhs[], int nrhs, const mxArra
   int a = arg_id(prhs[1], 2, "a"), b = arg_id(prhs[2], 3, "b"), id = -1;
   double k = arg_double(prhs[3], 4, "k"), d0 = nrhs > 4 ? arg_double(prhs[4], 5, "d0") : 0.0;
   (void)nlhs;
-  added(plhs, mrc_net_add_spring(net, a, b, k, d0, &id), net, id);
+  added(plhs, mrc_net_add_spring(net, a, b, k, d0, &id), net, &id);
 }
 
 static void cmd_net_add_dashpot(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -542,7 +543,7 @@ static void cmd_net_add_dashpot(int nlhs, mxArray *plhs[], int nrhs, const mxArr
   int a = arg_id(prhs[1], 2, "a"), b = arg_id(prhs[2], 3, "b"), id = -1;
   double c = arg_double(prhs[3], 4, "c");
   (void)nlhs, (void)nrhs;
-  added(plhs, mrc_net_add_dashpot(net, a, b, c, &id), net, id);
+  added(plhs, mrc_net_add_dashpot(net, a, b, c, &id), net, &id);
 }
 
 static void cmd_net_add_mra(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -551,7 +552,7 @@ static void cmd_net_add_mra(int nlhs, mxArray *plhs[], int nrhs, const mxArray *
   mrc_mra *dev = arg_mra(prhs[3], 4, "mra");
   int count = nrhs > 4 ? arg_int(prhs[4], 5, "count", 1, 2147483647.0) : 1;
   (void)nlhs;
-  added(plhs, mrc_net_add_mra(net, a, b, dev, count, &id), net, id);
+  added(plhs, mrc_net_add_mra(net, a, b, dev, count, &id), net, &id);
 }
 
 static void cmd_net_finalize(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
@@ -714,8 +715,8 @@ static int matlab_controller(double t, size_t n_nodes, const double *x, const do
   return rc;
 }
 
-/* set_voltage: (net, elem, v) where v is a constant (V), a two-row or two-column schedule
- * [t v] / [t; v], or a function handle volts = f(t, x, v). */
+/* set_voltage: (net, elem, v) where v is a constant (V), a schedule of two columns [t v] (or, when
+ * it is not 2 x 2, two rows [t; v]), or a function handle volts = f(t, x, v). */
 static void set_schedule(mrc_net *net, int elem, const mxArray *a) {
   size_t m = mxGetM(a), n = mxGetN(a), k, len;
   const double *p;
@@ -726,12 +727,12 @@ static void set_schedule(mrc_net *net, int elem, const mxArray *a) {
   for (k = 0; k < m * n; k++)
     if (isnan(p[k]))
       fail_value("volts", "(argument 3, schedule) has a NaN");
-  len = n == 2 && m != 2 ? m : n; /* two columns, else two rows */
+  len = n == 2 ? m : n; /* two columns [t v] (also when 2 x 2), else two rows [t; v] */
   t = (double *)mxMalloc(len * sizeof *t);
   v = (double *)mxMalloc(len * sizeof *v);
   for (k = 0; k < len; k++) {
-    t[k] = (n == 2 && m != 2) ? p[k] : p[2 * k];
-    v[k] = (n == 2 && m != 2) ? p[m + k] : p[2 * k + 1];
+    t[k] = n == 2 ? p[k] : p[2 * k];
+    v[k] = n == 2 ? p[m + k] : p[2 * k + 1];
   }
   {
     int rc = mrc_net_set_voltage_schedule(net, elem, t, v, len);

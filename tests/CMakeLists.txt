@@ -48,3 +48,4 @@ file(GLOB MRC_TEST_CMAKE CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake"
 foreach(f ${MRC_TEST_CMAKE})
   include(${f})
 endforeach()
+include(${CMAKE_CURRENT_SOURCE_DIR}/hosts/octave.cmake)
