@@ -53,7 +53,7 @@ foreach(t ${_mrc_oct_tests})
     COMMAND ${MRC_OCTAVE_CLI} --no-gui --norc --quiet --no-history
             --eval "addpath('${_mrc_oct_addpath}'); ${name}")
   set_tests_properties(octave_${name} PROPERTIES LABELS octave TIMEOUT 300
-    ENVIRONMENT "MRCRASH_TABLE7=$<TARGET_FILE:table7>;MRCRASH_TABLE7_VALUES=$<TARGET_FILE:table7_values>;MRCRASH_MRA_CHARACTERIZE=$<TARGET_FILE:mra_characterize>"
+    ENVIRONMENT "MRCRASH_REPO=${PROJECT_SOURCE_DIR};MRCRASH_MEX_DIR=${_mrc_mex_dir};MRCRASH_TABLE7=$<TARGET_FILE:table7>;MRCRASH_TABLE7_VALUES=$<TARGET_FILE:table7_values>;MRCRASH_MRA_CHARACTERIZE=$<TARGET_FILE:mra_characterize>"
     # the tests print this line when they pass; a failing one prints its numbers instead
     PASS_REGULAR_EXPRESSION "${name}: ok")
 endforeach()
