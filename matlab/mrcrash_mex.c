@@ -6,7 +6,8 @@
  * identifier mrcrash:<STATUS_NAME> with the handle's detailed message, bad input found here as
  * mrcrash:MRC_ERR_ARG (count, type, handle) or mrcrash:MRC_ERR_VALUE (NaN), naming the argument.
  * Library objects live in a table of handles owned by this file: MATLAB holds only uint64 ids,
- * which are never reused, so a closed or made-up id is refused by name, never dereferenced. Every
+ * which are never reused (not even after the MEX file is reloaded), so a closed or made-up id is
+ * refused by name, never dereferenced. Every
  * object is created through a counting allocator (the `alloc_count` command reports it, for the
  * leak tests), and whatever is still live is freed when the MEX file is cleared (mexAtExit).
  * Node and element numbers are 1-based on the MATLAB side (library id + 1). */
@@ -16,6 +17,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 /* ---- argument descriptions and errors ----------------------------------------------------------
  * The command being run and its argument names, so that any error can say which argument is at
@@ -86,8 +88,21 @@ typedef struct entry {
 
 static entry *g_table = NULL;
 static int g_cap = 0;
-static unsigned long long g_next_id = 1;
+static unsigned long long g_next_id = 0; /* 0 until the first handle: then seeded */
 static int g_registered = 0;
+
+/* Ids are a per-load prefix (24 bits from the clock and an address) and a counter (40 bits), so
+ * that a handle kept from before the MEX file was cleared and loaded again is refused rather than
+ * taken for a new object with the same counter. */
+static unsigned long long first_id(void) {
+  int local = 0;
+  unsigned long long seed = (unsigned long long)time(NULL) * 1000003ULL ^ (unsigned long long)clock() ^
+                            (unsigned long long)(size_t)&local;
+  seed ^= seed >> 29;
+  seed *= 0xbf58476d1ce4e5b9ULL;
+  seed ^= seed >> 32;
+  return ((seed & 0xffffffULL) | 1ULL) << 40; /* never 0 */
+}
 
 static const char *kind_name(int kind) { return kind == KIND_MRA ? "MRA device" : "network"; }
 
@@ -144,6 +159,8 @@ static mxArray *register_handle(int kind, void *ptr) {
     g_table = t;
     g_cap = cap;
   }
+  if (g_next_id == 0)
+    g_next_id = first_id();
   g_table[slot].id = g_next_id++;
   g_table[slot].kind = kind;
   g_table[slot].ptr = ptr;

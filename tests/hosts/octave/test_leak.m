@@ -40,5 +40,19 @@ expect_close(after(3), before(3), 0, 0, 'live handles after 10,000 cycles');
 if after(2) - before(2) < 40000
   error('test:leak', 'only %d blocks allocated in 10,000 cycles: the allocator does not count', after(2) - before(2));
 end
+% clearing the MEX file frees what is still live (mexAtExit); its handles are then refused, also
+% when the reloaded file has made as many handles since (ids are not reused across loads)
+clear mrcrash_mex;
+m = mrc_mra_create();
+net = mrc_model_build('1dof_extended');
+mrc_net_set_voltage(net, 3, @(t, x, v) 1);
+clear mrcrash_mex;
+expect_close(mrc_alloc_count(), [0 0 0], 0, 0, 'counts of the reloaded MEX file');
+fresh = mrc_mra_create();
+fresh_net = mrc_model_build('1dof_extended');
+expect_error(@() mrc_mra_get(m, 'c0a'), 'mrcrash:MRC_ERR_ARG', 'not a live handle', 'device after clear');
+expect_error(@() mrc_net_free(net), 'mrcrash:MRC_ERR_ARG', 'not a live handle', 'network after clear');
+mrc_mra_free(fresh);
+mrc_net_free(fresh_net);
 printf('test_leak: ok (%d blocks allocated and freed)\n', after(2) - before(2));
 end
