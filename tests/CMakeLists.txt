@@ -22,6 +22,9 @@ else()
   endif()
 endif()
 
+# The Octave host (MEX file and tests) needs no cmocka.
+include(${CMAKE_CURRENT_SOURCE_DIR}/hosts/octave.cmake)
+
 # Without cmocka the library and examples still build (the paper's tables need no test
 # framework); the test command (tests/run_all.sh) sets MRC_REQUIRE_TESTS so that a missing
 # cmocka fails there instead of running a partial suite.
@@ -48,4 +51,3 @@ file(GLOB MRC_TEST_CMAKE CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cmake"
 foreach(f ${MRC_TEST_CMAKE})
   include(${f})
 endforeach()
-include(${CMAKE_CURRENT_SOURCE_DIR}/hosts/octave.cmake)

@@ -2,8 +2,9 @@
 # shared library just built, into <build>/matlab/mrcrash_mex.mex, and registers the Octave tests
 # (tests/hosts/octave/test_*.m, ctest label `octave`), each run by octave-cli with matlab/,
 # matlab/examples/ and the MEX file on the path. Without octave-cli and mkoctfile (Debian: octave,
-# liboctave-dev; tests/hosts/install_octave.sh), or under sanitizers (the interpreter itself is not
-# instrumented), one test `octave` is registered that reports why and is counted as skipped.
+# liboctave-dev; tests/hosts/install_octave.sh), under sanitizers (the interpreter itself is not
+# instrumented), or without the example programs the tests compare with, one test `octave` is
+# registered instead that reports why and is counted as skipped.
 find_program(MRC_OCTAVE_CLI NAMES octave-cli octave)
 find_program(MRC_MKOCTFILE NAMES mkoctfile)
 
@@ -12,16 +13,19 @@ if(NOT MRC_OCTAVE_CLI OR NOT MRC_MKOCTFILE)
   set(_mrc_oct_skip "octave-cli or mkoctfile not found: Octave tests skipped (install with tests/hosts/install_octave.sh)")
 elseif(MRC_SANITIZE)
   set(_mrc_oct_skip "Octave tests skipped under sanitizers (MRC_SANITIZE=${MRC_SANITIZE})")
-elseif(NOT TARGET table7 OR NOT TARGET mra_characterize OR NOT TARGET mrc_paper)
-  set(_mrc_oct_skip "Octave tests need the example programs (table7, mra_characterize): skipped")
 endif()
-if(_mrc_oct_skip)
-  message(STATUS "mrcrash: ${_mrc_oct_skip}")
+
+# The one test registered in place of the Octave tests, saying why they do not run.
+macro(mrc_octave_skipped why)
+  message(STATUS "mrcrash: ${why}")
   find_program(MRC_SH sh)
   if(MRC_SH)
-    add_test(NAME octave COMMAND ${MRC_SH} -c "echo '${_mrc_oct_skip}'; exit 77")
+    add_test(NAME octave COMMAND ${MRC_SH} -c "echo '${why}'; exit 77")
     set_tests_properties(octave PROPERTIES SKIP_RETURN_CODE 77 LABELS octave)
   endif()
+endmacro()
+if(_mrc_oct_skip)
+  mrc_octave_skipped("${_mrc_oct_skip}")
   return()
 endif()
 
@@ -37,6 +41,11 @@ add_custom_command(OUTPUT "${_mrc_mex}"
   WORKING_DIRECTORY "${_mrc_mex_dir}"
   COMMENT "Building the MEX gateway with mkoctfile --mex" VERBATIM)
 add_custom_target(mrcrash_mex ALL DEPENDS "${_mrc_mex}")
+
+if(NOT TARGET table7 OR NOT TARGET mra_characterize OR NOT TARGET mrc_paper)
+  mrc_octave_skipped("Octave tests need the example programs (table7, mra_characterize): skipped")
+  return()
+endif()
 
 # The C reference of table7_csv.m: the consistent cells of Table 7 at full precision.
 add_executable(table7_values "${CMAKE_CURRENT_LIST_DIR}/table7_values.c")
