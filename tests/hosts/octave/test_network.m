@@ -63,5 +63,18 @@ mrc_net_set_voltage(net2, e, [0 0; 0.01 2.25]);
 r2 = mrc_sim_run(net2, 't_end', 0.05, 'method', 'rk45_hyst', 'sample_dt', 1e-3);
 expect_close(r2.mra_voltage(r2.t >= 0.01, e), 2.25, 0, 0, 'scheduled voltage after the ramp');
 expect_close(r2.mra_voltage(r2.t <= 0.01, e), 225 * r2.t(r2.t <= 0.01), 1e-12, 1e-12, 'the ramp');
+% every one of the eight models builds with options from a struct, and the options reach it
+names = mrc_model_names();
+expect_close(numel(names), 8, 0, 0, 'number of models');
+for k = 1:numel(names)
+  mnet = mrc_model_build(names{k}, struct('speed', 10, 'voltage', 1, 'mra_count', 3));
+  mr = mrc_sim_run(mnet, 't_end', 0.002, 'sample_dt', 1e-3, 'method', 'rk45_hyst');
+  occ = mrc_model_role(names{k}, 'occupant');
+  minfo = mrc_net_info(mnet);
+  mrc_net_free(mnet);
+  expect_close(mr.v(1, occ), 10, 0, 0, [names{k} ': initial speed of the occupant']);
+  has_mra = isempty(strfind(names{k}, '_base'));
+  expect_close(sum(minfo.mra_count), 3 * has_mra, 0, 0, [names{k} ': MRA devices']);
+end
 printf('test_network: ok\n');
 end
