@@ -346,10 +346,9 @@ typedef int (*mrc_rhs_fn)(double t, const double *y, double *dydt, void *user);
 typedef enum mrc_method {
   MRC_METHOD_RK4 = 1,  /* classical Runge-Kutta, fixed step h, 4 RHS calls per step, cubic Hermite dense output */
   MRC_METHOD_RK45 = 2, /* Dormand-Prince 5(4), FSAL, PI control, 4th-order continuous extension */
-  /* Crash runs only (mrc_sim_run): RK45 on the network with the Bouc-Wen variable z of every MRA
-   * element taken in closed form along its relative stroke (the law is rate-independent; n = 2),
-   * which removes the MRA's stiffness; reversals of the relative stroke rate are located as events
-   * on the dense output. See docs/numerics.md. mrc_ode_create rejects it (MRC_ERR_METHOD). */
+  /* Crash runs only (mrc_sim_run), kept for compatibility: RK45 with the run formulation
+   * MRC_FORMULATION_HYSTERESIS (see mrc_formulation), which is the way to ask for it now.
+   * mrc_ode_create rejects it (MRC_ERR_METHOD). */
   MRC_METHOD_RK45_HYST = 3,
   /* Hairer-Wanner RODAS: 6-stage Rosenbrock method of order 4 with an embedded order-3 error
    * estimate, stiffly accurate and L-stable, order-3 continuous extension; each step solves with
@@ -437,6 +436,31 @@ MRC_API int mrc_ode_stat(const mrc_ode *ode, int key, int64_t *value);
 /* ------------------------------------------------------------------------------------------------
  * Crash runs and results.
  * ----------------------------------------------------------------------------------------------*/
+/* How the network's state is evaluated during a run (pinned). Independent of the integration
+ * method: every method of mrc_method runs either formulation. */
+typedef enum mrc_formulation {
+  /* every state as it is: the MRA's Bouc-Wen variable z is integrated by eq 3 (stiff at speed) */
+  MRC_FORMULATION_PLAIN = 0,
+  /* z of every MRA element in closed form along its relative stroke w = d - y (the law is
+   * rate-independent; needs n = 2, A > 0, gamma + beta >= 0), which removes the MRA's stiffness;
+   * each reversal of an element's relative stroke rate is an event located on the dense output,
+   * where the integration restarts. The state's z holds the closed form's value at every event
+   * and at the end of the run. See docs/numerics.md. */
+  MRC_FORMULATION_HYSTERESIS = 1
+} mrc_formulation;
+
+/*! User monitor of a crash run (the counterpart of CVODE's root functions): at time t (s) and
+ *  the flat state y, given every node's position x, velocity v and acceleration a (arrays of
+ *  n_nodes) and every element's compression d, rate ddot and force f (arrays of n_elems), writes
+ *  g[n_monitors]. The run locates the maximum, the minimum and every zero crossing of each g_k on
+ *  the integrator's dense output, as it locates the built-in peaks. Called at the start, at every
+ *  accepted step end and sample, and at the trial points of each refinement. Returns 0 ok;
+ *  anything else stops the run with MRC_ERR_CALLBACK (there is no step to retry: the values
+ *  locate, they do not steer). A non-finite g_k stops the run with MRC_ERR_CALLBACK too. While it
+ *  runs, the network is busy: calls on it return MRC_ERR_STATE. */
+typedef int (*mrc_monitor_fn)(double t, const double *y, const double *x, const double *v, const double *a,
+                              const double *d, const double *ddot, const double *f, double *g, void *user);
+
 typedef struct mrc_sim_options {
   size_t size;         /* sizeof(mrc_sim_options), set by mrc_sim_options_init */
   mrc_ode_options ode; /* method, tolerances and step limits (ode.size is set by init too) */
@@ -446,6 +470,12 @@ typedef struct mrc_sim_options {
   int64_t peaks;       /* which extrema to locate: bit (1 << p) for each mrc_peak p, default
                           MRC_PEAKS_ALL. Locating fewer saves their refinement (a design sweep
                           that needs two peaks runs about 25 % faster). */
+  /* ---- appended after 1.0 (a 1.0-sized struct gets the defaults of what follows) ---- */
+  int formulation;     /* mrc_formulation, default MRC_FORMULATION_PLAIN; ode.method =
+                          MRC_METHOD_RK45_HYST means RK45 with MRC_FORMULATION_HYSTERESIS */
+  size_t n_monitors;   /* number of user monitor values g[n_monitors], default 0 */
+  mrc_monitor_fn monitor; /* the monitor (required when n_monitors > 0), default NULL */
+  void *monitor_user;  /* passed to the monitor, default NULL */
 } mrc_sim_options;
 
 /* Every extremum kind, present and future (all bits set). */
@@ -455,9 +485,14 @@ MRC_API int mrc_sim_options_init(mrc_sim_options *o, size_t size);
 
 typedef struct mrc_result mrc_result;
 /*! mrc_sim_run() : integrates the finalised network from its initial state to t_end and returns a
- *  new result. Errors: those of mrc_ode_create/step, MRC_ERR_STATE (not finalised); the network's
- *  errmsg tells what and when. *out is NULL on failure. The network's work arrays are used, so one
- *  network runs in one thread at a time. */
+ *  new result. Errors: those of mrc_ode_create/step, MRC_ERR_STATE (not finalised, or called from
+ *  inside a callback of this network), MRC_ERR_VALUE (formulation unknown, or a state the
+ *  hysteresis formulation cannot start from), MRC_ERR_METHOD (an MRA without the hysteresis
+ *  formulation's closed form), MRC_ERR_NULL (n_monitors > 0 without a monitor),
+ *  MRC_ERR_CALLBACK (a controller or monitor failed); the network's errmsg tells what and when.
+ *  *out is NULL on failure. The network's work arrays are used, so one network runs in one
+ *  thread at a time. The cost per step is proportional to the network's size whatever is
+ *  located. */
 MRC_API int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out);
 MRC_API void mrc_result_free(mrc_result *r);
 
@@ -484,7 +519,9 @@ typedef enum mrc_series {
   MRC_SERIES_MRA_Y = 8,       /* MRA internal coordinate, m */
   MRC_SERIES_MRA_Z = 9,       /* MRA hysteretic variable, m */
   MRC_SERIES_MRA_U = 10,      /* MRA filtered voltage, V */
-  MRC_SERIES_MRA_VOLTAGE = 11 /* MRA commanded voltage, V */
+  MRC_SERIES_MRA_VOLTAGE = 11, /* MRA commanded voltage, V */
+  MRC_SERIES_KINETIC_ENERGY = 12 /* total kinetic energy of the network, sum of m v^2 / 2, J (item
+                                    ignored, as for TIME) */
 } mrc_series;
 /*! mrc_result_series() : copies the n stored samples of a series into out[n]; n must equal the
  *  sample count (out may be NULL when n is 0). MRA series need an MRA element.
@@ -509,6 +546,31 @@ typedef enum mrc_peak {
 MRC_API int mrc_result_peak(const mrc_result *r, int peak, int item, double *value, double *time);
 /*! mrc_result_final_state() : the flat state at t_end into y[n] (n = the network's state size). */
 MRC_API int mrc_result_final_state(const mrc_result *r, double *y, size_t n);
+
+/* Which extremum of a user monitor (pinned). */
+typedef enum mrc_monitor_extremum { MRC_MONITOR_MAX = 0, MRC_MONITOR_MIN = 1 } mrc_monitor_extremum;
+/*! mrc_result_monitor_count() : the run's n_monitors. Errors: MRC_ERR_NULL. */
+MRC_API int mrc_result_monitor_count(const mrc_result *r, size_t *n);
+/*! mrc_result_monitor() : the maximum or minimum (which: mrc_monitor_extremum) of monitor value
+ *  g_k over [0, t_end] and the time it happens (either output may be NULL), located on the dense
+ *  output to the accuracy of the integration; never beyond a value at a step end or a sample.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_RANGE (k >= n_monitors), MRC_ERR_KEY (which). */
+MRC_API int mrc_result_monitor(const mrc_result *r, size_t k, int which, double *value, double *time);
+/*! mrc_result_monitor_crossings() : the zero crossings of g_k in time order: where the sign of
+ *  g_k differs between two consecutive step ends (a crossing and recrossing inside one step is
+ *  not seen, as with CVODE's root functions), located on the dense output to about 1e-14 of the
+ *  time. *count gets the number of crossings; the first min(count, cap) are written to times[]
+ *  (s) and directions[] (+1 rising, -1 falling; directions may be NULL, times may be NULL when
+ *  cap is 0). Errors: MRC_ERR_NULL, MRC_ERR_RANGE (k >= n_monitors). */
+MRC_API int mrc_result_monitor_crossings(const mrc_result *r, size_t k, double *times, int *directions, size_t cap,
+                                         size_t *count);
+/*! mrc_result_work_energy() : the work-energy balance of the run. With KE the network's kinetic
+ *  energy and E_e each element's absorbed energy int f ddot dt (its state), the residual
+ *  R(t) = KE(0) - KE(t) - sum_e E_e(t) is 0 for the exact solution; it is checked at every
+ *  accepted step end. *ke0 = KE(0) (J), *residual_max = max |R| over the step ends (J),
+ *  *residual_end = R(t_end) (J); each may be NULL. A residual of the order of the run's
+ *  tolerance times KE(0) says the integration kept the balance. Errors: MRC_ERR_NULL. */
+MRC_API int mrc_result_work_energy(const mrc_result *r, double *ke0, double *residual_max, double *residual_end);
 
 /*! Scalar function for mrc_maximize: writes g(t) into *value. Returns 0, or nonzero to stop the
  *  search (mrc_maximize then returns MRC_ERR_CALLBACK). */

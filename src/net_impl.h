@@ -1,10 +1,11 @@
-/* net_impl.h -- private layout of a network, shared by network.c (building, the right-hand side)
- * and sim.c (crash runs, which read node and element outputs straight from the work arrays that
- * the right-hand side fills). */
+/* net_impl.h -- private layout of a network, shared by the files that own it: network.c
+ * (building, the right-hand side) and net_form.c (the formulations of a run, their events and the
+ * read-only view a run gets, declared in net_run.h). No other stage includes it. */
 #ifndef MRC_NET_IMPL_H
 #define MRC_NET_IMPL_H
 
 #include "hysteresis.h"
+#include "net_run.h"
 
 #define MRC__NONE ((size_t)-1)
 
@@ -36,9 +37,6 @@ typedef struct mrc__element {
   void *ctrl_user;
   size_t is; /* first internal state index, MRC__NONE if none */
   size_t ie; /* absorbed-energy state index */
-  /* hysteresis-exact runs: z = s * p(theta_r + s*(w - w_r)) with w = d - y (see hysteresis.h) */
-  mrc__bw bw;
-  double bw_s, bw_wr, bw_th;
 } mrc__element;
 
 struct mrc_net {
@@ -48,7 +46,8 @@ struct mrc_net {
   int nn, node_cap, ne, el_cap;
   int finalized;
   int n_mass, n_ml, has_ctrl;
-  int hyst;                     /* MRA z from the closed form (set by a hysteresis-exact run) */
+  struct mrc__form *form;       /* the hysteresis formulation of a run in progress (MRA z from
+                                   the closed form, net_form.c), NULL for the plain one */
   int busy;                     /* 1 while a callback of this network runs (a voltage controller,
                                    a run's monitor): calls on the network then return
                                    MRC_ERR_STATE instead of changing what the caller is using */
@@ -61,10 +60,9 @@ struct mrc_net {
   char err[MRC_ERRMSG_CAP];
 };
 
-/* z of an MRA element in a hysteresis-exact run at relative stroke w = d - y. */
-static inline double mrc__bw_z(const mrc__element *e, double w) {
-  return e->bw_s * mrc__bw_value(&e->bw, e->bw_th + e->bw_s * (w - e->bw_wr));
-}
+/* z of MRA element `elem` in the hysteresis formulation f at relative stroke w = d - y, from the
+ * turning reference of the step being evaluated (net_form.c). */
+double mrc__form_mra_z(const struct mrc__form *f, int elem, double w);
 
 /* Position of node i at state y. */
 static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {

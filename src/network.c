@@ -638,11 +638,11 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
       c = e->c;
       break;
     default:
-      if (net->hyst) {
+      if (net->form != NULL) {
         const double *st = y + e->is;
         double s3[MRC_MRA_STATE_COUNT];
         s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
-        s3[MRC_MRA_STATE_Z] = mrc__bw_z(e, d - st[MRC_MRA_STATE_Y]);
+        s3[MRC_MRA_STATE_Z] = mrc__form_mra_z(net->form, i, d - st[MRC_MRA_STATE_Y]);
         s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
         net->wz[i] = s3[MRC_MRA_STATE_Z];
         mrc__mra_affine(e->p, s3, d, &f0, &c);
@@ -767,7 +767,7 @@ int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
     if (e->is != MRC__NONE) {
-      if (net->hyst) {
+      if (net->form != NULL) {
         /* z from the closed form; its derivative (eq 3 there) only carries z along as output */
         double s3[MRC_MRA_STATE_COUNT];
         memcpy(s3, y + e->is, sizeof s3);

@@ -764,6 +764,17 @@ void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, doub
   }
 }
 
+void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t, const size_t *idx, size_t m,
+                              double *y) {
+  const double th = dense_theta(buf[0], buf[1], t);
+  const double *r1 = buf + 2, *r2 = r1 + n, *r3 = r2 + n, *r4 = r3 + n, *r5 = r4 + n;
+  size_t j;
+  for (j = 0; j < m; ++j) {
+    const size_t i = idx[j];
+    y[i] = dense_poly(r1[i], r2[i], r3[i], r4[i], method == MRC_METHOD_RK45 ? r5[i] : 0.0, th);
+  }
+}
+
 const double *mrc__ode_current_deriv(const mrc_ode *ode) {
   if (ode == NULL || !ode->ready) return NULL;
   return ode->k[ode->cur][ode->kend];

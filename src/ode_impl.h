@@ -17,6 +17,11 @@ size_t mrc__ode_dense_size(const mrc_ode *ode);
 void mrc__ode_dense_save(const mrc_ode *ode, double *buf);
 /* y(t) from a saved buffer, t inside that step; n = system size; method = the ode's method */
 void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, double *y);
+/* the same for the m components idx[0..m) only, each written to y[idx[j]] (the others are left
+   as they are): what a quantity that reads a few states costs, whatever n is. Same values as
+   mrc__ode_dense_eval, bit for bit. */
+void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t, const size_t *idx, size_t m,
+                              double *y);
 /* the derivative f(t, y) at the current time and state (RK45: FSAL stage; RK4 and RODAS: the end
    derivative already computed); pointer valid until the next step; NULL before mrc_ode_init
    (after it, f(t0, y0), which mrc_ode_init evaluates) */

@@ -189,7 +189,7 @@ class Method(enum.IntEnum):
     """Integration methods (mrc_method)."""
     RK4 = 1
     RK45 = 2
-    RK45_HYST = 3  # crash runs only: Bouc-Wen z in closed form along the stroke (n = 2)
+    RK45_HYST = 3  # crash runs only: RK45 with Formulation.HYSTERESIS (compatible alias)
     RODAS = 4  # Rosenbrock 4(3), L-stable, for stiff systems (Jacobian: callback or differences)
 
 
@@ -247,6 +247,19 @@ class Series(enum.IntEnum):
     MRA_Z = 9
     MRA_U = 10
     MRA_VOLTAGE = 11
+    KINETIC_ENERGY = 12  # the network's total kinetic energy (J); no item
+
+
+class Formulation(enum.IntEnum):
+    """How a run evaluates the network's state (mrc_formulation)."""
+    PLAIN = 0
+    HYSTERESIS = 1  # MRA Bouc-Wen z in closed form along the stroke; reversals are events
+
+
+class MonitorExtremum(enum.IntEnum):
+    """Which extremum of a user monitor value (mrc_monitor_extremum)."""
+    MAX = 0
+    MIN = 1
 
 
 class Peak(enum.IntEnum):

@@ -63,6 +63,14 @@ class OdeOptions(Structure):
     ]
 
 
+DoublePtr = POINTER(c_double)
+#: int (*mrc_monitor_fn)(double t, const double *y, const double *x, const double *v,
+#:                       const double *a, const double *d, const double *ddot, const double *f,
+#:                       double *g, void *user)
+MONITOR_FN = CFUNCTYPE(c_int, c_double, DoublePtr, DoublePtr, DoublePtr, DoublePtr, DoublePtr,
+                       DoublePtr, DoublePtr, DoublePtr, c_void_p)
+
+
 class SimOptions(Structure):
     """struct mrc_sim_options."""
     _fields_ = [
@@ -71,6 +79,10 @@ class SimOptions(Structure):
         ("t_end", c_double),
         ("sample_dt", c_double),
         ("peaks", c_int64),
+        ("formulation", c_int),
+        ("n_monitors", c_size_t),
+        ("monitor", MONITOR_FN),
+        ("monitor_user", c_void_p),
     ]
 
 
@@ -96,8 +108,7 @@ class ModelOptions(Structure):
     ]
 
 
-# ---- callback types ------------------------------------------------------------------------------
-DoublePtr = POINTER(c_double)
+# ---- callback types (MONITOR_FN is above, with the struct that holds it) ----------------------
 #: int (*mrc_rhs_fn)(double t, const double *y, double *dydt, void *user)
 RHS_FN = CFUNCTYPE(c_int, c_double, DoublePtr, DoublePtr, c_void_p)
 #: int (*mrc_voltage_fn)(double t, size_t n_nodes, const double *x, const double *v,
@@ -206,6 +217,10 @@ PROTOTYPES = {
     "mrc_result_series": (_i, [ResultPtr, _i, _i, _pd, _z]),
     "mrc_result_peak": (_i, [ResultPtr, _i, _i, _pd, _pd]),
     "mrc_result_final_state": (_i, [ResultPtr, _pd, _z]),
+    "mrc_result_monitor_count": (_i, [ResultPtr, _pz]),
+    "mrc_result_monitor": (_i, [ResultPtr, _z, _i, _pd, _pd]),
+    "mrc_result_monitor_crossings": (_i, [ResultPtr, _z, _pd, _pi, _z, _pz]),
+    "mrc_result_work_energy": (_i, [ResultPtr, _pd, _pd, _pd]),
     # the paper's models
     "mrc_model_options_init": (_i, [POINTER(ModelOptions), _z]),
     "mrc_model_name": (_s, [_i]),
