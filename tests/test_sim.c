@@ -189,7 +189,7 @@ static void test_kv_closed_form(void **state) {
     assert_close(vmax, p.v0, 1e-14, 0);
     assert_close(tv, 0.0, 0, 0);
   }
-  assert_true(balance(net, r, &b) < 1e-8);
+  assert_lt(balance(net, r, &b), 1e-8);
   free(t);
   free(x);
   free(a);
@@ -216,8 +216,10 @@ static void test_rk4_order(void **state) {
   const double e2 = kv_final_error(&p, MRC_METHOD_RK4, 0, 1e-3, NULL);
   const double e3 = kv_final_error(&p, MRC_METHOD_RK4, 0, 5e-4, NULL);
   (void)state;
-  assert_true(e1 / e2 > 14.0 && e1 / e2 < 18.0);
-  assert_true(e2 / e3 > 14.0 && e2 / e3 < 18.0);
+  assert_gt(e1 / e2, 14.0);
+  assert_lt(e1 / e2, 18.0);
+  assert_gt(e2 / e3, 14.0);
+  assert_lt(e2 / e3, 18.0);
 }
 
 static void test_rk45_tolerance(void **state) {
@@ -228,9 +230,12 @@ static void test_rk45_tolerance(void **state) {
   const double e9 = kv_final_error(&p, MRC_METHOD_RK45, 1e-9, 0, &s9);
   (void)state;
   /* errors fall with the tolerance, stay within a modest factor of it, and cost more steps */
-  assert_true(e5 > 10.0 * e7 && e7 > 10.0 * e9);
-  assert_true(e5 < 100.0 * 1e-5 * 0.5 && e9 < 100.0 * 1e-9 * 0.5);
-  assert_true(s9 > s7 && s7 > s5);
+  assert_gt(e5, 10.0 * e7);
+  assert_gt(e7, 10.0 * e9);
+  assert_lt(e5, 100.0 * 1e-5 * 0.5);
+  assert_lt(e9, 100.0 * 1e-9 * 0.5);
+  assert_gt((double)s9, (double)s7);
+  assert_gt((double)s7, (double)s5);
 }
 
 /* Peaks found with RK4 on its cubic Hermite dense output converge too. */
@@ -304,7 +309,7 @@ static void test_two_dof_modal(void **state) {
     assert_close(x1[j], e1, 0, 1e-9);
     assert_close(x2[j], e2, 0, 1e-9);
   }
-  assert_true(balance(net, r, &b) < 1e-8);
+  assert_lt(balance(net, r, &b), 1e-8);
   free(t);
   free(x1);
   free(x2);
@@ -359,7 +364,7 @@ static void test_series_equivalence(void **state) {
     assert_ok(mrc_result_peak(re, MRC_PEAK_NODE_MAX_X, me, &pe, NULL));
     assert_close(ps, pe, 1e-9, 0);
   }
-  assert_true(balance(ser, rs, &b1) < 1e-8);
+  assert_lt(balance(ser, rs, &b1), 1e-8);
   free(xs);
   free(xe);
   mrc_result_free(rs);
@@ -411,11 +416,7 @@ static void test_mra_energy_balance(void **state) {
     int m, e;
     mrc_net *net = one_dof_mra(variant, d, &b, &m, &e);
     mrc_result *r = run_net(net, MRC_METHOD_RK45, 1e-10, 0.0, 0.3, 1e-3);
-    const double dev = balance(net, r, &b);
-    if (!(dev < 1e-8)) {
-      print_error("variant %d: energy balance off by %g relative\n", variant, dev);
-      fail();
-    }
+    assert_lt(balance(net, r, &b), 1e-8);
     mrc_result_free(r);
     mrc_net_free(net);
   }
@@ -498,10 +499,10 @@ static void test_hysteresis_exact(void **state) {
       free(fr);
       free(f);
     }
-    assert_true(balance(net, r, &b) < 1e-8);
+    assert_lt(balance(net, r, &b), 1e-8);
     assert_ok(mrc_result_stat(ref, MRC_STAT_ACCEPTED, &steps_ref));
     assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &steps));
-    assert_true(20 * steps < steps_ref); /* at rtol 1e-9; about 1/250 at rtol 1e-6 */
+    assert_lt(20.0 * (double)steps, (double)steps_ref); /* at rtol 1e-9; about 1/250 at rtol 1e-6 */
     mrc_result_free(ref);
     mrc_result_free(r);
     mrc_net_free(net);
@@ -706,7 +707,7 @@ static void test_result_accessors(void **state) {
   assert_int_equal(ne, 2);
   for (i = 0; i < MRC_STAT_COUNT; i++) assert_ok(mrc_result_stat(r, i, &s[i]));
   assert_int_equal(s[MRC_STAT_STEPS], s[MRC_STAT_ACCEPTED] + s[MRC_STAT_REJECTED]);
-  assert_true(s[MRC_STAT_RHS_CALLS] >= 6 * s[MRC_STAT_ACCEPTED]);
+  assert_ge((double)s[MRC_STAT_RHS_CALLS], 6.0 * (double)s[MRC_STAT_ACCEPTED]);
   assert_status(mrc_result_stat(r, MRC_STAT_COUNT, &s[0]), MRC_ERR_KEY);
   /* Spring force peak = k * peak crush at the same time; f*d peak for the spring is k x^2. */
   {
@@ -723,6 +724,538 @@ static void test_result_accessors(void **state) {
   mrc_net_free(net);
 }
 
+
+/* ---- formulations -------------------------------------------------------------------------- */
+
+static mrc_result *run_form(mrc_net *net, int method, int formulation, double rtol, double h, double t_end) {
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = method;
+  o.ode.rtol = rtol;
+  o.ode.atol = rtol * 1e-3;
+  o.ode.h = h;
+  o.t_end = t_end;
+  o.formulation = formulation;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  return r;
+}
+
+/* The hysteresis formulation is independent of the method: RK4, RK45 and RODAS each give the
+ * peaks of a tight plain RK45 run; the old method id is the same run as RK45 + the formulation. */
+static void test_formulation_with_every_method(void **state) {
+  mrc_mra *d = device(2.25);
+  massbook b = {0, {0}, {0}};
+  int m, e, k;
+  mrc_net *net = one_dof_mra(1, d, &b, &m, &e); /* extended: a massless node too */
+  mrc_result *ref = run_form(net, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, 1e-11, 0.0, 0.3);
+  static const int methods[3] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  static const double rtols[3] = {0.0, 1e-9, 1e-8}, hs[3] = {2e-5, 0.0, 0.0};
+  static const double tol[3] = {1e-8, 1e-8, 1e-6};
+  double xr, ar, fr, tx;
+  (void)state;
+  assert_ok(mrc_result_peak(ref, MRC_PEAK_NODE_MAX_X, m, &xr, &tx));
+  assert_ok(mrc_result_peak(ref, MRC_PEAK_NODE_MAX_ABS_A, m, &ar, NULL));
+  assert_ok(mrc_result_peak(ref, MRC_PEAK_ELEM_MAX_ABS_F, e, &fr, NULL));
+  for (k = 0; k < 3; k++) {
+    mrc_result *r = run_form(net, methods[k], MRC_FORMULATION_HYSTERESIS, rtols[k], hs[k], 0.3);
+    double x, a, f, t, rmax, ke0;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &x, &t));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, m, &a, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, e, &f, NULL));
+    assert_close(x, xr, tol[k], 0);
+    assert_close(t, tx, 0, 1e-5);
+    assert_close(a, ar, 10 * tol[k], 0);
+    assert_close(f, fr, 10 * tol[k], 0);
+    assert_ok(mrc_result_work_energy(r, &ke0, &rmax, NULL));
+    assert_lt(rmax, 1e-6 * ke0);
+    mrc_result_free(r);
+  }
+  {
+    mrc_result *alias = run_form(net, MRC_METHOD_RK45_HYST, MRC_FORMULATION_PLAIN, 1e-8, 0.0, 0.3);
+    mrc_result *both = run_form(net, MRC_METHOD_RK45, MRC_FORMULATION_HYSTERESIS, 1e-8, 0.0, 0.3);
+    double v1, t1, v2, t2;
+    int64_t s1, s2;
+    assert_ok(mrc_result_peak(alias, MRC_PEAK_NODE_MAX_X, m, &v1, &t1));
+    assert_ok(mrc_result_peak(both, MRC_PEAK_NODE_MAX_X, m, &v2, &t2));
+    assert_close(v1, v2, 0, 0);
+    assert_close(t1, t2, 0, 0);
+    assert_ok(mrc_result_stat(alias, MRC_STAT_STEPS, &s1));
+    assert_ok(mrc_result_stat(both, MRC_STAT_STEPS, &s2));
+    assert_int_equal(s1, s2);
+    mrc_result_free(alias);
+    mrc_result_free(both);
+  }
+  {
+    mrc_sim_options o;
+    mrc_result *r = NULL;
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    assert_int_equal(o.formulation, MRC_FORMULATION_PLAIN);
+    o.formulation = 7;
+    assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
+    assert_msg(net, "formulation 7");
+    assert_null(r);
+  }
+  mrc_result_free(ref);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
+/* A program compiled against 1.0 passes its smaller struct (size and fields up to peaks) and gets
+ * 1.0's run: the same peaks as the full struct with the appended fields at their defaults. */
+typedef struct sim_options_1_0 {
+  size_t size;
+  mrc_ode_options ode;
+  double t_end;
+  double sample_dt;
+  int64_t peaks;
+} sim_options_1_0;
+
+static void test_options_of_version_1_0(void **state) {
+  mrc_mra *d = device(2.25);
+  massbook b = {0, {0}, {0}};
+  int m, e, k;
+  mrc_net *net = one_dof_mra(0, d, &b, &m, &e);
+  mrc_sim_options o;
+  sim_options_1_0 old;
+  mrc_result *full = NULL, *small = NULL;
+  (void)state;
+  assert_ok(mrc_sim_options_init((mrc_sim_options *)(void *)&old, sizeof old));
+  assert_int_equal(old.size, sizeof old);
+  assert_true(old.peaks == MRC_PEAKS_ALL);
+  old.t_end = 0.2;
+  old.ode.rtol = 1e-8;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.t_end = 0.2;
+  o.ode.rtol = 1e-8;
+  assert_ok(mrc_sim_run(net, &o, &full));
+  assert_ok(mrc_sim_run(net, (const mrc_sim_options *)(const void *)&old, &small));
+  for (k = 0; k < MRC_PEAK_COUNT; k++) {
+    const int item = k <= MRC_PEAK_NODE_MAX_ABS_V ? m : e;
+    double v1, t1, v2, t2;
+    assert_ok(mrc_result_peak(full, k, item, &v1, &t1));
+    assert_ok(mrc_result_peak(small, k, item, &v2, &t2));
+    assert_close(v2, v1, 0, 0);
+    assert_close(t2, t1, 0, 0);
+  }
+  {
+    size_t nm = 9;
+    assert_ok(mrc_result_monitor_count(small, &nm));
+    assert_int_equal(nm, 0);
+  }
+  mrc_result_free(full);
+  mrc_result_free(small);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
+/* ---- peaks never below samples (issue 16, defect 2) ------------------------------------------ */
+
+typedef struct node_ref {
+  int node;
+} node_ref;
+
+static int ctrl_half_speed(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  (void)t, (void)n, (void)x;
+  *volts = 0.5 * fabs(v[((const node_ref *)user)->node]);
+  return 0;
+}
+
+/* Every located maximum is at least every stored sample of its quantity. */
+static void assert_peaks_cover_samples(const mrc_result *r) {
+  int nn, ne, i;
+  size_t n, j;
+  assert_ok(mrc_result_node_count(r, &nn));
+  assert_ok(mrc_result_element_count(r, &ne));
+  assert_ok(mrc_result_sample_count(r, &n));
+  for (i = 0; i < ne; i++) {
+    size_t m;
+    double *dd = series(r, MRC_SERIES_ELEM_D, i, &m), *f = series(r, MRC_SERIES_ELEM_FORCE, i, &m);
+    double *E = series(r, MRC_SERIES_ELEM_ENERGY, i, &m), pf, pd, pe, pfd;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, i, &pf, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_D, i, &pd, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ENERGY, i, &pe, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_FD, i, &pfd, NULL));
+    for (j = 0; j < n; j++) {
+      assert_ge(pf, fabs(f[j]));
+      assert_ge(pd, fabs(dd[j]));
+      assert_ge(pe, E[j]);
+      assert_ge(pfd, f[j] * dd[j]);
+    }
+    free(dd);
+    free(f);
+    free(E);
+  }
+  for (i = 0; i < nn; i++) {
+    size_t m;
+    double *x = series(r, MRC_SERIES_NODE_X, i, &m), *v = series(r, MRC_SERIES_NODE_V, i, &m);
+    double *a = series(r, MRC_SERIES_NODE_A, i, &m), px, pv, pa;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, i, &px, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_V, i, &pv, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, i, &pa, NULL));
+    for (j = 0; j < n; j++) {
+      assert_ge(px, x[j]);
+      assert_ge(pv, fabs(v[j]));
+      assert_ge(pa, fabs(a[j]));
+    }
+    free(x);
+    free(v);
+    free(a);
+  }
+}
+
+/* The fuzzing case: 1-DoF extended model at 9.72 m/s, volts = 0.5 |v_M|, RK4 h = 1.66e-5 to
+ * 0.05 s. The dashpot's f*d had samples (1e-5 s apart) up to 748.34 J above its located maximum
+ * 746.46 J: the cubic dense output of the stiff MRA rises between two step ends that are both
+ * lower, where a search started from the step ends does not look. Samples now seed the maxima. */
+static void test_peaks_never_below_samples(void **state) {
+  mrc_model_options mo;
+  mrc_net *net = NULL;
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  node_ref who;
+  int mra, mass;
+  (void)state;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.speed = 9.72;
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_EXTENDED, &mo, NULL, &net));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_EXTENDED, MRC_ROLE_MRA, &mra));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_EXTENDED, MRC_ROLE_FRONT, &mass));
+  who.node = mass;
+  assert_ok(mrc_net_set_voltage_controller(net, mra, ctrl_half_speed, &who));
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK4;
+  o.ode.h = 1.66e-5;
+  o.t_end = 0.05;
+  o.sample_dt = 1e-5;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  assert_peaks_cover_samples(r);
+  mrc_result_free(r);
+  o.ode.method = MRC_METHOD_RK45;
+  o.ode.h = 0.0;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  assert_peaks_cover_samples(r);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* ---- user monitors --------------------------------------------------------------------------- */
+
+typedef struct mon_user {
+  int node;     /* g0 = x, g1 = v of this node */
+  double t_abort; /* return -1 after this time (0 = never) */
+  int nan_after;  /* write NaN after t_abort instead */
+  mrc_net *net;   /* when set: try a nested run and keep its status */
+  int nested_rc;
+  long calls;
+} mon_user;
+
+static int monitor_xv(double t, const double *y, const double *x, const double *v, const double *a,
+                      const double *d, const double *ddot, const double *f, double *g, void *user) {
+  mon_user *u = (mon_user *)user;
+  (void)y, (void)a, (void)d, (void)ddot, (void)f;
+  u->calls++;
+  g[0] = x[u->node];
+  g[1] = v[u->node];
+  if (u->net != NULL && u->nested_rc == 1) {
+    mrc_sim_options o;
+    mrc_result *r = NULL;
+    mrc_sim_options_init(&o, sizeof o);
+    u->nested_rc = mrc_sim_run(u->net, &o, &r);
+    mrc_result_free(r);
+  }
+  if (u->t_abort > 0.0 && t > u->t_abort) {
+    if (!u->nan_after) return -1;
+    g[1] = NAN;
+  }
+  return 0;
+}
+
+static mrc_result *run_monitored(mrc_net *net, mon_user *u, double rtol, double t_end, int *rc) {
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.rtol = rtol;
+  o.ode.atol = rtol * 1e-3;
+  o.t_end = t_end;
+  o.n_monitors = 2;
+  o.monitor = monitor_xv;
+  o.monitor_user = u;
+  *rc = mrc_sim_run(net, &o, &r);
+  return r;
+}
+
+/* On the Kelvin-Voigt crash: a monitor equal to x gives the built-in peak crush (same value and
+ * time to 1e-12), its minimum the closed form's; v's zero crossings fall where the closed form's
+ * velocity vanishes, t* + k pi / wd with t* = atan(wd / s) / wd, alternately falling and rising. */
+static void test_monitor_kelvin_voigt(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  int m, rc, k;
+  mrc_net *net = kv_net(&p, &m, &b);
+  mon_user u;
+  mrc_result *r;
+  double vx, tx, vb, tb, vmin, tmin, times[8];
+  int dirs[8];
+  size_t n, count;
+  const double ts = atan(p.wd / p.s) / p.wd, period = 3.14159265358979323846 / p.wd;
+  (void)state;
+  memset(&u, 0, sizeof u);
+  u.node = m;
+  r = run_monitored(net, &u, 1e-10, 0.5, &rc);
+  assert_ok(rc);
+  assert_ok(mrc_result_monitor_count(r, &n));
+  assert_int_equal(n, 2);
+  assert_ok(mrc_result_monitor(r, 0, MRC_MONITOR_MAX, &vx, &tx));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &vb, &tb));
+  assert_close(vx, vb, 1e-12, 0);
+  assert_close(tx, tb, 0, 1e-12);
+  assert_ok(mrc_result_monitor(r, 0, MRC_MONITOR_MIN, &vmin, &tmin));
+  assert_close(tmin, ts + period, 0, 1e-6);
+  assert_close(vmin, kv_x(&p, ts + period), 1e-9, 0);
+  assert_ok(mrc_result_monitor_crossings(r, 1, times, dirs, 8, &count));
+  assert_int_equal(count, 3); /* 0.0758, 0.2344, 0.3930 s */
+  for (k = 0; k < 3; k++) {
+    assert_close(times[k], ts + k * period, 0, 1e-9);
+    assert_int_equal(dirs[k], k % 2 == 0 ? -1 : 1);
+  }
+  assert_ok(mrc_result_monitor_crossings(r, 1, times, NULL, 1, &count));
+  assert_int_equal(count, 3);
+  assert_ok(mrc_result_monitor_crossings(r, 1, NULL, NULL, 0, &count));
+  assert_int_equal(count, 3);
+  assert_status(mrc_result_monitor_crossings(r, 2, times, dirs, 8, &count), MRC_ERR_RANGE);
+  assert_status(mrc_result_monitor(r, 2, MRC_MONITOR_MAX, &vx, &tx), MRC_ERR_RANGE);
+  assert_status(mrc_result_monitor(r, 0, 2, &vx, &tx), MRC_ERR_KEY);
+  assert_status(mrc_result_monitor_crossings(r, 0, NULL, NULL, 1, &count), MRC_ERR_NULL);
+  /* v's maximum is the initial speed, at t = 0 */
+  assert_ok(mrc_result_monitor(r, 1, MRC_MONITOR_MAX, &vx, &tx));
+  assert_close(vx, p.v0, 0, 0);
+  assert_close(tx, 0.0, 0, 0);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* Rebound of the 1-DoF integrated MRA crash: the monitor's zero crossing of v against bisection
+ * on the dense output of an RK45 integration of the same network at rtol 1e-12. */
+static void test_monitor_rebound_time(void **state) {
+  mrc_mra *d = device(2.25);
+  massbook b = {0, {0}, {0}};
+  int m, e, rc;
+  mrc_net *net = one_dof_mra(0, d, &b, &m, &e);
+  mon_user u;
+  mrc_result *r;
+  double t_cross, t_ref = 0.0;
+  int dir;
+  size_t count, iv, n;
+  (void)state;
+  memset(&u, 0, sizeof u);
+  u.node = m;
+  r = run_monitored(net, &u, 1e-9, 0.2, &rc);
+  assert_ok(rc);
+  assert_ok(mrc_result_monitor_crossings(r, 1, &t_cross, &dir, 1, &count));
+  assert_int_equal(count, 1);
+  assert_int_equal(dir, -1);
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_NODE_V, m, &iv));
+  {
+    mrc_ode *ode;
+    mrc_ode_options oo;
+    double *y = (double *)calloc(n, sizeof(double)), t0, t1;
+    int i;
+    assert_ok(mrc_ode_options_init(&oo, sizeof oo));
+    oo.rtol = 1e-12;
+    oo.atol = 1e-15;
+    assert_ok(mrc_ode_create(&ode, n, &oo, NULL));
+    assert_ok(mrc_net_initial_state(net, y, n));
+    assert_ok(mrc_ode_init(ode, mrc_net_rhs_callback, net, 0.0, y));
+    do {
+      assert_ok(mrc_ode_step(ode, 0.2));
+      assert_ok(mrc_ode_state(ode, y));
+    } while (y[iv] > 0.0);
+    assert_ok(mrc_ode_last_step(ode, &t0, &t1, NULL));
+    for (i = 0; i < 100; i++) {
+      const double mid = 0.5 * (t0 + t1);
+      assert_ok(mrc_ode_dense(ode, mid, y));
+      if (y[iv] > 0.0)
+        t0 = mid;
+      else
+        t1 = mid;
+    }
+    t_ref = 0.5 * (t0 + t1);
+    mrc_ode_free(ode);
+    free(y);
+  }
+  assert_close(t_cross, t_ref, 0, 1e-9);
+  {
+    double xm, tm;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &xm, &tm));
+    assert_close(tm, t_cross, 0, 1e-7); /* peak crush where the velocity vanishes */
+  }
+  mrc_result_free(r);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
+static void test_monitor_errors(void **state) {
+  const kv p = kv_paper();
+  massbook b = {0, {0}, {0}};
+  int m, rc;
+  mrc_net *net = kv_net(&p, &m, &b);
+  mon_user u;
+  mrc_result *r;
+  mrc_sim_options o;
+  (void)state;
+  memset(&u, 0, sizeof u);
+  u.node = m;
+  u.t_abort = 0.01;
+  r = run_monitored(net, &u, 1e-8, 0.1, &rc);
+  assert_int_equal(rc, MRC_ERR_CALLBACK);
+  assert_null(r);
+  assert_msg(net, "monitor returned -1 at t = 0.01");
+  u.nan_after = 1;
+  r = run_monitored(net, &u, 1e-8, 0.1, &rc);
+  assert_int_equal(rc, MRC_ERR_CALLBACK);
+  assert_msg(net, "monitor value 1 is nan");
+  assert_null(r);
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.n_monitors = 1;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_NULL);
+  assert_msg(net, "monitor function is NULL");
+  /* a monitor that starts a run of its own network is refused, and the outer run is intact */
+  memset(&u, 0, sizeof u);
+  u.node = m;
+  u.net = net;
+  u.nested_rc = 1;
+  r = run_monitored(net, &u, 1e-8, 0.2, &rc);
+  assert_ok(rc);
+  assert_int_equal(u.nested_rc, MRC_ERR_STATE);
+  {
+    double xm;
+    const double ts = atan(p.wd / p.s) / p.wd;
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &xm, NULL));
+    assert_close(xm, kv_x(&p, ts), 1e-8, 0);
+  }
+  mrc_result_free(r);
+  /* the network works again after the run */
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.t_end = 0.01;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* ---- the work-energy residual and the kinetic-energy series ------------------------------------ */
+
+/* The residual from the result's series, with element `skip` (or none, -1) left out. */
+static double series_residual(const mrc_result *r, int skip, double ke0) {
+  int ne, e;
+  size_t n, j;
+  double worst = 0.0, *ke = series(r, MRC_SERIES_KINETIC_ENERGY, 0, &n);
+  double *sum = (double *)calloc(n, sizeof(double));
+  assert_ok(mrc_result_element_count(r, &ne));
+  for (e = 0; e < ne; e++) {
+    size_t m;
+    double *E;
+    if (e == skip) continue;
+    E = series(r, MRC_SERIES_ELEM_ENERGY, e, &m);
+    for (j = 0; j < n; j++) sum[j] += E[j];
+    free(E);
+  }
+  for (j = 0; j < n; j++)
+    if (fabs(ke0 - ke[j] - sum[j]) > worst) worst = fabs(ke0 - ke[j] - sum[j]);
+  free(ke);
+  free(sum);
+  return worst;
+}
+
+/* Within the run's tolerance on the 1-DoF, 2-DoF and a random network with massless nodes; the
+ * same check with one element's energy left out fails, so it can. */
+static void check_work_energy(mrc_net *net, const massbook *b, int method, int formulation) {
+  mrc_result *r = run_form(net, method, formulation, 1e-9, 0.0, 0.3);
+  double ke0, rmax, rend, ke_direct = 0.0;
+  size_t n, j;
+  int i;
+  double *ke = series(r, MRC_SERIES_KINETIC_ENERGY, 0, &n);
+  assert_ok(mrc_result_work_energy(r, &ke0, &rmax, &rend));
+  for (i = 0; i < b->n; i++) {
+    size_t m;
+    double *v = series(r, MRC_SERIES_NODE_V, b->node[i], &m);
+    ke_direct += 0.5 * b->m[i] * v[0] * v[0];
+    for (j = 0; j < n; j++) ke[j] -= 0.5 * b->m[i] * v[j] * v[j];
+    free(v);
+  }
+  for (j = 0; j < n; j++) assert_close(ke[j], 0.0, 0, 1e-12 * ke0);
+  assert_close(ke0, ke_direct, 1e-15, 0);
+  assert_gt(ke0, 0.0);
+  assert_lt(rmax, 1e-6 * ke0);
+  assert_le(fabs(rend), rmax);
+  assert_lt(series_residual(r, -1, ke0), 1e-6 * ke0);
+  assert_gt(series_residual(r, 0, ke0), 1e-3 * ke0);
+  assert_ok(mrc_result_work_energy(r, NULL, NULL, NULL));
+  assert_status(mrc_result_work_energy(NULL, &ke0, NULL, NULL), MRC_ERR_NULL);
+  free(ke);
+  mrc_result_free(r);
+}
+
+static void test_work_energy_residual(void **state) {
+  const kv p = kv_paper();
+  mrc_mra *d = device(2.25);
+  massbook b1 = {0, {0}, {0}}, b2 = {0, {0}, {0}}, b3 = {0, {0}, {0}};
+  int m, e, i;
+  mrc_net *net;
+  (void)state;
+  net = kv_net(&p, &m, &b1);
+  check_work_energy(net, &b1, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN);
+  mrc_net_free(net);
+  net = one_dof_mra(1, d, &b2, &m, &e);
+  check_work_energy(net, &b2, MRC_METHOD_RK45, MRC_FORMULATION_HYSTERESIS);
+  mrc_net_free(net);
+  {
+    /* 2-DoF: M2 -[k4 | c4 | MRA]- M1 -[k3 | c3]- barrier */
+    int n1, n2, w;
+    assert_ok(mrc_net_create(&net, NULL));
+    n2 = add_mass(net, &b3, 291.0, V35);
+    n1 = add_mass(net, &b3, 582.0, V35);
+    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+    assert_ok(mrc_net_add_spring(net, n2, n1, 45821.0, 0.0, NULL));
+    assert_ok(mrc_net_add_dashpot(net, n2, n1, 11196.0, NULL));
+    assert_ok(mrc_net_add_mra(net, n2, n1, d, 2, NULL));
+    assert_ok(mrc_net_add_spring(net, n1, w, 74681.0, 0.0, NULL));
+    assert_ok(mrc_net_add_dashpot(net, n1, w, 18176.0, NULL));
+    assert_ok(mrc_net_finalize(net));
+    check_work_energy(net, &b3, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN);
+    check_work_energy(net, &b3, MRC_METHOD_RODAS, MRC_FORMULATION_HYSTERESIS);
+    mrc_net_free(net);
+  }
+  {
+    /* random: 4 masses and 3 massless nodes; every massless node joined to two random other
+     * nodes by a spring | dashpot pair, every mass to a random node by a spring, a fixed wall */
+    massbook b = {0, {0}, {0}};
+    unsigned seed = 12345u;
+    int ids[8], w;
+    assert_ok(mrc_net_create(&net, NULL));
+    assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+    ids[0] = w;
+    for (i = 1; i <= 4; i++) ids[i] = add_mass(net, &b, 10.0 + 5.0 * i, 2.0 - 0.5 * i);
+    for (i = 5; i <= 7; i++) assert_ok(mrc_net_add_massless(net, 0.0, &ids[i]));
+    for (i = 1; i <= 7; i++) {
+      int k;
+      for (k = 0; k < (i >= 5 ? 2 : 1); k++) {
+        int j;
+        seed = seed * 1103515245u + 12345u;
+        j = (int)((seed >> 16) % 8u);
+        if (ids[j] == ids[i]) j = (j + 1) % 8;
+        assert_ok(mrc_net_add_spring(net, ids[i], ids[j], 2000.0 + 100.0 * i, 0.0, NULL));
+        if (i >= 5 || k == 0) assert_ok(mrc_net_add_dashpot(net, ids[i], ids[j], 20.0 + i, NULL));
+      }
+    }
+    assert_ok(mrc_net_finalize(net));
+    check_work_energy(net, &b, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN);
+    mrc_net_free(net);
+  }
+  mrc_mra_free(d);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
@@ -731,7 +1264,10 @@ int main(void) {
       cmocka_unit_test(test_mra_energy_balance), cmocka_unit_test(test_mra_element_matches_device),
       cmocka_unit_test(test_hysteresis_exact),   cmocka_unit_test(test_hysteresis_exact_limits),
       cmocka_unit_test(test_peak_selection),     cmocka_unit_test(test_run_errors),
-      cmocka_unit_test(test_result_accessors),
+      cmocka_unit_test(test_result_accessors),   cmocka_unit_test(test_formulation_with_every_method),
+      cmocka_unit_test(test_options_of_version_1_0), cmocka_unit_test(test_peaks_never_below_samples),
+      cmocka_unit_test(test_monitor_kelvin_voigt), cmocka_unit_test(test_monitor_rebound_time),
+      cmocka_unit_test(test_monitor_errors),     cmocka_unit_test(test_work_energy_residual),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
