@@ -16,8 +16,9 @@ Library failures raise ``MrcrashError`` (``.code``, ``.name``, ``.message``).
 """
 
 from ._arrays import np as _np
-from ._core import (CallbackError, ClosedError, ElementKind, Interp, Method, MrcrashError,
-                    NodeKind, Peak, RejectStep, Role, Sense, Series, Stat, StateVar, Status,
+from ._core import (CallbackError, ClosedError, ElementKind, Formulation, Interp, Method,
+                    MonitorExtremum, MrcrashError, NodeKind, Peak, RejectStep, Role, Sense,
+                    Series, Stat, StateVar, Status,
                     lib as _clib, status_name, strerror, text as _text)
 from ._lib import ABI_VERSION
 from ._lib import path as library_path
@@ -26,7 +27,7 @@ from .models import (G, MODEL_NAMES, Model, build_model, kmh, model_defaults, mo
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network
 from .ode import Ode, maximize
-from .sim import PeakValue, Result, run
+from .sim import Crossings, PeakValue, Result, WorkEnergy, run
 from .wpm import WpmResult, wpm
 
 #: Version of the library actually loaded, "MAJOR.MINOR.PATCH".
@@ -38,7 +39,8 @@ version_info = tuple(int(p) for p in __version__.split("."))
 HAVE_NUMPY = _np is not None
 
 __all__ = [
-    "ABI_VERSION", "CallbackError", "ClosedError", "ElementKind", "G", "HAVE_NUMPY", "Interp",
+    "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementKind", "Formulation", "G",
+    "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "kmh", "library_path",

@@ -5,28 +5,61 @@ network from its initial state and returns a ``Result`` owning one ``mrc_result`
 (time; per node x, v, a; per element d, ddot, force, energy; MRA internals) come back as numpy
 arrays when numpy is importable and ``array('d')`` otherwise. Peaks are located by the library on
 the integrator's continuous extension, not read off the samples; each is a ``PeakValue`` (value,
-time). Options left as None keep the library's defaults (``mrc_sim_options_init``).
+time). A user ``monitor`` adds values whose extrema and zero crossings are located the same way.
+Options left as None keep the library's defaults (``mrc_sim_options_init``).
 """
 
 import collections
 from ctypes import byref, c_double, c_int, c_int64, c_size_t, sizeof
 
 from . import _arrays
-from ._core import Handle, Method, Peak, Series, Stat, check, enum_value, lib
-from ._lib import ResultPtr, SimOptions
+from ._core import (Formulation, Handle, Method, MonitorExtremum, Peak, Series, Stat, check,
+                    enum_value, lib)
+from ._lib import MONITOR_FN, ResultPtr, SimOptions
 
 #: An extremum and the time (s) it happens.
 PeakValue = collections.namedtuple("PeakValue", "value time")
+#: The zero crossings of a monitor value: times (s) and directions (+1 rising, -1 falling).
+Crossings = collections.namedtuple("Crossings", "times directions")
+#: The work-energy balance of a run (J): KE(0), max |residual| over the step ends, residual at the end.
+WorkEnergy = collections.namedtuple("WorkEnergy", "ke0 residual_max residual_end")
 
 _ODE_FIELDS = ("rtol", "atol", "h", "hmin", "hmax", "max_steps")
 
 
+def _monitor_callback(fn, n, sizes, guard):
+    """A C monitor calling ``fn(t, y, x, v, a, d, ddot, f)`` -> n values; exceptions are trapped
+    by ``guard`` (the run stops with MRC_ERR_CALLBACK and the exception is raised after it)."""
+    from_pointer = _arrays.from_pointer
+    n_state, nn, ne = sizes
+
+    def callback(t, y, x, v, a, d, ddot, f, g, user):
+        try:
+            values = fn(t, from_pointer(y, n_state), from_pointer(x, nn), from_pointer(v, nn),
+                        from_pointer(a, nn), from_pointer(d, ne), from_pointer(ddot, ne),
+                        from_pointer(f, ne))
+            values = [float(value) for value in values]
+            if len(values) != n:
+                raise ValueError("the monitor returned %d values, expected n_monitors = %d"
+                                 % (len(values), n))
+            for k, value in enumerate(values):
+                g[k] = value
+            return 0
+        except BaseException as exc:  # noqa: B902 - nothing may unwind through the C frames
+            return guard.trap(exc)
+
+    return MONITOR_FN(callback)
+
+
 def sim_options(t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=None, hmin=None,
-                hmax=None, max_steps=None, peaks=None):
+                hmax=None, max_steps=None, peaks=None, formulation=None):
     """A filled ``mrc_sim_options`` struct: library defaults, overridden by non-None arguments.
-    ``peaks`` is an iterable of Peak members or names (the extrema to locate; default all)."""
+    ``peaks`` is an iterable of Peak members or names (the extrema to locate; default all);
+    ``formulation`` a Formulation member or name ("plain", "hysteresis")."""
     o = SimOptions()
     check(lib.mrc_sim_options_init(byref(o), sizeof(o)))
+    if formulation is not None:
+        o.formulation = enum_value(Formulation, formulation, "formulation")
     if peaks is not None:
         mask = 0
         for p in peaks:
@@ -46,20 +79,43 @@ def sim_options(t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h
 
 
 def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=None, hmin=None,
-        hmax=None, max_steps=None, peaks=None):
+        hmax=None, max_steps=None, peaks=None, formulation=None, monitor=None, n_monitors=None):
     """Integrates a finalised Network from its initial state to ``t_end`` (s, default 1).
 
     ``sample_dt`` (s, default 1e-3; 0 stores no series, only peaks) spaces the stored samples;
-    ``method`` is "rk45" (default), "rk45_hyst" (crash runs with MRAs: the Bouc-Wen variable in
-    closed form, far fewer steps) or "rk4" (then ``h``, the fixed step, is required); ``rtol``,
-    ``atol``, ``h``, ``hmin``, ``hmax`` and ``max_steps`` are the integrator's options
-    (``mrc_ode_options``); ``peaks`` limits the extrema located (e.g. ``["node_max_x"]``). Errors raise MrcrashError with the network's message (what and when);
-    an exception in a Python voltage controller raises CallbackError chained to it.
+    ``method`` is "rk45" (default), "rodas" or "rk4" (then ``h``, the fixed step, is required),
+    and "rk45_hyst" the compatible name of RK45 with ``formulation="hysteresis"``;
+    ``formulation`` is "plain" (default) or "hysteresis" (crash runs with MRAs: the Bouc-Wen
+    variable in closed form, far fewer steps; with any method); ``rtol``, ``atol``, ``h``,
+    ``hmin``, ``hmax`` and ``max_steps`` are the integrator's options (``mrc_ode_options``);
+    ``peaks`` limits the extrema located (e.g. ``["node_max_x"]``).
+
+    ``monitor`` is a callable ``(t, y, x, v, a, d, ddot, f) -> n_monitors values`` of the time,
+    the flat state, the nodes' positions, velocities and accelerations and the elements'
+    compressions, rates and forces; the run locates each value's maximum, minimum and zero
+    crossings on the dense output (``Result.monitor``, ``Result.crossings``). ``n_monitors`` is
+    required with it. While the monitor runs the network is busy (calls on it raise).
+
+    Errors raise MrcrashError with the network's message (what and when); an exception in a
+    Python voltage controller or monitor raises CallbackError chained to it.
     """
-    o = sim_options(t_end, sample_dt, method, rtol, atol, h, hmin, hmax, max_steps, peaks)
+    o = sim_options(t_end, sample_dt, method, rtol, atol, h, hmin, hmax, max_steps, peaks,
+                    formulation)
+    callback = None
+    if monitor is not None:
+        if n_monitors is None or int(n_monitors) < 1:
+            raise ValueError("a monitor needs n_monitors >= 1 (the number of values it returns)")
+        n = int(n_monitors)
+        callback = _monitor_callback(monitor, n, (net.state_size, net.node_count,
+                                                  net.element_count), net._guard)
+        o.n_monitors = n
+        o.monitor = callback
+    elif n_monitors:
+        raise ValueError("n_monitors = %r without a monitor" % (n_monitors,))
     out = ResultPtr()
     net._guard.error = None
     code = lib.mrc_sim_run(net._h, byref(o), byref(out))
+    del callback  # C no longer calls it: the run is over
     if code < 0:
         if out:  # the contract says NULL on failure; never leak if it is not
             lib.mrc_result_free(out)
@@ -202,6 +258,46 @@ class Result(Handle):
     def max_fd(self, elem):
         """Largest f*d of an element (J, total)."""
         return self.peak(Peak.ELEM_MAX_FD, elem)
+
+    # ---- user monitors ---------------------------------------------------------------------------
+    @property
+    def monitor_count(self):
+        """Number of user monitor values of the run (0 without a monitor)."""
+        n = c_size_t()
+        self._check(lib.mrc_result_monitor_count(self._h, byref(n)))
+        return n.value
+
+    def monitor(self, k, which="max"):
+        """The maximum or minimum (``which``: "max", "min" or MonitorExtremum) of monitor value k
+        as PeakValue(value, time)."""
+        value, time = c_double(), c_double()
+        which = enum_value(MonitorExtremum, which, "monitor extremum")
+        self._check(lib.mrc_result_monitor(self._h, k, which, byref(value), byref(time)))
+        return PeakValue(value.value, time.value)
+
+    def crossings(self, k):
+        """The zero crossings of monitor value k as Crossings(times, directions): times (s) in
+        order, directions +1 rising and -1 falling (lists)."""
+        count = c_size_t()
+        self._check(lib.mrc_result_monitor_crossings(self._h, k, None, None, 0, byref(count)))
+        n = count.value
+        times, dirs = (c_double * max(n, 1))(), (c_int * max(n, 1))()
+        self._check(lib.mrc_result_monitor_crossings(self._h, k, times, dirs, n, byref(count)))
+        return Crossings(list(times[:n]), list(dirs[:n]))
+
+    # ---- energies ---------------------------------------------------------------------------------
+    @property
+    def kinetic_energy(self):
+        """Total kinetic energy of the network at the samples (J)."""
+        return self.series(Series.KINETIC_ENERGY)
+
+    @property
+    def work_energy(self):
+        """WorkEnergy(ke0, residual_max, residual_end) in J: the residual
+        KE(0) - KE(t) - sum of absorbed energies, checked at every accepted step end."""
+        ke0, rmax, rend = c_double(), c_double(), c_double()
+        self._check(lib.mrc_result_work_energy(self._h, byref(ke0), byref(rmax), byref(rend)))
+        return WorkEnergy(ke0.value, rmax.value, rend.value)
 
     def final_state(self):
         """The flat state at t_end (array of the network's state size)."""
