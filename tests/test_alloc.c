@@ -6,7 +6,8 @@
  * t_end 0.05 s and 0.3 s and at rtol 1e-5 and 1e-9 (RK4: at two step sizes), for every method,
  * with stored series (and without, for RK45_HYST), while the step counts differ several-fold; (4)
  * every block a run takes is returned, by mrc_result_free on success and by the run itself when
- * it fails. The allocator is shown to be in use (the counts are not zero), so none of this can
+ * it fails; (5) a run with user monitors takes one block more (the store of their zero crossings)
+ * whatever its steps. The allocator is shown to be in use (the counts are not zero), so none of this can
  * pass by the library bypassing it. */
 #include "mrc_test.h"
 
@@ -277,6 +278,53 @@ static void test_run_allocations_do_not_grow_with_steps(void **state) {
   }
 }
 
+/* A user monitor: g0 = x of node 1 less 0.1 mm (it crosses 0 in the first millisecond), g1 = its
+ * velocity. */
+static int monitor_x_v(double t, const double *y, const double *x, const double *v, const double *a,
+                       const double *d, const double *ddot, const double *f, double *g, void *user) {
+  (void)t, (void)y, (void)a, (void)d, (void)ddot, (void)f, (void)user;
+  g[0] = x[1] - 1e-4;
+  g[1] = v[1];
+  return 0;
+}
+
+/* With user monitors too, a run's blocks do not grow with its steps: one more than without
+ * (the store of zero crossings, which doubles from 64 only when that many are found). */
+static void test_monitored_run_allocations(void **state) {
+  counter c;
+  const mrc_allocator a = counting(&c);
+  mrc_net *net = net_series(&a);
+  long allocs[4], plain;
+  int64_t steps[4];
+  int k;
+  (void)state;
+  plain = counted_run(net, &c, MRC_METHOD_RK45_HYST, 1e-5, 0.05, 1e-3).allocs;
+  for (k = 0; k < 4; k++) {
+    mrc_sim_options o;
+    mrc_result *r = NULL;
+    const long base = c.outstanding, before = c.allocs;
+    size_t count = 0;
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    o.formulation = MRC_FORMULATION_HYSTERESIS;
+    o.ode.rtol = k % 2 ? 1e-9 : 1e-5;
+    o.ode.atol = o.ode.rtol * 1e-3;
+    o.t_end = k < 2 ? 0.05 : 0.3;
+    o.n_monitors = 2;
+    o.monitor = monitor_x_v;
+    assert_ok(mrc_sim_run(net, &o, &r));
+    allocs[k] = c.allocs - before;
+    assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &steps[k]));
+    assert_ok(mrc_result_monitor_crossings(r, 0, NULL, NULL, 0, &count));
+    assert_int_equal(count, 1);
+    mrc_result_free(r);
+    assert_int_equal(c.outstanding, base);
+  }
+  assert_true(steps[3] > 2 * steps[0]);
+  for (k = 0; k < 4; k++) assert_int_equal(allocs[k], plain + 1);
+  mrc_net_free(net);
+  assert_int_equal(c.outstanding, 0);
+}
+
 /* A run that fails part-way (step limit) returns every block it took. */
 static void test_failed_run_returns_memory(void **state) {
   counter c;
@@ -304,6 +352,7 @@ int main(void) {
       cmocka_unit_test(test_ode_steps_never_allocate),
       cmocka_unit_test(test_run_allocations_do_not_grow_with_steps),
       cmocka_unit_test(test_failed_run_returns_memory),
+      cmocka_unit_test(test_monitored_run_allocations),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
