@@ -444,8 +444,8 @@ typedef enum mrc_formulation {
   /* z of every MRA element in closed form along its relative stroke w = d - y (the law is
    * rate-independent; needs n = 2, A > 0, gamma + beta >= 0), which removes the MRA's stiffness;
    * each reversal of an element's relative stroke rate is an event located on the dense output,
-   * where the integration restarts. The state's z holds the closed form's value at every event
-   * and at the end of the run. See docs/numerics.md. */
+   * where the integration restarts. The state's z is carried along (its rate is eq 3 at the
+   * closed-form z) and set to the closed form's value at every event. See docs/numerics.md. */
   MRC_FORMULATION_HYSTERESIS = 1
 } mrc_formulation;
 
@@ -488,7 +488,8 @@ typedef struct mrc_result mrc_result;
  *  new result. Errors: those of mrc_ode_create/step, MRC_ERR_STATE (not finalised, or called from
  *  inside a callback of this network), MRC_ERR_VALUE (formulation unknown, or a state the
  *  hysteresis formulation cannot start from), MRC_ERR_METHOD (an MRA without the hysteresis
- *  formulation's closed form), MRC_ERR_NULL (n_monitors > 0 without a monitor),
+ *  formulation's closed form), MRC_ERR_NULL (n_monitors > 0 without a monitor), MRC_ERR_RANGE
+ *  (more than 2^24 monitor values, or t_end / sample_dt above 1e8 samples),
  *  MRC_ERR_CALLBACK (a controller or monitor failed); the network's errmsg tells what and when.
  *  *out is NULL on failure. The network's work arrays are used, so one network runs in one
  *  thread at a time. The cost per step is proportional to the network's size whatever is

@@ -13,6 +13,8 @@
 
 /* Per-step data of the hysteresis formulation: per switching function (s, w_r, theta_r). */
 enum { REF = 3 };
+/* The largest cluster of massless nodes whose velocities a single quantity solves on its own. */
+enum { MRC__CLUSTER_MAX = 16 };
 
 struct mrc__form {
   mrc_net *net;
@@ -23,6 +25,15 @@ struct mrc__form {
   size_t *is, *ie;      /* per element */
   int *adj_start, *adj; /* elements incident to each node, in element order (CSR) */
   size_t *sten;         /* stencil scratch */
+  /* clusters: massless nodes joined by elements that can carry a rate (not springs), whose
+   * velocities are solved together; a small one can be solved alone (MRC__CLUSTER_MAX nodes) */
+  int ncl;
+  int *cl_of, *cl_pos;     /* per node: its cluster (-1 unless massless), its place in it */
+  int *cl_start, *cl_node; /* the nodes of each cluster, in massless-index order */
+  int *cl_estart, *cl_elem;/* the elements incident to each cluster, in element order */
+  int *cl_stamp, stamp;    /* which clusters one local evaluation has solved */
+  double *vloc;            /* per node: velocities of the massless nodes solved locally */
+  double *cC, *cr;         /* a cluster's system */
   /* hysteresis formulation */
   size_t nsw;           /* switching functions: one per MRA element */
   int *sw_elem;         /* element of switching function j */
@@ -31,6 +42,8 @@ struct mrc__form {
   double *data;         /* the current per-step data, REF per switching function */
   const double *active; /* the data evaluations use: data, or a saved copy */
 };
+
+static void build_clusters(mrc__form *f);
 
 /* ---- the network as a run sees it ------------------------------------------------------------ */
 
@@ -131,11 +144,17 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
     return mrc__fail(net->err, MRC_ERR_VALUE, "formulation %d is not an mrc_formulation (0 plain, 1 hysteresis)",
                      formulation);
   for (i = 0; i < net->ne; i++) nmra += net->els[i].kind == MRC_ELEMENT_MRA;
-  bytes = region(1, sizeof *f) + region(2 * nn, sizeof(double)) + region(REF * nmra, sizeof(double)) +
-          region(nmra, sizeof(mrc__bw)) + region(2 * ne, sizeof(size_t)) + region(nn + ne, sizeof(int)) +
-          region(nn + 1 + 2 * ne, sizeof(int)) + region(ne + nmra, sizeof(int));
-  /* stencil scratch: a node's acceleration reads at most 7 components per incident element */
-  bytes += region(7 * ne + 8, sizeof(size_t));
+  /* the regions carved below, each rounded as CARVE rounds it */
+  bytes = region(1, sizeof *f) + 2 * region(nn, sizeof(double)) + region(REF * nmra, sizeof(double)) +
+          region(nmra, sizeof(mrc__bw)) + 2 * region(ne, sizeof(size_t)) + region(nn, sizeof(int)) +
+          region(ne, sizeof(int)) + region(nn + 1, sizeof(int)) + region(2 * ne, sizeof(int)) +
+          region(ne, sizeof(int)) + region(nmra, sizeof(int));
+  /* stencil scratch: a node's acceleration reads at most 7 components per incident element and
+   * per element incident to the clusters it needs (each element is incident to at most two) */
+  bytes += region(21 * ne + 8, sizeof(size_t));
+  bytes += 3 * region(nn, sizeof(int)) + 2 * region(nn + 1, sizeof(int)) + region(2 * ne, sizeof(int)) +
+           region(2 * nn, sizeof(int)) + region(nn, sizeof(double)) +
+           region(MRC__CLUSTER_MAX * MRC__CLUSTER_MAX, sizeof(double)) + region(MRC__CLUSTER_MAX, sizeof(double));
   mem = (char *)mrc__calloc(&net->alloc, 1, bytes);
   if (mem == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "run formulation (%zu bytes)", bytes);
 #define CARVE(ptr, type, count)                                                                    \
@@ -158,9 +177,20 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
   CARVE(f->adj, int, 2 * ne);
   CARVE(f->sw_of, int, ne);
   CARVE(f->sw_elem, int, nmra);
-  CARVE(f->sten, size_t, 7 * ne + 8);
+  CARVE(f->sten, size_t, 21 * ne + 8);
+  CARVE(f->cl_of, int, nn);
+  CARVE(f->cl_pos, int, nn);
+  CARVE(f->cl_start, int, nn + 1);
+  CARVE(f->cl_node, int, nn);
+  CARVE(f->cl_estart, int, nn + 1);
+  CARVE(f->cl_elem, int, 2 * ne);
+  CARVE(f->cl_stamp, int, 2 * nn); /* twice: the second half is scratch of the cluster build */
+  CARVE(f->vloc, double, nn);
+  CARVE(f->cC, double, MRC__CLUSTER_MAX * MRC__CLUSTER_MAX);
+  CARVE(f->cr, double, MRC__CLUSTER_MAX);
 #undef CARVE
   fill_layout(f);
+  build_clusters(f);
   f->active = f->data;
   if (f->nsw > 0) net->form = f;
   *out = f;
@@ -330,10 +360,6 @@ static void element_affine(const mrc__form *f, int i, const double *y, double d,
   }
 }
 
-static int has_massless(const mrc_net *net, const mrc__element *e) {
-  return net->nodes[e->a].kind == MRC_NODE_MASSLESS || net->nodes[e->b].kind == MRC_NODE_MASSLESS;
-}
-
 /* Appends the state components of element i's force to s (returns the new count). */
 static size_t element_stencil(const mrc_net *net, int i, size_t *s, size_t n) {
   const mrc__element *e = &net->els[i];
@@ -352,26 +378,200 @@ static size_t element_stencil(const mrc_net *net, int i, size_t *s, size_t n) {
   return n;
 }
 
+/* ---- clusters of massless nodes ---------------------------------------------------------------- */
+
+static int uf_find(int *parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+/* Groups the massless nodes into clusters: two are in one cluster when an element that can carry
+ * a rate (any but a spring) joins them, so the force balance couples their velocities. */
+static void build_clusters(mrc__form *f) {
+  const mrc_net *net = f->net;
+  int *parent = f->cl_stamp + net->nn, *root_cl = f->cl_stamp;
+  int i, c;
+  for (i = 0; i < net->nn; i++) {
+    parent[i] = i;
+    root_cl[i] = -1;
+    f->cl_of[i] = -1;
+  }
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    if (e->kind == MRC_ELEMENT_SPRING || net->nodes[e->a].kind != MRC_NODE_MASSLESS ||
+        net->nodes[e->b].kind != MRC_NODE_MASSLESS)
+      continue;
+    parent[uf_find(parent, e->a)] = uf_find(parent, e->b);
+  }
+  f->ncl = 0;
+  for (i = 0; i < net->nn; i++) {
+    int r;
+    if (net->nodes[i].kind != MRC_NODE_MASSLESS) continue;
+    r = uf_find(parent, i);
+    if (root_cl[r] < 0) root_cl[r] = f->ncl++;
+    f->cl_of[i] = root_cl[r];
+  }
+  /* nodes of each cluster in node order (the order of their massless indices) */
+  for (c = 0; c <= f->ncl; c++) f->cl_start[c] = 0;
+  for (i = 0; i < net->nn; i++)
+    if (f->cl_of[i] >= 0) f->cl_start[f->cl_of[i] + 1]++;
+  for (c = 0; c < f->ncl; c++) f->cl_start[c + 1] += f->cl_start[c];
+  for (c = 0; c < f->ncl; c++) root_cl[c] = 0; /* fill counters */
+  for (i = 0; i < net->nn; i++) {
+    const int k = f->cl_of[i];
+    if (k < 0) continue;
+    f->cl_pos[i] = root_cl[k];
+    f->cl_node[f->cl_start[k] + root_cl[k]++] = i;
+  }
+  /* elements incident to each cluster, in element order, once each */
+  for (c = 0; c <= f->ncl; c++) f->cl_estart[c] = 0;
+  for (i = 0; i < net->ne; i++) {
+    const int ka = f->cl_of[net->els[i].a], kb = f->cl_of[net->els[i].b];
+    if (ka >= 0) f->cl_estart[ka + 1]++;
+    if (kb >= 0 && kb != ka) f->cl_estart[kb + 1]++;
+  }
+  for (c = 0; c < f->ncl; c++) f->cl_estart[c + 1] += f->cl_estart[c];
+  for (c = 0; c < f->ncl; c++) root_cl[c] = 0;
+  for (i = 0; i < net->ne; i++) {
+    const int ka = f->cl_of[net->els[i].a], kb = f->cl_of[net->els[i].b];
+    if (ka >= 0) f->cl_elem[f->cl_estart[ka] + root_cl[ka]++] = i;
+    if (kb >= 0 && kb != ka) f->cl_elem[f->cl_estart[kb] + root_cl[kb]++] = i;
+  }
+  for (i = 0; i < 2 * net->nn; i++) f->cl_stamp[i] = 0;
+  f->stamp = 0;
+}
+
+static int cluster_size(const mrc__form *f, int c) { return f->cl_start[c + 1] - f->cl_start[c]; }
+
+/* In-place Cholesky solve of the n x n SPD system C v = r (row-major), the network's own
+ * algorithm, so that a cluster solved alone gets the velocities the whole system gives it. */
+static int cluster_cholesky(double *C, double *r, int n) {
+  int i, j, k;
+  for (j = 0; j < n; j++) {
+    double s = C[j * n + j];
+    for (k = 0; k < j; k++) s -= C[j * n + k] * C[j * n + k];
+    if (!(s > 0.0)) return MRC_ERR_SINGULAR;
+    s = sqrt(s);
+    C[j * n + j] = s;
+    for (i = j + 1; i < n; i++) {
+      double t = C[i * n + j];
+      for (k = 0; k < j; k++) t -= C[i * n + k] * C[j * n + k];
+      C[i * n + j] = t / s;
+    }
+  }
+  for (i = 0; i < n; i++) {
+    double t = r[i];
+    for (k = 0; k < i; k++) t -= C[i * n + k] * r[k];
+    r[i] = t / C[i * n + i];
+  }
+  for (i = n - 1; i >= 0; i--) {
+    double t = r[i];
+    for (k = i + 1; k < n; k++) t -= C[k * n + i] * r[k];
+    r[i] = t / C[i * n + i];
+  }
+  return MRC_OK;
+}
+
+/* Velocity of node i at state y; massless nodes' from vloc (their cluster solved). */
+static double local_v(const mrc__form *f, const double *y, int i) {
+  return f->cl_of[i] >= 0 ? f->vloc[i] : node_v(f->net, y, i);
+}
+
+/* Solves the velocities of cluster c at state y into vloc (once per local evaluation). The force
+ * balance is assembled as the network's kinematics assembles it, element by element in order. */
+static void cluster_solve(mrc__form *f, int c, const double *y) {
+  const mrc_net *net = f->net;
+  const int n = cluster_size(f, c);
+  double *C = f->cC, *r = f->cr;
+  int k;
+  if (f->cl_stamp[c] == f->stamp) return;
+  f->cl_stamp[c] = f->stamp;
+  memset(C, 0, (size_t)n * (size_t)n * sizeof *C);
+  memset(r, 0, (size_t)n * sizeof *r);
+  for (k = f->cl_estart[c]; k < f->cl_estart[c + 1]; k++) {
+    const int i = f->cl_elem[k];
+    const mrc__element *e = &net->els[i];
+    const int ja = f->cl_of[e->a] == c ? f->cl_pos[e->a] : -1, jb = f->cl_of[e->b] == c ? f->cl_pos[e->b] : -1;
+    const double d = mrc__node_x(net, y, e->a) - mrc__node_x(net, y, e->b);
+    double f0, cc;
+    element_affine(f, i, y, d, &f0, &cc);
+    /* an end outside the cluster is a mass or fixed node, or (through a spring, cc = 0) a
+     * massless node of another cluster, whose velocity then does not enter */
+    if (ja >= 0) {
+      C[ja * n + ja] += cc;
+      r[ja] -= f0;
+      if (jb >= 0)
+        C[ja * n + jb] -= cc;
+      else
+        r[ja] += cc * (f->cl_of[e->b] >= 0 ? 0.0 : node_v(net, y, e->b));
+    }
+    if (jb >= 0) {
+      C[jb * n + jb] += cc;
+      r[jb] += f0;
+      if (ja >= 0)
+        C[jb * n + ja] -= cc;
+      else
+        r[jb] += cc * (f->cl_of[e->a] >= 0 ? 0.0 : node_v(net, y, e->a));
+    }
+  }
+  if (cluster_cholesky(C, r, n) != MRC_OK) {
+    /* singular: the whole network's evaluation reports it; here the value is not finite */
+    for (k = 0; k < n; k++) r[k] = NAN;
+  }
+  for (k = 0; k < n; k++) f->vloc[f->cl_node[f->cl_start[c] + k]] = r[k];
+}
+
+/* Appends the stencil of node i's velocity: nothing for a mass or fixed node (its own v is added
+ * by the caller), its cluster's elements for a massless node. 0 if the cluster is too large. */
+static int velocity_stencil(mrc__form *f, int i, size_t *s, size_t *m) {
+  const int c = f->cl_of[i];
+  int k;
+  if (c < 0 || f->cl_stamp[c] == f->stamp) return 1;
+  if (cluster_size(f, c) > MRC__CLUSTER_MAX) return 0;
+  f->cl_stamp[c] = f->stamp;
+  for (k = f->cl_estart[c]; k < f->cl_estart[c + 1]; k++) *m = element_stencil(f->net, f->cl_elem[k], s, *m);
+  return 1;
+}
+
+/* The velocities element i's rate needs: stencil (solve = 0) or values at y (solve = 1). */
+static int element_rate_needs(mrc__form *f, int i, const double *y, int solve, size_t *s, size_t *m) {
+  const mrc__element *e = &f->net->els[i];
+  const int ends[2] = {e->a, e->b};
+  int k;
+  for (k = 0; k < 2; k++) {
+    if (f->cl_of[ends[k]] < 0) continue;
+    if (solve)
+      cluster_solve(f, f->cl_of[ends[k]], y);
+    else if (!velocity_stencil(f, ends[k], s, m))
+      return 0;
+  }
+  return 1;
+}
+
 int mrc__form_stencil(mrc__form *f, int q, int item, const size_t **idx, size_t *n) {
   const mrc_net *net = f->net;
   size_t *s = f->sten, m = 0;
   *idx = s;
   *n = 0;
+  f->stamp++; /* marks the clusters already in this stencil */
   switch (q) {
   case MRC__Q_NODE_X:
     if (net->nodes[item].ix != MRC__NONE) s[m++] = net->nodes[item].ix;
     break;
   case MRC__Q_NODE_V:
-    if (net->nodes[item].kind == MRC_NODE_MASSLESS) return 0;
     if (net->nodes[item].iv != MRC__NONE) s[m++] = net->nodes[item].iv;
+    if (!velocity_stencil(f, item, s, &m)) return 0;
     break;
   case MRC__Q_NODE_A: {
     int k;
     if (net->nodes[item].kind != MRC_NODE_MASS) break; /* 0 */
     for (k = f->adj_start[item]; k < f->adj_start[item + 1]; k++) {
-      const mrc__element *e = &net->els[f->adj[k]];
-      if (has_massless(net, e) && e->kind != MRC_ELEMENT_SPRING) return 0;
-      m = element_stencil(net, f->adj[k], s, m);
+      const int i = f->adj[k];
+      m = element_stencil(net, i, s, m);
+      if (net->els[i].kind != MRC_ELEMENT_SPRING && !element_rate_needs(f, i, NULL, 0, s, &m)) return 0;
     }
     break;
   }
@@ -382,13 +582,13 @@ int mrc__form_stencil(mrc__form *f, int q, int item, const size_t **idx, size_t 
     break;
   }
   case MRC__Q_ELEM_DDOT:
-  case MRC__Q_ELEM_F: {
-    const mrc__element *e = &net->els[item];
-    /* a spring's force needs no velocity (c = 0), so massless ends do not matter to it */
-    if (has_massless(net, e) && !(q == MRC__Q_ELEM_F && e->kind == MRC_ELEMENT_SPRING)) return 0;
+  case MRC__Q_ELEM_F:
     m = element_stencil(net, item, s, m);
+    /* a spring's force needs no velocity (c = 0) */
+    if (!(q == MRC__Q_ELEM_F && net->els[item].kind == MRC_ELEMENT_SPRING) &&
+        !element_rate_needs(f, item, NULL, 0, s, &m))
+      return 0;
     break;
-  }
   default: /* MRC__Q_ELEM_E */
     s[m++] = net->els[item].ie;
     break;
@@ -397,24 +597,29 @@ int mrc__form_stencil(mrc__form *f, int q, int item, const size_t **idx, size_t 
   return 1;
 }
 
-/* Force of element i at state y from its stencil (massless ends only for a spring: rate 0). */
-static double element_force(const mrc__form *f, int i, const double *y) {
+/* Force of element i at state y from its stencil (the clusters it needs solved). */
+static double element_force(mrc__form *f, int i, const double *y) {
   const mrc_net *net = f->net;
   const mrc__element *e = &net->els[i];
   const double d = mrc__node_x(net, y, e->a) - mrc__node_x(net, y, e->b);
-  const double dd = has_massless(net, e) ? 0.0 : node_v(net, y, e->a) - node_v(net, y, e->b);
-  double f0, c;
+  double f0, c, dd = 0.0;
+  if (e->kind != MRC_ELEMENT_SPRING) {
+    (void)element_rate_needs(f, i, y, 1, NULL, NULL);
+    dd = local_v(f, y, e->a) - local_v(f, y, e->b);
+  }
   element_affine(f, i, y, d, &f0, &c);
   return f0 + c * dd;
 }
 
-double mrc__form_local(const mrc__form *f, int q, int item, const double *y) {
+double mrc__form_local(mrc__form *f, int q, int item, const double *y) {
   const mrc_net *net = f->net;
+  f->stamp++; /* no cluster solved yet at this state */
   switch (q) {
   case MRC__Q_NODE_X:
     return mrc__node_x(net, y, item);
   case MRC__Q_NODE_V:
-    return node_v(net, y, item);
+    if (f->cl_of[item] >= 0) cluster_solve(f, f->cl_of[item], y);
+    return local_v(f, y, item);
   case MRC__Q_NODE_A: {
     /* the force sum in element order, as the kinematics accumulates it */
     double fs = 0.0;
@@ -436,7 +641,8 @@ double mrc__form_local(const mrc__form *f, int q, int item, const double *y) {
   }
   case MRC__Q_ELEM_DDOT: {
     const mrc__element *e = &net->els[item];
-    return node_v(net, y, e->a) - node_v(net, y, e->b);
+    (void)element_rate_needs(f, item, y, 1, NULL, NULL);
+    return local_v(f, y, e->a) - local_v(f, y, e->b);
   }
   case MRC__Q_ELEM_F:
     return element_force(f, item, y);

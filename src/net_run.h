@@ -96,10 +96,14 @@ void mrc__form_load(mrc__form *f, const double *buf);
 void mrc__form_use(mrc__form *f, const double *buf);
 
 /* Whether quantity q (MRC__Q_*) of node or element `item` can be evaluated from a few state
- * components alone (no massless velocity enters it). If so returns 1 with their indices in
- * (*idx)[0..*n) (valid until the next call); else 0 and it needs mrc__form_eval. */
+ * components alone: those of its own element(s) and, where a massless node's velocity enters,
+ * those of the elements of that node's cluster (the massless nodes joined to it by elements that
+ * carry a rate, whose velocities are solved together; at most 16 nodes). If so returns 1 with
+ * their indices in (*idx)[0..*n) (valid until the next call); else 0 and it needs
+ * mrc__form_eval. */
 int mrc__form_stencil(mrc__form *f, int q, int item, const size_t **idx, size_t *n);
-/* Quantity q of `item` at state y, reading only the components of its stencil. */
-double mrc__form_local(const mrc__form *f, int q, int item, const double *y);
+/* Quantity q of `item` at state y, reading only the components of its stencil (solving the
+ * clusters it needs, as the network's evaluation does, so the values are the same). */
+double mrc__form_local(mrc__form *f, int q, int item, const double *y);
 
 #endif /* MRC_NET_RUN_H */

@@ -1256,6 +1256,69 @@ static void test_work_energy_residual(void **state) {
   mrc_mra_free(d);
 }
 
+/* Built-in quantities that need a massless velocity are refined from the states of the node's
+ * cluster alone; a monitor evaluates the whole network. Both give the same extrema on the 1-DoF
+ * extended MRA crash: the series dashpot's force, the mass's deceleration and the series node's
+ * velocity. */
+typedef struct series_ids {
+  int mass, node, dashpot;
+} series_ids;
+
+static int monitor_series(double t, const double *y, const double *x, const double *v, const double *a,
+                          const double *d, const double *ddot, const double *f, double *g, void *user) {
+  const series_ids *id = (const series_ids *)user;
+  (void)t, (void)y, (void)x, (void)d, (void)ddot;
+  g[0] = f[id->dashpot];
+  g[1] = a[id->mass];
+  g[2] = v[id->node];
+  return 0;
+}
+
+static void test_monitor_equals_builtin_through_massless(void **state) {
+  mrc_mra *d = device(2.25);
+  massbook b = {0, {0}, {0}};
+  series_ids id;
+  int e;
+  mrc_net *net = one_dof_mra(1, d, &b, &id.mass, &e);
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  double vm, tm, vb, tb;
+  (void)state;
+  id.node = 2;    /* nodes: mass, barrier, series node */
+  id.dashpot = 2; /* elements: MRA, spring, dashpot */
+  {
+    int kind;
+    assert_ok(mrc_net_node_kind(net, id.node, &kind));
+    assert_int_equal(kind, MRC_NODE_MASSLESS);
+    assert_ok(mrc_net_element_kind(net, id.dashpot, &kind));
+    assert_int_equal(kind, MRC_ELEMENT_DASHPOT);
+  }
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.rtol = 1e-9;
+  o.ode.atol = 1e-12;
+  o.t_end = 0.3;
+  o.formulation = MRC_FORMULATION_HYSTERESIS;
+  o.n_monitors = 3;
+  o.monitor = monitor_series;
+  o.monitor_user = &id;
+  assert_ok(mrc_sim_run(net, &o, &r));
+  assert_ok(mrc_result_monitor(r, 0, MRC_MONITOR_MAX, &vm, &tm));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, id.dashpot, &vb, &tb));
+  assert_close(vm, vb, 1e-12, 0);
+  assert_close(tm, tb, 0, 1e-12);
+  assert_ok(mrc_result_monitor(r, 1, MRC_MONITOR_MIN, &vm, &tm));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, id.mass, &vb, &tb));
+  assert_close(-vm, vb, 1e-12, 0);
+  assert_close(tm, tb, 0, 1e-12);
+  assert_ok(mrc_result_monitor(r, 2, MRC_MONITOR_MAX, &vm, &tm));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_V, id.node, &vb, &tb));
+  assert_close(vm, vb, 1e-12, 0);
+  assert_close(tm, tb, 0, 1e-12);
+  mrc_result_free(r);
+  mrc_net_free(net);
+  mrc_mra_free(d);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
@@ -1268,6 +1331,7 @@ int main(void) {
       cmocka_unit_test(test_options_of_version_1_0), cmocka_unit_test(test_peaks_never_below_samples),
       cmocka_unit_test(test_monitor_kelvin_voigt), cmocka_unit_test(test_monitor_rebound_time),
       cmocka_unit_test(test_monitor_errors),     cmocka_unit_test(test_work_energy_residual),
+      cmocka_unit_test(test_monitor_equals_builtin_through_massless),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
