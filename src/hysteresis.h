@@ -6,8 +6,8 @@
  * i.e. for n = 2, g = A - (gamma+beta)*p^2 for p >= 0 and g = A + (gamma-beta)*p^2 for p < 0.
  * The phase theta(p) = integral_0^p dp/g is continuous and increasing across p = 0 (g(0) = A on
  * both sides), so the flow is exact: p(xi) = theta^-1(theta(p_r) + xi). For n = 2 both branches
- * are tanh, tan or linear functions. Used by the network when a run selects the hysteresis-exact
- * method, removing the only stiff variable of the MRA from the integration. */
+ * are tanh, tan or linear functions. Used by the network when a run selects the hysteresis
+ * formulation (net_form.c), removing the only stiff variable of the MRA from the integration. */
 #ifndef MRC_HYSTERESIS_H
 #define MRC_HYSTERESIS_H
 

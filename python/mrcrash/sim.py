@@ -94,7 +94,9 @@ def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=No
     the flat state, the nodes' positions, velocities and accelerations and the elements'
     compressions, rates and forces; the run locates each value's maximum, minimum and zero
     crossings on the dense output (``Result.monitor``, ``Result.crossings``). ``n_monitors`` is
-    required with it. While the monitor runs the network is busy (calls on it raise).
+    the number of values; left as None, the monitor is called once at the initial state (with
+    ``Network.eval``'s outputs) to count them. While the monitor runs inside the run the network
+    is busy (calls on it raise).
 
     Errors raise MrcrashError with the network's message (what and when); an exception in a
     Python voltage controller or monitor raises CallbackError chained to it.
@@ -103,7 +105,11 @@ def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=No
                     formulation)
     callback = None
     if monitor is not None:
-        if n_monitors is None or int(n_monitors) < 1:
+        if n_monitors is None:
+            # one call at the initial state tells how many values the monitor returns
+            y0 = net.initial_state()
+            n_monitors = len(monitor(0.0, y0, *net.eval(0.0, y0)))
+        if int(n_monitors) < 1:
             raise ValueError("a monitor needs n_monitors >= 1 (the number of values it returns)")
         n = int(n_monitors)
         callback = _monitor_callback(monitor, n, (net.state_size, net.node_count,

@@ -9,6 +9,7 @@ import unittest
 
 import mrcrash
 from mrcrash import CallbackError, MrcrashError, Network, Status
+from mrcrash import PeakValue as PeakValueOf
 
 from support import Case, header_enum_values
 
@@ -88,7 +89,11 @@ class Monitors(Case):
         self.assertIsInstance(cm.exception.__cause__, ValueError)
         self.assertGreater(net.run(t_end=0.1).max_x(m).value, 0.0)
         with self.assertRaises(ValueError):
-            net.run(t_end=0.1, monitor=lambda *args: [0.0])
+            net.run(t_end=0.1, n_monitors=1)  # no monitor
+        # n_monitors left out: counted from one call at the initial state
+        r = net.run(t_end=0.1, monitor=lambda t, y, x, v, a, d, ddot, f: (v[m], f[0], f[1]))
+        self.assertEqual(r.monitor_count, 3)
+        self.assertEqual(r.monitor(0, "max"), PeakValueOf(V0, 0.0))
 
     def test_a_run_inside_the_monitor_is_refused(self):
         net, m = kelvin_voigt()
