@@ -1302,18 +1302,20 @@ static void test_monitor_equals_builtin_through_massless(void **state) {
   o.monitor = monitor_series;
   o.monitor_user = &id;
   assert_ok(mrc_sim_run(net, &o, &r));
+  /* the times agree to the refinement's tolerance (1e-7 of a two-step bracket); they are equal
+   * while the cluster solve and the network's solve round alike, as they do today */
   assert_ok(mrc_result_monitor(r, 0, MRC_MONITOR_MAX, &vm, &tm));
   assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, id.dashpot, &vb, &tb));
   assert_close(vm, vb, 1e-12, 0);
-  assert_close(tm, tb, 0, 1e-12);
+  assert_close(tm, tb, 0, 1e-10);
   assert_ok(mrc_result_monitor(r, 1, MRC_MONITOR_MIN, &vm, &tm));
   assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, id.mass, &vb, &tb));
   assert_close(-vm, vb, 1e-12, 0);
-  assert_close(tm, tb, 0, 1e-12);
+  assert_close(tm, tb, 0, 1e-10);
   assert_ok(mrc_result_monitor(r, 2, MRC_MONITOR_MAX, &vm, &tm));
   assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_V, id.node, &vb, &tb));
   assert_close(vm, vb, 1e-12, 0);
-  assert_close(tm, tb, 0, 1e-12);
+  assert_close(tm, tb, 0, 1e-10);
   mrc_result_free(r);
   mrc_net_free(net);
   mrc_mra_free(d);
