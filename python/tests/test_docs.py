@@ -38,12 +38,25 @@ def blocks(kind):
         return re.findall(r"```%s\n(.*?)```" % kind, f.read(), flags=re.S)
 
 
+class Snippets(Case):
+    def test_every_short_example_runs(self):
+        """Every other python block of the page runs as it stands (with the binding on the path)."""
+        if not os.path.exists(PAGE):
+            self.skipTest("docs/python.md not at hand")
+        snippets = [b for b in blocks("python") if "occupant_deceleration" not in b]
+        self.assertGreater(len(snippets), 0)
+        for code in snippets:
+            r = subprocess.run([sys.executable, "-c", "import mrcrash\n" + code], env=env_for_children(),
+                               capture_output=True, text=True, timeout=120)
+            self.assertEqual(r.returncode, 0, "%s\n%s" % (code, r.stderr))
+
+
 class Session(Case):
     def test_session_runs_and_prints_what_the_page_shows(self):
         if not os.path.exists(PAGE):
             self.skipTest("docs/python.md not at hand")
         need_plotting(self)
-        code = [b for b in blocks("python") if "build_model" in b]
+        code = [b for b in blocks("python") if "occupant_deceleration" in b]
         self.assertEqual(len(code), 1, "one session on the page")
         printed = [b for b in blocks("text") if "occupant:" in b]
         self.assertEqual(len(printed), 1)
