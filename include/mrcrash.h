@@ -730,6 +730,21 @@ MRC_API int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n);
  *  fault. On failure the pulse is unchanged. */
 MRC_API int mrc_pulse_filter(mrc_pulse *p, double cfc);
 
+/*! mrc_pulse_run() : runs the crash (mrc_sim_run with options o, NULL = defaults) and makes the
+ *  pulse that of mass node `node`, taken from the run itself, not from its samples: the node's
+ *  exact state (x, v, a) wherever the run evaluates the network in time order (every accepted
+ *  step end, every sample, refinement trial points), joined by the quintic Hermite through
+ *  position, velocity and acceleration at both ends, a continuous extension with error O(h^6) in
+ *  x for a step h. v0 is the node's initial velocity (it must be > 0 for the metrics that need
+ *  it). The caller's monitor, if any, runs as usual (its values come first; one more, constant,
+ *  is appended for the recorder). *out (may be NULL) gets the run's result. HIC's window ends run
+ *  over the knots, so store samples (sample_dt 1e-4) for HIC to 10 kHz resolution; every other
+ *  metric is located on the continuous pulse. The pulse has one channel: mrc_pulse_set_axis and
+ *  mrc_pulse_filter return MRC_ERR_STATE on it. Errors: those of mrc_sim_run (the errmsg carries
+ *  the network's), MRC_ERR_NULL, MRC_ERR_NODE (not a mass node), MRC_ERR_SIZE, MRC_ERR_NOMEM. On
+ *  failure the pulse is empty. */
+MRC_API int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node, mrc_result **out);
+
 /* Every metric below: Errors MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), and those named;
  * ASI, PHD and HIC also MRC_ERR_NONFINITE when the value overflows (HIC of a mean beyond about
  * 1e120 g). Each output pointer may be NULL. Outputs are untouched on failure. */

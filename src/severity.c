@@ -37,14 +37,17 @@ void mrc_pulse_free(mrc_pulse *p) {
 
 const char *mrc_pulse_errmsg(const mrc_pulse *p) { return p != NULL ? p->err : "pulse handle is NULL"; }
 
-/* Storage for n samples: t, three channels, their three W, then S and I of the longitudinal one. */
-static int pulse_reserve(mrc_pulse *p, size_t n) {
+/* Storage for n samples: t, three channels, their three W, then S, I and a scratch array; the
+ * first `keep` values of every array are kept. */
+int mrc__pulse_reserve(mrc_pulse *p, size_t n, size_t keep) {
   double *block;
-  int c;
+  int c, k;
   if (n <= p->cap) return MRC_OK;
   if (n > (size_t)-1 / sizeof(double) / MRC__PULSE_ARRAYS) return MRC_ERR_NOMEM;
   block = (double *)mrc__alloc(&p->alloc, MRC__PULSE_ARRAYS * n * sizeof(double));
   if (block == NULL) return MRC_ERR_NOMEM;
+  if (keep > 0)
+    for (k = 0; k < MRC__PULSE_ARRAYS; k++) memcpy(block + (size_t)k * n, p->block + (size_t)k * p->cap, keep * sizeof(double));
   mrc__free(&p->alloc, p->block);
   p->block = block;
   p->cap = n;
@@ -135,11 +138,12 @@ int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, doub
                        i, t[i], i - 1, t[i - 1]);
   }
   if ((rc = check_channel(p, a, n, "a")) != MRC_OK) return rc;
-  if ((rc = pulse_reserve(p, n)) != MRC_OK) return mrc__fail(p->err, rc, "%zu samples", n);
+  if ((rc = mrc__pulse_reserve(p, n, 0)) != MRC_OK) return mrc__fail(p->err, rc, "%zu samples", n);
   memcpy(p->t, t, n * sizeof(double));
   memcpy(p->a[MRC_AXIS_X], a, n * sizeof(double));
   p->n = n;
   p->v0 = v0;
+  p->dense = 0;
   p->has[MRC_AXIS_X] = 1;
   p->has[MRC_AXIS_Y] = p->has[MRC_AXIS_Z] = 0;
   pulse_integrate_channel(p, MRC_AXIS_X);
@@ -160,6 +164,7 @@ int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
   int rc;
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (p->dense) return mrc__fail(p->err, MRC_ERR_STATE, "a pulse recorded from a crash run has one channel");
   if (axis != MRC_AXIS_Y && axis != MRC_AXIS_Z)
     return mrc__fail(p->err, MRC_ERR_KEY, "axis %d: only MRC_AXIS_Y (1) and MRC_AXIS_Z (2) are set here", axis);
   if (a == NULL) {
@@ -191,6 +196,7 @@ int mrc_pulse_filter(mrc_pulse *p, double cfc) {
   int rc, c;
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
+  if (p->dense) return mrc__fail(p->err, MRC_ERR_STATE, "a pulse recorded from a crash run is not filtered");
   if ((rc = mrc__cfc_check(p->t, p->n, cfc, p->err)) != MRC_OK) return rc;
   for (c = 0; c < 3; c++) {
     size_t i;
@@ -226,18 +232,27 @@ size_t mrc__pulse_segment(const mrc_pulse *p, double t) {
 
 void mrc__pulse_eval(const mrc_pulse *p, int c, double t, double *a, double *w, double *s) {
   const size_t k = mrc__pulse_segment(p, t);
+  if (p->dense) {
+    mrc__dense_eval(p, k, t, a, w, s);
+    return;
+  }
+  {
   const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
   const double a0 = p->a[c][k], da = p->a[c][k + 1] - a0, w0 = p->w[c][k];
   if (a != NULL) *a = a0 + da * (u / h);
   if (w != NULL) *w = w0 + u * (a0 + 0.5 * da * (u / h));
   if (s != NULL) *s = p->s[k] + u * (w0 + u * (0.5 * a0 + da * (u / h) / 6.0));
+  }
 }
 
 double mrc__pulse_abs_integral(const mrc_pulse *p, double t) {
   const size_t k = mrc__pulse_segment(p, t);
+  if (p->dense) return p->abs_int[k] + mrc__dense_abs_integral(p, k, p->t[k], t);
+  {
   const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
   const double a0 = p->a[MRC_AXIS_X][k], au = a0 + (p->a[MRC_AXIS_X][k + 1] - a0) * (u / h);
   return p->abs_int[k] + abs_linear_integral(a0, au, u);
+  }
 }
 
 /* ---- roots --------------------------------------------------------------------------------- */
@@ -554,6 +569,12 @@ static void velocity_min(const mrc_pulse *p, double *vmin, double *tmin) {
   const double *t = p->t, *a = p->a[MRC_AXIS_X], *w = p->w[MRC_AXIS_X];
   size_t k;
   double best = w[0], tb = t[0];
+  if (p->dense) {
+    mrc__dense_w_min(p, &best, &tb);
+    *vmin = p->v0 + best;
+    *tmin = tb;
+    return;
+  }
   for (k = 0; k + 1 < p->n; k++) {
     if (w[k + 1] < best) {
       best = w[k + 1];
@@ -601,6 +622,13 @@ int mrc_pulse_max_decel(mrc_pulse *p, double *decel_g, double *time) {
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
   a = p->a[MRC_AXIS_X];
+  if (p->dense) {
+    double amin, tmin;
+    mrc__dense_a_min(p, &amin, &tmin);
+    if (decel_g != NULL) *decel_g = -amin / MRC_G;
+    if (time != NULL) *time = tmin;
+    return mrc__fail(p->err, MRC_OK, NULL);
+  }
   for (k = 1; k < p->n; k++)
     if (a[k] < a[kb]) kb = k; /* the interpolant's extrema are at samples */
   if (decel_g != NULL) *decel_g = -a[kb] / MRC_G;

@@ -25,8 +25,21 @@ struct mrc_pulse {
   double *abs_int;/* int_t0^t |a_x|, m/s */
   double *work;   /* scratch of n values (HIC's chunk maxima) */
   int has[3];
+  int dense;      /* 0: samples, a piecewise linear; 1: states of a run, S piecewise quintic */
   char err[MRC_ERRMSG_CAP];
 };
+
+/* Sub-pieces per step of a dense pulse on which sign changes and extrema of a are looked for. */
+#define MRC__DENSE_SUB 8
+
+/* Storage for n samples, keeping the first `keep` of every array (pulse_run grows it). */
+int mrc__pulse_reserve(mrc_pulse *p, size_t n, size_t keep);
+/* Dense pulses (severity_run.c): S, W, a on the quintic Hermite of segment k at t; the exact
+ * int |a| over [ta, tb] inside one segment; the minimum of W and the minimum of a (located). */
+void mrc__dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s);
+double mrc__dense_abs_integral(const mrc_pulse *p, size_t k, double ta, double tb);
+void mrc__dense_w_min(const mrc_pulse *p, double *wmin, double *tmin);
+void mrc__dense_a_min(const mrc_pulse *p, double *amin, double *tmin);
 
 /* MRC_OK when a pulse is set, MRC_ERR_STATE with a message otherwise. */
 int mrc__pulse_ready(mrc_pulse *p);

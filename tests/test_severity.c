@@ -597,6 +597,86 @@ static void test_pulse_filter(void **state) {
   sampled_free(&s);
 }
 
+/* ---- on a crash run ------------------------------------------------------------------------ */
+
+/* The 2-DoF integrated-M1 model at 35 km/h and 2.25 V, occupant M2: the metrics of the pulse
+ * recorded from the run (quintic Hermite through the exact states) against those of its stored
+ * samples at 10 kHz and 100 kHz. The samples' error is O(h^2) of the linear interpolant, so the
+ * 100 kHz values must lie about 100 times closer to the run's than the 10 kHz ones, and the peak
+ * deceleration must equal the run's own located peak to the run's accuracy. */
+static void sampled_metrics(mrc_net *net, const mrc_sim_options *o, int node, double v0, double *m) {
+  mrc_result *r = NULL;
+  mrc_pulse *p = NULL;
+  size_t n;
+  double *t, *a, tt;
+  assert_ok(mrc_sim_run(net, o, &r));
+  assert_ok(mrc_result_sample_count(r, &n));
+  t = (double *)malloc(n * sizeof(double));
+  a = (double *)malloc(n * sizeof(double));
+  assert_ok(mrc_result_series(r, MRC_SERIES_TIME, 0, t, n));
+  assert_ok(mrc_result_series(r, MRC_SERIES_NODE_A, node, a, n));
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_ok(mrc_pulse_set(p, t, a, n, v0));
+  assert_ok(mrc_pulse_asi(p, &m[0], &tt));
+  assert_ok(mrc_pulse_olc(p, &m[1], NULL, &tt));
+  assert_ok(mrc_pulse_thiv(p, &m[2], &tt));
+  assert_ok(mrc_pulse_max_decel(p, &m[3], &tt));
+  assert_ok(mrc_pulse_delta_v(p, &m[4], &tt));
+  mrc_pulse_free(p);
+  mrc_result_free(r);
+  free(t);
+  free(a);
+}
+
+static void test_pulse_of_a_run(void **state) {
+  const int model = MRC_MODEL_2DOF_INTEGRATED_M1;
+  mrc_model_options mo;
+  mrc_sim_options so;
+  mrc_net *net = NULL;
+  mrc_pulse *p = NULL;
+  mrc_result *r = NULL;
+  int node, k;
+  double dense[5], s10[5], s100[5], peak, tt;
+  (void)state;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.speed = 35.0 / 3.6;
+  mo.voltage = 2.25;
+  assert_ok(mrc_model_build(model, &mo, NULL, &net));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.formulation = MRC_FORMULATION_HYSTERESIS;
+  so.ode.rtol = 1e-10;
+  so.ode.atol = 1e-12;
+  so.t_end = 0.2;
+  so.sample_dt = 0.0; /* the recorded pulse needs no samples */
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_ok(mrc_pulse_run(p, net, &so, node, &r));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &peak, NULL));
+  assert_ok(mrc_pulse_asi(p, &dense[0], &tt));
+  assert_ok(mrc_pulse_olc(p, &dense[1], NULL, &tt));
+  assert_ok(mrc_pulse_thiv(p, &dense[2], &tt));
+  assert_ok(mrc_pulse_max_decel(p, &dense[3], &tt));
+  assert_ok(mrc_pulse_delta_v(p, &dense[4], &tt));
+  assert_close(dense[3], peak / G, 1e-8, 0.0);
+  so.sample_dt = 1e-4;
+  sampled_metrics(net, &so, node, mo.speed, s10);
+  so.sample_dt = 1e-5;
+  sampled_metrics(net, &so, node, mo.speed, s100);
+  for (k = 0; k < 5; k++) {
+    const double e10 = fabs(s10[k] - dense[k]), e100 = fabs(s100[k] - dense[k]);
+    print_message("metric %d: run %.12g, 10 kHz %.12g (%.2g), 100 kHz %.12g (%.2g)\n", k, dense[k], s10[k],
+                  e10 / dense[k], s100[k], e100 / dense[k]);
+    assert_close(s10[k], dense[k], 1e-5, 0.0);
+    assert_le(e100, 0.05 * e10 + 1e-9 * dense[k]);
+  }
+  assert_status(mrc_pulse_filter(p, 60.0), MRC_ERR_STATE);
+  assert_status(mrc_pulse_run(p, net, &so, 0, NULL), MRC_ERR_NODE); /* the barrier */
+  assert_status(mrc_pulse_asi(p, &tt, NULL), MRC_ERR_STATE);
+  mrc_result_free(r);
+  mrc_pulse_free(p);
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_constant_deceleration_moving),
@@ -612,6 +692,7 @@ int main(void) {
       cmocka_unit_test(test_cfc_dc_and_phase),
       cmocka_unit_test(test_cfc_errors),
       cmocka_unit_test(test_pulse_filter),
+      cmocka_unit_test(test_pulse_of_a_run),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -243,6 +243,7 @@ PROTOTYPES = {
     "mrc_pulse_set_axis": (_i, [PulsePtr, _i, _pd, _z]),
     "mrc_pulse_channel": (_i, [PulsePtr, _i, _pd, _z]),
     "mrc_pulse_filter": (_i, [PulsePtr, _d]),
+    "mrc_pulse_run": (_i, [PulsePtr, NetPtr, POINTER(SimOptions), _i, POINTER(ResultPtr)]),
     "mrc_pulse_asi": (_i, [PulsePtr, _pd, _pd]),
     "mrc_pulse_thiv": (_i, [PulsePtr, _pd, _pd]),
     "mrc_pulse_phd": (_i, [PulsePtr, _pd, _pd]),
