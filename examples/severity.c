@@ -6,9 +6,11 @@
  *   severity --filter --cfc CLASS --pulse FILE        (the filtered pulse as CSV on stdout)
  *   severity [--csv]                                   (the table)
  * FILE is CSV with a header naming the columns time_s and accel_ms2. The table's pulses are the
- * occupant's acceleration sampled at 10 kHz from the start of the crash until the barrier lets go
- * (the total force of the elements on the barrier, which can only push, falls to zero), when the
- * linear structure would otherwise pull the vehicle back. */
+ * occupant's, taken from the run itself (mrc_pulse_run: the exact states joined by quintic
+ * Hermites, plus 10 kHz samples for HIC's window ends) from the start of the crash until the
+ * barrier lets go (the total force of the elements on the barrier, which can only push, falls
+ * below zero at a 10 kHz sample), when the linear structure would otherwise pull the vehicle
+ * back. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -232,13 +234,13 @@ done:
   return status;
 }
 
-/* The occupant's pulse of one crash: samples until the barrier force first falls below zero. */
+/* The occupant's pulse of one crash, until the barrier force first falls below zero. */
 static int model_pulse(int model, double kmh, double volts, mrc_pulse *p) {
   mrc_model_options o;
   mrc_sim_options so;
   mrc_net *net = NULL;
   mrc_result *r = NULL;
-  double *t = NULL, *a = NULL, *fb = NULL, *f = NULL;
+  double *t = NULL, *fb = NULL, *f = NULL;
   size_t n = 0, i, end;
   int occupant, barrier, ne, e, rc, status = 1;
   (void)mrc_model_options_init(&o, sizeof o);
@@ -261,12 +263,10 @@ static int model_pulse(int model, double kmh, double volts, mrc_pulse *p) {
   (void)mrc_result_sample_count(r, &n);
   (void)mrc_result_element_count(r, &ne);
   t = (double *)malloc(n * sizeof(double));
-  a = (double *)malloc(n * sizeof(double));
   fb = (double *)calloc(n, sizeof(double));
   f = (double *)malloc(n * sizeof(double));
-  if (t == NULL || a == NULL || fb == NULL || f == NULL) goto done;
+  if (t == NULL || fb == NULL || f == NULL) goto done;
   (void)mrc_result_series(r, MRC_SERIES_TIME, 0, t, n);
-  (void)mrc_result_series(r, MRC_SERIES_NODE_A, occupant, a, n);
   for (e = 0; e < ne; e++) {
     int na, nb;
     (void)mrc_net_element_nodes(net, e, &na, &nb);
@@ -276,14 +276,16 @@ static int model_pulse(int model, double kmh, double volts, mrc_pulse *p) {
   }
   for (end = 1; end < n && !(fb[end] < 0.0); end++) {
   }
-  if ((rc = mrc_pulse_set(p, t, a, end, o.speed)) != MRC_OK) {
+  /* the pulse itself from a second run to that time, on the run's continuous states (no
+   * sampling error; the samples stay for HIC's window ends) */
+  so.t_end = t[end < n ? end : n - 1];
+  if ((rc = mrc_pulse_run(p, net, &so, occupant, NULL)) != MRC_OK) {
     fprintf(stderr, "%s at %g km/h, %g V: %s\n", mrc_model_name(model), kmh, volts, mrc_pulse_errmsg(p));
     goto done;
   }
   status = 0;
 done:
   free(t);
-  free(a);
   free(fb);
   free(f);
   mrc_result_free(r);

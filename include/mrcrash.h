@@ -721,6 +721,9 @@ MRC_API int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t
  *  pulse's sample count. Errors: MRC_ERR_NULL (p), MRC_ERR_STATE (no pulse set), MRC_ERR_KEY
  *  (axis), MRC_ERR_RANGE (n), MRC_ERR_VALUE. */
 MRC_API int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n);
+/*! mrc_pulse_size() : the pulse's sample count (its knots for a pulse of mrc_pulse_run; 0 when no
+ *  pulse is set). Errors: MRC_ERR_NULL. */
+MRC_API int mrc_pulse_size(const mrc_pulse *p, size_t *n);
 /*! mrc_pulse_channel() : copies channel `axis` (mrc_axis) of the pulse, as set or filtered, into
  *  a[n] (m/s^2); n must be the pulse's sample count. Errors: MRC_ERR_NULL, MRC_ERR_STATE (no pulse
  *  set, or that channel not set), MRC_ERR_KEY (axis), MRC_ERR_RANGE (n). */

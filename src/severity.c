@@ -180,6 +180,12 @@ int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 
+int mrc_pulse_size(const mrc_pulse *p, size_t *n) {
+  if (p == NULL || n == NULL) return MRC_ERR_NULL;
+  *n = p->n;
+  return MRC_OK;
+}
+
 int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n) {
   int rc;
   if (p == NULL) return MRC_ERR_NULL;

@@ -13,7 +13,7 @@
 #include <string.h>
 
 /* Coefficients of S(t_k + u) = sum c[i] u^i on segment k from (S, W, a) at both ends. */
-static void dense_coefs(const mrc_pulse *p, size_t k, double *c) {
+static void pulse_dense_coefs(const mrc_pulse *p, size_t k, double *c) {
   const double h = p->t[k + 1] - p->t[k];
   const double y0 = p->s[k], d0 = p->w[MRC_AXIS_X][k], e0 = p->a[MRC_AXIS_X][k];
   const double y1 = p->s[k + 1], d1 = p->w[MRC_AXIS_X][k + 1], e1 = p->a[MRC_AXIS_X][k + 1];
@@ -30,28 +30,28 @@ static void dense_coefs(const mrc_pulse *p, size_t k, double *c) {
 void mrc__dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s) {
   double c[6];
   const double u = t - p->t[k];
-  dense_coefs(p, k, c);
+  pulse_dense_coefs(p, k, c);
   if (s != NULL) *s = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (w != NULL) *w = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])));
   if (a != NULL) *a = 2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]));
 }
 
-static double dense_a(const mrc_pulse *p, double t, const void *ctx) {
+static double pulse_dense_a(const mrc_pulse *p, double t, const void *ctx) {
   double a;
   const size_t k = *(const size_t *)ctx;
   mrc__dense_eval(p, k, t, &a, NULL, NULL);
   return a;
 }
 
-static double dense_a_neg(const mrc_pulse *p, double t, const void *ctx) { return -dense_a(p, t, ctx); }
+static double pulse_dense_a_neg(const mrc_pulse *p, double t, const void *ctx) { return -pulse_dense_a(p, t, ctx); }
 
 /* The zero of a inside (lo, hi) of segment k, where a changes sign between them. */
-static double dense_a_zero(const mrc_pulse *p, size_t k, double lo, double hi, double alo) {
+static double pulse_dense_a_zero(const mrc_pulse *p, size_t k, double lo, double hi, double alo) {
   double z;
   if (alo < 0.0)
-    mrc__root(dense_a, p, &k, lo, hi, alo, &z);
+    mrc__root(pulse_dense_a, p, &k, lo, hi, alo, &z);
   else
-    mrc__root(dense_a_neg, p, &k, lo, hi, -alo, &z);
+    mrc__root(pulse_dense_a_neg, p, &k, lo, hi, -alo, &z);
   return z;
 }
 
@@ -69,7 +69,7 @@ double mrc__dense_abs_integral(const mrc_pulse *p, size_t k, double ta, double t
     mrc__dense_eval(p, k, r, &ar, &wr, NULL);
     if ((al < 0.0 && ar > 0.0) || (al > 0.0 && ar < 0.0)) {
       double wz;
-      const double z = dense_a_zero(p, k, l, r, al);
+      const double z = pulse_dense_a_zero(p, k, l, r, al);
       mrc__dense_eval(p, k, z, NULL, &wz, NULL);
       total += fabs(wz - wl) + fabs(wr - wz);
     } else {
@@ -95,7 +95,7 @@ void mrc__dense_w_min(const mrc_pulse *p, double *wmin, double *tmin) {
       double ar, wz;
       mrc__dense_eval(p, k, r, &ar, NULL, NULL);
       if (al < 0.0 && ar > 0.0) {
-        const double z = dense_a_zero(p, k, l, r, al);
+        const double z = pulse_dense_a_zero(p, k, l, r, al);
         mrc__dense_eval(p, k, z, NULL, &wz, NULL);
         if (wz < best) {
           best = wz;
@@ -114,13 +114,13 @@ void mrc__dense_w_min(const mrc_pulse *p, double *wmin, double *tmin) {
   *tmin = tb;
 }
 
-typedef struct amin_ctx {
+typedef struct pulse_amin_ctx {
   const mrc_pulse *p;
   size_t k;
-} amin_ctx;
+} pulse_amin_ctx;
 
-static int neg_a_scalar(double t, double *value, void *user) {
-  const amin_ctx *c = (const amin_ctx *)user;
+static int pulse_neg_a_scalar(double t, double *value, void *user) {
+  const pulse_amin_ctx *c = (const pulse_amin_ctx *)user;
   double a;
   mrc__dense_eval(c->p, c->k, t, &a, NULL, NULL);
   *value = -a;
@@ -152,11 +152,11 @@ void mrc__dense_a_min(const mrc_pulse *p, double *amin, double *tmin) {
     const double h = (p->t[kb + 1] - p->t[kb]) / MRC__DENSE_SUB;
     const double lo = *tmin - h > p->t[kb] ? *tmin - h : p->t[kb];
     const double hi = *tmin + h < p->t[kb + 1] ? *tmin + h : p->t[kb + 1];
-    amin_ctx c;
+    pulse_amin_ctx c;
     double tm, gm;
     c.p = p;
     c.k = kb;
-    if (hi > lo && mrc_maximize(neg_a_scalar, &c, lo, hi, *tmin, 1e-9 * (hi - lo), &tm, &gm) == MRC_OK &&
+    if (hi > lo && mrc_maximize(pulse_neg_a_scalar, &c, lo, hi, *tmin, 1e-9 * (hi - lo), &tm, &gm) == MRC_OK &&
         -gm < *amin) {
       *amin = -gm;
       *tmin = tm;
@@ -166,7 +166,7 @@ void mrc__dense_a_min(const mrc_pulse *p, double *amin, double *tmin) {
 
 /* ---- recording a run ----------------------------------------------------------------------- */
 
-typedef struct recorder {
+typedef struct pulse_recorder {
   mrc_pulse *p;
   int node;
   size_t n;           /* knots recorded */
@@ -175,15 +175,15 @@ typedef struct recorder {
   mrc_monitor_fn user; /* the caller's monitor and its values, called first */
   void *user_data;
   size_t n_user;
-} recorder;
+} pulse_recorder;
 
-static int record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
+static int pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
                   const double *ddot, const double *f, double *g, void *user) {
-  recorder *r = (recorder *)user;
+  pulse_recorder *r = (pulse_recorder *)user;
   mrc_pulse *p = r->p;
   int rc = 0;
   if (r->user != NULL) rc = r->user(t, y, x, v, a, d, ddot, f, g, r->user_data);
-  g[r->n_user] = 0.0; /* the recorder locates nothing */
+  g[r->n_user] = 0.0; /* the pulse_recorder locates nothing */
   if (rc != 0) return rc;
   if (r->n == 0) {
     p->v0 = v[r->node];
@@ -205,7 +205,7 @@ static int record(double t, const double *y, const double *x, const double *v, c
 
 int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node, mrc_result **out) {
   mrc_sim_options so;
-  recorder r;
+  pulse_recorder r;
   mrc_result *res = NULL;
   size_t k;
   int rc, nn, kind;
@@ -236,7 +236,7 @@ int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node
   r.n_user = so.n_monitors;
   if (so.n_monitors > 0 && so.monitor == NULL)
     return mrc__fail(p->err, MRC_ERR_NULL, "n_monitors = %zu without a monitor", so.n_monitors);
-  so.monitor = record;
+  so.monitor = pulse_record;
   so.monitor_user = &r;
   so.n_monitors = r.n_user + 1;
   rc = mrc_sim_run(net, &so, &res);

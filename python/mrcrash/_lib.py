@@ -241,6 +241,7 @@ PROTOTYPES = {
     "mrc_pulse_errmsg": (_s, [PulsePtr]),
     "mrc_pulse_set": (_i, [PulsePtr, _pd, _pd, _z, _d]),
     "mrc_pulse_set_axis": (_i, [PulsePtr, _i, _pd, _z]),
+    "mrc_pulse_size": (_i, [PulsePtr, _pz]),
     "mrc_pulse_channel": (_i, [PulsePtr, _i, _pd, _z]),
     "mrc_pulse_filter": (_i, [PulsePtr, _d]),
     "mrc_pulse_run": (_i, [PulsePtr, NetPtr, POINTER(SimOptions), _i, POINTER(ResultPtr)]),

@@ -6,20 +6,22 @@ methods compute the standard metrics on the samples' piecewise-linear interpolan
 time(s) it is attained: ``asi()``, ``thiv()``, ``phd()``, ``olc()``, ``hic(window)``,
 ``delta_v()``, ``max_decel()``, ``crush()``, ``rebound()``. ``filter(cfc)`` passes every channel
 through the CFC filter in place; ``channel(axis)`` reads one back. ``metrics(t, a, v0, cfc=None)``
-gives all the table metrics at once, ``cfc_filter(t, x, cfc)`` filters an array, and
-``result_pulse(result, node, v0)`` is the pulse of a node of a crash run's ``Result``, from its
-stored samples (store them finely: ``sample_dt=1e-4`` is 10 kHz). Units: ASI and HIC 1, THIV km/h,
+gives all the table metrics at once, ``cfc_filter(t, x, cfc)`` filters an array,
+``run_pulse(net, node, ...)`` runs a crash and returns (Pulse, Result) with the node's pulse taken
+from the run itself (exact states joined by quintic Hermites, no sampling error), and
+``result_pulse(result, node, v0)`` is the pulse of a node from a Result's stored samples. Units: ASI and HIC 1, THIV km/h,
 PHD, OLC and max_decel g (9.81 m/s^2), delta_v and rebound m/s, crush m, times s. A condition
 never met in the record (the head never travels 0.6 m, the vehicle still moving) raises
 MrcrashError with code MRC_ERR_NOT_ATTAINED and the library's message; ``metrics`` gives None.
 """
 
 import collections
-from ctypes import byref, c_double
+from ctypes import byref, c_double, c_size_t
 
 from . import _arrays
 from ._core import Handle, MrcrashError, Status, check, lib
-from ._lib import PulsePtr
+from ._lib import PulsePtr, ResultPtr
+from .sim import Result, sim_options
 
 #: A metric's value and the time it is attained (s): the instant, or the window's start.
 Metric = collections.namedtuple("Metric", "value time")
@@ -56,10 +58,13 @@ class Pulse(Handle):
     _free_fn = "mrc_pulse_free"
     _errmsg_fn = "mrc_pulse_errmsg"
 
-    def __init__(self, t, a, v0, ay=None, az=None):
+    def __init__(self, t=None, a=None, v0=None, ay=None, az=None):
         ptr = PulsePtr()
         check(lib.mrc_pulse_create(byref(ptr), None))
         super().__init__(ptr)
+        self._n = 0
+        if t is None:  # an empty pulse, for run_pulse
+            return
         self.set(t, a, v0)
         if ay is not None:
             self.set_axis(AXIS_Y, ay)
@@ -75,6 +80,13 @@ class Pulse(Handle):
 
     def __len__(self):
         return self._n
+
+    @property
+    def size(self):
+        """Samples of the pulse (knots for a pulse recorded from a run)."""
+        n = c_size_t()
+        self._check(lib.mrc_pulse_size(self._h, byref(n)))
+        return n.value
 
     def set_axis(self, axis, a):
         """A lateral ("y") or vertical ("z") channel at the pulse's times; None removes it."""
@@ -181,6 +193,23 @@ def cfc_filter(t, x, cfc):
     out, op = _arrays.new(n)
     check(lib.mrc_cfc_filter(tp, xp, n, float(cfc), op))
     return out
+
+
+def run_pulse(net, node, t_end=None, sample_dt=None, method=None, rtol=None, atol=None,
+              formulation=None):
+    """Runs the crash of a finalised Network and returns (Pulse, Result): the pulse of mass node
+    ``node`` taken from the run itself (the node's exact states wherever the run evaluates the
+    network, joined by quintic Hermites: no sampling error), v0 its initial velocity. Options as
+    for ``mrcrash.run``; store samples (``sample_dt=1e-4``) for HIC's windows to end at 10 kHz
+    points, every other metric is located on the continuous pulse."""
+    o = sim_options(t_end=t_end, sample_dt=sample_dt, method=method, rtol=rtol, atol=atol,
+                    formulation=formulation)
+    p = Pulse()
+    out = ResultPtr()
+    p._check(lib.mrc_pulse_run(p._h, net._h, byref(o), int(node), byref(out)))
+    res = Result(out)
+    p._n = p.size
+    return p, res
 
 
 def result_pulse(result, node, v0, end=None):

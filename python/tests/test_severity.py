@@ -143,5 +143,23 @@ class OnAResult(Case):
             model.close()
 
 
+class RunPulse(Case):
+    def test_pulse_of_a_run_against_samples(self):
+        """The pulse recorded from the run is the limit of its samples: 10 kHz samples are within
+        their O(h^2) error of it, and its peak deceleration is the run's located peak."""
+        model = mrcrash.build_model("2dof_integrated_m1", speed=mrcrash.kmh(35), voltage=2.25)
+        try:
+            p, res = severity.run_pulse(model, model.occupant, t_end=0.2, sample_dt=1e-4,
+                                        formulation="hysteresis", rtol=1e-10, atol=1e-12)
+            with p, res:
+                self.assertGreater(len(p), res.sample_count)  # samples and step ends
+                self.assertClose(p.max_decel().value, res.max_abs_a(model.occupant).value / G, 1e-8)
+                with severity.result_pulse(res, model.occupant, mrcrash.kmh(35)) as s:
+                    for name in ("asi", "olc", "thiv", "delta_v"):
+                        self.assertClose(getattr(s, name)()[0], getattr(p, name)()[0], 1e-5, 0.0, name)
+        finally:
+            model.close()
+
+
 if __name__ == "__main__":
     unittest.main()
