@@ -57,7 +57,9 @@ struct mrc_net {
   double *wx, *wv, *wfs;        /* per node: position, velocity, sum of element forces */
   double *wd, *wdd, *wf0, *wc;  /* per element: compression, rate, affine parts */
   double *wf, *wvolt, *wz;      /* per element: force, commanded voltage, closed-form z */
-  double *wC, *wr;              /* massless-node system */
+  double *wdiag, *wedge, *wr;   /* massless-node system C v = r: diagonal, off-diagonal entries
+                                   (one per damping element between two massless nodes), r */
+  struct mrc__spchol *chol;     /* its sparse factorisation, pattern fixed at finalisation */
   char err[MRC_ERRMSG_CAP];
 };
 

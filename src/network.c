@@ -2,10 +2,13 @@
  * (spring, dashpot, MRA) are added one by one; mrc_net_finalize validates the topology, lays out
  * one flat ODE state vector and sizes every work array, after which the right-hand side runs
  * without allocating. Every element reports its force as affine in its compression rate,
- * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one small symmetric
- * positive definite linear system C v = r (a Laplacian weighted by the c's), solved by Cholesky
- * at every evaluation. The paper's series ("extended") arrangements need exactly this. */
+ * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one symmetric positive
+ * definite linear system C v = r (a Laplacian weighted by the c's). Its pattern is fixed by the
+ * topology, so it is ordered and analysed once at finalisation and factorised sparsely at every
+ * evaluation (sparse_chol.c): the cost grows with the number of massless nodes, not its cube. The
+ * paper's series ("extended") arrangements need exactly this. */
 #include "net_impl.h"
+#include "sparse_chol.h"
 
 #include <stdio.h>
 #include <math.h>
@@ -38,6 +41,7 @@ void mrc_net_free(mrc_net *net) {
   mrc__free(&a, net->nodes);
   mrc__free(&a, net->els);
   mrc__free(&a, net->work);
+  mrc__spchol_free(net->chol);
   mrc__free(&a, net);
 }
 
@@ -213,9 +217,40 @@ static int check_floating(mrc_net *net) {
   return MRC_OK;
 }
 
+/* The off-diagonal entries of the massless-node system: one per element that can damp (not a
+ * spring) between two massless nodes, in element order; the right-hand side walks the elements in
+ * the same order. Writes their node pairs (massless indices) when ei, ej are not NULL. */
+static int ml_edges(const mrc_net *net, int *ei, int *ej) {
+  int i, m = 0;
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
+    if (e->kind == MRC_ELEMENT_SPRING || ja < 0 || jb < 0) continue;
+    if (ei != NULL) {
+      ei[m] = ja;
+      ej[m] = jb;
+    }
+    m++;
+  }
+  return m;
+}
+
+/* Orders and analyses the massless-node system once; every evaluation then reuses the pattern. */
+static int analyse_massless(mrc_net *net, size_t n_edges) {
+  int *pairs = (int *)mrc__calloc(&net->alloc, 2 * n_edges + 1, sizeof(int));
+  int rc;
+  if (pairs == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "massless-node system of %zu entries", n_edges);
+  ml_edges(net, pairs, pairs + n_edges);
+  rc = mrc__spchol_create(&net->chol, net->n_ml, (int)n_edges, pairs, pairs + n_edges, &net->alloc);
+  mrc__free(&net->alloc, pairs);
+  if (rc != MRC_OK)
+    return mrc__fail(net->err, rc, "analysing the massless-node system (%d nodes, %zu entries)", net->n_ml, n_edges);
+  return MRC_OK;
+}
+
 int mrc_net_finalize(mrc_net *net) {
   int i, rc;
-  size_t idx = 0, nml, nwork;
+  size_t idx = 0, nml, n_edges, nwork;
   if (net == NULL) return MRC_ERR_NULL;
   if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
   for (i = 0; i < net->nn; i++)
@@ -259,9 +294,11 @@ int mrc_net_finalize(mrc_net *net) {
   for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
   net->n_state = idx;
 
-  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts; Cholesky C, r. */
+  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts, z; the
+   * massless-node system's diagonal, right-hand side and off-diagonal entries. */
   nml = (size_t)net->n_ml;
-  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + nml * nml + nml;
+  n_edges = (size_t)ml_edges(net, NULL, NULL);
+  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + 2 * nml + n_edges;
   net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
   if (net->work == NULL) {
     net->n_mass = 0;
@@ -277,8 +314,16 @@ int mrc_net_finalize(mrc_net *net) {
   net->wf = net->wc + net->ne;
   net->wvolt = net->wf + net->ne;
   net->wz = net->wvolt + net->ne;
-  net->wC = net->wz + net->ne;
-  net->wr = net->wC + nml * nml;
+  net->wdiag = net->wz + net->ne;
+  net->wr = net->wdiag + nml;
+  net->wedge = net->wr + nml;
+  rc = nml > 0 ? analyse_massless(net, n_edges) : MRC_OK;
+  if (rc != MRC_OK) {
+    mrc__free(&net->alloc, net->work);
+    net->work = NULL;
+    net->n_mass = 0;
+    return rc;
+  }
   net->finalized = 1;
   net->err[0] = '\0';
   return MRC_OK;
@@ -584,34 +629,6 @@ static double schedule_at(const mrc__element *e, double t) {
   return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 
-/* In-place Cholesky solve of the n x n SPD system C v = r (row-major, lower triangle used). */
-static int cholesky_solve(double *C, double *r, int n) {
-  int i, j, k;
-  for (j = 0; j < n; j++) {
-    double s = C[j * n + j];
-    for (k = 0; k < j; k++) s -= C[j * n + k] * C[j * n + k];
-    if (!(s > 0.0)) return MRC_ERR_SINGULAR;
-    s = sqrt(s);
-    C[j * n + j] = s;
-    for (i = j + 1; i < n; i++) {
-      double t = C[i * n + j];
-      for (k = 0; k < j; k++) t -= C[i * n + k] * C[j * n + k];
-      C[i * n + j] = t / s;
-    }
-  }
-  for (i = 0; i < n; i++) {
-    double t = r[i];
-    for (k = 0; k < i; k++) t -= C[i * n + k] * r[k];
-    r[i] = t / C[i * n + i];
-  }
-  for (i = n - 1; i >= 0; i--) {
-    double t = r[i];
-    for (k = i + 1; k < n; k++) t -= C[k * n + i] * r[k];
-    r[i] = t / C[i * n + i];
-  }
-  return MRC_OK;
-}
-
 /* Positions, velocities (massless ones solved), element compression/rate/force at state y.
  * Fills the network's work arrays; leaves per-node force sums in wfs. */
 int mrc__net_kinematics(mrc_net *net, const double *y) {
@@ -668,35 +685,32 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
   if (nml > 0) {
     /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
      * sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it is b). */
-    double *C = net->wC, *r = net->wr;
-    memset(C, 0, (size_t)nml * (size_t)nml * sizeof *C);
+    double *diag = net->wdiag, *edge = net->wedge, *r = net->wr;
+    int k = 0;
+    memset(diag, 0, (size_t)nml * sizeof *diag);
     memset(r, 0, (size_t)nml * sizeof *r);
     for (i = 0; i < ne; i++) {
       const mrc__element *e = &net->els[i];
       const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
       const double c = net->wc[i], f0 = net->wf0[i];
       if (ja >= 0) {
-        C[ja * nml + ja] += c;
+        diag[ja] += c;
         r[ja] -= f0;
-        if (jb >= 0)
-          C[ja * nml + jb] -= c;
-        else
-          r[ja] += c * v[e->b];
+        if (jb < 0) r[ja] += c * v[e->b];
       }
       if (jb >= 0) {
-        C[jb * nml + jb] += c;
+        diag[jb] += c;
         r[jb] += f0;
-        if (ja >= 0)
-          C[jb * nml + ja] -= c;
-        else
-          r[jb] += c * v[e->a];
+        if (ja < 0) r[jb] += c * v[e->a];
       }
+      if (ja >= 0 && jb >= 0 && e->kind != MRC_ELEMENT_SPRING) edge[k++] = -c; /* as ml_edges */
     }
-    if (cholesky_solve(C, r, nml) != MRC_OK) {
+    if (mrc__spchol_factor(net->chol, diag, edge) != MRC_OK) {
       mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
                                             "its damping)");
       return MRC_ERR_SINGULAR;
     }
+    mrc__spchol_solve(net->chol, r);
     for (i = 0; i < nn; i++) {
       const int j = net->nodes[i].ml;
       if (j >= 0) v[i] = r[j];
