@@ -15,6 +15,20 @@
 #include <string.h>
 
 static const char *const kind_name[] = {"spring", "dashpot", "MRA"};
+
+/* While one of the network's own callbacks runs (a voltage controller inside voltages(), or a
+ * run's monitor), net->busy is set: the caller up the stack is in the middle of an evaluation that
+ * uses the work arrays and the elements, so every call that evaluates or changes the network is
+ * refused instead of corrupting it. Reads of what was set stay allowed. */
+static int busy_refusal(mrc_net *net, const char *call) {
+  return mrc__fail(net->err, MRC_ERR_STATE, "%s called from inside a callback of this network", call);
+}
+
+#define NET_USABLE(net, call)                                                                      \
+  do {                                                                                             \
+    if ((net) == NULL) return MRC_ERR_NULL;                                                        \
+    if ((net)->busy) return busy_refusal((net), (call));                                           \
+  } while (0)
 static const char *const node_kind_name[] = {"fixed", "mass", "massless"};
 
 int mrc_net_create(mrc_net **out, const mrc_allocator *alloc) {
@@ -88,19 +102,19 @@ static int add_node(mrc_net *net, int kind, double m, double x0, double v0, int 
 }
 
 int mrc_net_add_fixed(mrc_net *net, double x, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_fixed");
   return add_node(net, MRC_NODE_FIXED, 0.0, x, 0.0, id);
 }
 
 int mrc_net_add_mass(mrc_net *net, double m, double x0, double v0, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_mass");
   if (!(mrc__finite(m) && m > 0.0))
     return mrc__fail(net->err, MRC_ERR_MASS, "mass %g kg of new node %d", m, net->nn);
   return add_node(net, MRC_NODE_MASS, m, x0, v0, id);
 }
 
 int mrc_net_add_massless(mrc_net *net, double x0, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_massless");
   return add_node(net, MRC_NODE_MASSLESS, 0.0, x0, 0.0, id);
 }
 
@@ -133,7 +147,7 @@ static int add_element(mrc_net *net, const mrc__element *proto, int *id) {
 
 int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id) {
   mrc__element e;
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_spring");
   if (!(mrc__finite(k) && k >= 0.0))
     return mrc__fail(net->err, MRC_ERR_COEF, "new spring element %d: stiffness k = %g N/m", net->ne, k);
   if (!mrc__finite(d0))
@@ -149,7 +163,7 @@ int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id)
 
 int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id) {
   mrc__element e;
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_dashpot");
   if (!(mrc__finite(c) && c >= 0.0))
     return mrc__fail(net->err, MRC_ERR_COEF, "new dashpot element %d: damping c = %g N s/m", net->ne, c);
   memset(&e, 0, sizeof e);
@@ -162,6 +176,7 @@ int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id) {
 
 int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id) {
   mrc__element e;
+  NET_USABLE(net, "mrc_net_add_mra");
   if (net == NULL || device == NULL) return net == NULL ? MRC_ERR_NULL : mrc__fail(net->err, MRC_ERR_NULL, "device");
   if (count < 1)
     return mrc__fail(net->err, MRC_ERR_VALUE, "new MRA element %d: device count %d must be >= 1", net->ne, count);
@@ -251,7 +266,7 @@ static int analyse_massless(mrc_net *net, size_t n_edges) {
 int mrc_net_finalize(mrc_net *net) {
   int i, rc;
   size_t idx = 0, nml, n_edges, nwork;
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_finalize");
   if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
   for (i = 0; i < net->nn; i++)
     if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
@@ -403,7 +418,7 @@ int mrc_net_mra_count(const mrc_net *net, int elem, int *count) {
 
 int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
   mrc__node *nd;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_initial");
   if (bad_node(net, node)) return node_error(net, node);
   if (!mrc__finite(x0) || !mrc__finite(v0))
     return mrc__fail(net->err, MRC_ERR_VALUE, "node %d: initial x0 = %g, v0 = %g must be finite", node, x0, v0);
@@ -417,7 +432,7 @@ int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
 }
 
 int mrc_net_set_mass(mrc_net *net, int node, double m) {
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mass");
   if (bad_node(net, node)) return node_error(net, node);
   if (net->nodes[node].kind != MRC_NODE_MASS)
     return mrc__fail(net->err, MRC_ERR_NODE, "node %d is %s, not a mass", node, node_kind_name[net->nodes[node].kind]);
@@ -434,7 +449,7 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
   mrc__element *e;
   double old;
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_coef");
   if (bad_elem(net, elem)) return elem_error(net, elem);
   e = &net->els[elem];
   if (e->kind == MRC_ELEMENT_MRA)
@@ -455,7 +470,7 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
 int mrc_net_set_mra_param(mrc_net *net, int elem, int key, double value) {
   int rc;
   double old;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mra_param");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
   if (key < 0 || key >= MRC_MRA_PARAM_COUNT)
@@ -481,7 +496,7 @@ int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value) 
 int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state) {
   int rc;
   char who[32];
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mra_state");
   if (state == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "state");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -500,7 +515,7 @@ static void clear_schedule(mrc_net *net, mrc__element *e) {
 
 int mrc_net_set_voltage(mrc_net *net, int elem, double volts) {
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
   if (!(mrc__finite(volts) && volts >= 0.0))
@@ -516,7 +531,7 @@ int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const 
   size_t i;
   double *buf;
   mrc__element *e;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage_schedule");
   if (t == NULL || v == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "schedule arrays");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -544,7 +559,7 @@ int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const 
 
 int mrc_net_set_voltage_controller(mrc_net *net, int elem, mrc_voltage_fn fn, void *user) {
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage_controller");
   if (fn == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "controller function");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -743,7 +758,11 @@ static int voltages(mrc_net *net, double t) {
       break;
     default: {
       double volts = 0.0;
-      const int rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
+      const int was_busy = net->busy;
+      int rc;
+      net->busy = 1;
+      rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
+      net->busy = was_busy;
       if (rc < 0)
         return mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s",
                          i, rc, t);
@@ -763,7 +782,8 @@ static int voltages(mrc_net *net, double t) {
 
 int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   int i, rc;
-  if (net == NULL || y == NULL || dydt == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_rhs");
+  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs: y or dydt is NULL");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
   rc = mrc__net_kinematics(net, y);
   if (rc != MRC_OK) return rc;
@@ -804,7 +824,8 @@ int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, 
                  double *f) {
   int i, rc;
   (void)t;
-  if (net == NULL || y == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_eval");
+  if (y == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_eval: y is NULL");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
   rc = mrc__net_kinematics(net, y);
   if (rc != MRC_OK) return rc;

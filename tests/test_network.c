@@ -338,6 +338,120 @@ static void test_mra_element_force(void **state) {
   mrc_mra_free(mra);
 }
 
+/* A controller that calls back into its own network: the calls that would evaluate or change the
+ * network under the running evaluation are refused with MRC_ERR_STATE, reads still work, and the
+ * run is exactly the one without those calls. (Before the busy flag the nested calls overwrote the
+ * work arrays the outer evaluation was reading and changed the spring under the run, status OK.) */
+typedef struct reentry {
+  mrc_net *net;
+  double y[16], dy[16];
+  int meddle, calls, refused, reads_ok, named;
+} reentry;
+
+static int ctrl_reentrant(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  reentry *r = (reentry *)user;
+  (void)n, (void)x;
+  r->calls++;
+  if (r->meddle) {
+    double k = 0.0;
+    r->refused += mrc_net_rhs(r->net, t, r->y, r->dy) == MRC_ERR_STATE;
+    r->named += strstr(mrc_net_errmsg(r->net), "mrc_net_rhs called from inside a callback of this network") != NULL;
+    r->refused += mrc_net_set_coef(r->net, 0, 1.0) == MRC_ERR_STATE;
+    r->refused += mrc_net_eval(r->net, t, r->y, NULL, NULL, NULL, NULL, NULL, NULL) == MRC_ERR_STATE;
+    r->refused += mrc_net_set_voltage(r->net, 2, 0.0) == MRC_ERR_STATE;
+    r->refused += mrc_net_rhs_callback(t, r->y, r->dy, r->net) == MRC_ERR_STATE;
+    r->reads_ok += mrc_net_get_mra_param(r->net, 2, MRC_MRA_C0A, &k) == MRC_OK;
+  }
+  *volts = 0.5 * fabs(v[1]);
+  return 0;
+}
+
+static double reentry_run(int meddle, reentry *r) {
+  mrc_sim_options so;
+  mrc_result *res = NULL;
+  double crush = 0.0;
+  size_t n;
+  int e, mass;
+  memset(r, 0, sizeof *r);
+  r->meddle = meddle;
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, NULL, NULL, &r->net));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_MRA, &e));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_FRONT, &mass));
+  assert_ok(mrc_net_set_voltage_controller(r->net, e, ctrl_reentrant, r));
+  assert_ok(mrc_net_state_size(r->net, &n));
+  assert_ok(mrc_net_initial_state(r->net, r->y, n)); /* the state the meddling calls pass: t = 0 */
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.t_end = 0.15;
+  so.sample_dt = 0.0;
+  so.peaks = (int64_t)1 << MRC_PEAK_NODE_MAX_X;
+  assert_ok(mrc_sim_run(r->net, &so, &res));
+  assert_ok(mrc_result_peak(res, MRC_PEAK_NODE_MAX_X, mass, &crush, NULL));
+  mrc_result_free(res);
+  /* outside the callback the network is usable again */
+  assert_ok(mrc_net_rhs(r->net, 0.0, r->y, r->dy));
+  mrc_net_free(r->net);
+  return crush;
+}
+
+static void test_callback_cannot_reenter(void **state) {
+  reentry plain, meddling;
+  const double crush = reentry_run(0, &plain);
+  const double crush_meddled = reentry_run(1, &meddling);
+  (void)state;
+  assert_int_equal(meddling.calls, plain.calls);
+  assert_int_equal(meddling.refused, 5 * meddling.calls);
+  assert_int_equal(meddling.reads_ok, meddling.calls);
+  assert_int_equal(meddling.named, meddling.calls);
+  assert_close(crush_meddled, crush, 0.0, 0.0);
+}
+
+/* Force balance at every massless node of a random tree with extra cross links (fill): the sum of
+ * the element forces on a massless node is zero, whatever the numbering. */
+static void test_massless_tree_balance(void **state) {
+  enum { NS = 60 };
+  mrc_net *net;
+  int ids[NS + 2], i, mass, wall;
+  double y[512], dy[512], f[512], sum[NS + 2], scale = 0.0;
+  unsigned rs = 99u;
+  int ne = 0, ea[512], eb[512];
+  size_t n;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 50.0, 0.0, 3.0, &mass));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+  for (i = 0; i < NS; i++) assert_ok(mrc_net_add_massless(net, 0.001 * (i % 5), &ids[i]));
+  for (i = 0; i < NS; i++) {
+    int a, k;
+    rs = rs * 1103515245u + 12345u;
+    a = i == 0 ? mass : ids[(int)((rs >> 8) % (unsigned)i)];
+    k = (int)((rs >> 20) % 3u);
+    ea[ne] = a, eb[ne++] = ids[i];
+    assert_ok(mrc_net_add_dashpot(net, a, ids[i], 10.0 + 5.0 * k, NULL));
+    ea[ne] = a, eb[ne++] = ids[i];
+    assert_ok(mrc_net_add_spring(net, a, ids[i], 1e3 * (1 + k), 0.0, NULL));
+    if (i % 6 == 5) { /* to the wall and across, so the system fills */
+      ea[ne] = ids[i], eb[ne++] = wall;
+      assert_ok(mrc_net_add_dashpot(net, ids[i], wall, 7.0, NULL));
+      ea[ne] = ids[i], eb[ne++] = ids[i / 2];
+      assert_ok(mrc_net_add_dashpot(net, ids[i], ids[i / 2], 3.0, NULL));
+    }
+  }
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_ok(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f));
+  memset(sum, 0, sizeof sum);
+  for (i = 0; i < ne; i++) {
+    sum[ea[i]] -= f[i];
+    sum[eb[i]] += f[i];
+    scale = fmax(scale, fabs(f[i]));
+  }
+  assert_gt(scale, 1.0);
+  for (i = 0; i < NS; i++) assert_close(sum[ids[i]], 0.0, 0.0, 1e-12 * scale);
+  mrc_net_free(net);
+}
+
 /* Counting allocator: all memory goes through it, and the RHS allocates nothing. */
 typedef struct counter {
   int allocs, frees;
@@ -377,7 +491,7 @@ static void test_allocator(void **state) {
   before = c.allocs;
   for (i = 0; i < 1000; i++) assert_ok(mrc_net_rhs(net, 1e-4 * i, y, dy));
   assert_int_equal(c.allocs, before);
-  assert_true(c.allocs > 0);
+  assert_int_not_equal(c.allocs, 0);
   mrc_net_free(net);
   assert_int_equal(c.allocs, c.frees);
   mrc_mra_free(mra);
@@ -388,7 +502,8 @@ int main(void) {
       cmocka_unit_test(test_builder_errors),   cmocka_unit_test(test_state_layout),
       cmocka_unit_test(test_rhs_by_hand),      cmocka_unit_test(test_massless_balance),
       cmocka_unit_test(test_voltage_modes),    cmocka_unit_test(test_mra_element_force),
-      cmocka_unit_test(test_allocator),
+      cmocka_unit_test(test_allocator),        cmocka_unit_test(test_callback_cannot_reenter),
+      cmocka_unit_test(test_massless_tree_balance),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

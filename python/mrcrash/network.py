@@ -7,7 +7,10 @@ order of creation, as in the C API; an element joins node ``a`` (vehicle side) t
 change. An MRA element's commanded voltage is a constant, a piecewise-linear schedule or a Python
 controller ``fn(t, x, v) -> volts`` called with every node's position and velocity; an exception
 raised by the controller stops the library call and is raised again as ``CallbackError`` chained
-to it. The network holds every controller it installed for as long as the handle lives.
+to it. The network holds every controller it installed for as long as the handle lives. While a
+library call that may run its controllers is in progress (``rhs``, ``run``), the network is busy:
+``close()`` raises instead of freeing the handle under the running call, and the library refuses
+calls that would evaluate or change the network (MRC_ERR_STATE).
 """
 
 import collections
@@ -15,8 +18,8 @@ import ctypes
 from ctypes import byref, c_int, c_size_t
 
 from . import _arrays
-from ._core import (CallbackGuard, ElementKind, Handle, NodeKind, RejectStep, StateVar, Status,
-                    check, enum_value, lib)
+from ._core import (CallbackGuard, ElementKind, Handle, MrcrashError, NodeKind, RejectStep,
+                    StateVar, Status, check, enum_value, lib)
 from ._lib import VOLTAGE_FN, NetPtr
 from .mra import MRA, param_key
 
@@ -53,6 +56,24 @@ class Network(Handle):
         self._guard = CallbackGuard()
         self._callbacks = []  # every controller handed to C, alive as long as the handle
         self._finalized = _finalized
+        self._busy = 0  # library calls in progress that may run this network's callbacks
+
+    def _run_c(self, fn, *args):
+        """``fn(*args)``: a library call that may run this network's Python callbacks, during
+        which ``close()`` is refused."""
+        self._busy += 1
+        try:
+            return fn(*args)
+        finally:
+            self._busy -= 1
+
+    def close(self):
+        """Releases the C handle now (see ``Handle.close``). Raises MrcrashError (ERR_STATE) when
+        called from inside one of this network's own callbacks: the running call still uses it."""
+        if getattr(self, "_busy", 0):
+            raise MrcrashError(Status.ERR_STATE,
+                               "Network.close() called from inside a callback of this network")
+        super().close()
 
     def _call(self, code):
         """Status of a call that may have run Python controllers: their exception first."""
@@ -236,7 +257,7 @@ class Network(Handle):
         keep, yp, _ = _arrays.doubles(y, "y", n)
         out, op = _arrays.new(n)
         self._guard.error = None
-        code = lib.mrc_net_rhs(self._h, t, yp, op)
+        code = self._run_c(lib.mrc_net_rhs, self._h, t, yp, op)
         if code == Status.ERR_NULL:
             # Every pointer passed here is valid: the -1 is a controller's failure (a bad voltage)
             # that mrc_net_rhs hands back as the raw -1 of its check.

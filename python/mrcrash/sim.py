@@ -59,7 +59,7 @@ def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=No
     o = sim_options(t_end, sample_dt, method, rtol, atol, h, hmin, hmax, max_steps, peaks)
     out = ResultPtr()
     net._guard.error = None
-    code = lib.mrc_sim_run(net._h, byref(o), byref(out))
+    code = net._run_c(lib.mrc_sim_run, net._h, byref(o), byref(out))  # close() refused meanwhile
     if code < 0:
         if out:  # the contract says NULL on failure; never leak if it is not
             lib.mrc_result_free(out)

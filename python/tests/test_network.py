@@ -521,6 +521,55 @@ class LifeCycle(Case):
         self.assertIn("closed", repr(res))
         self.assertIn("closed", repr(net))
 
+    def test_close_inside_own_controller_is_refused(self):
+        # Closing the network from its own controller used to free the handle under the running
+        # mrc_sim_run (a use after free). It raises now, the run goes on unharmed, and the network
+        # closes normally afterwards.
+        def crush(meddle):
+            net, mass, elem = mra_bench(volts=0.0)
+            caught = []
+
+            def controller(t, x, v):
+                if meddle:
+                    for call in (net.close, lambda: net.rhs(t, net.initial_state()),
+                                 lambda: net.set_coef(0, 1.0)):
+                        try:
+                            call()
+                        except MrcrashError as exc:
+                            caught.append(exc)
+                return 0.5 * abs(v[1])
+
+            net.set_voltage_controller(elem, controller)
+            with net.run(t_end=0.05, sample_dt=0) as res:
+                peak = res.max_x(mass)
+            self.assertFalse(net.closed)
+            net.close()
+            self.assertTrue(net.closed)
+            return peak, caught
+
+        plain, _ = crush(False)
+        meddled, caught = crush(True)
+        self.assertGreater(len(caught), 30)
+        self.assertEqual({exc.code for exc in caught}, {Status.ERR_STATE})
+        self.assertIn("close() called from inside a callback", caught[0].message)
+        self.assertIn("mrc_net_rhs called from inside a callback", caught[1].message)
+        self.assertEqual(meddled, plain)
+        # through the right-hand side too
+        net, mass, elem = mra_bench(volts=0.0)
+        refused = []
+
+        def closer(t, x, v):
+            try:
+                net.close()
+            except MrcrashError as exc:
+                refused.append(exc.code)
+            return 1.0
+
+        net.set_voltage_controller(elem, closer)
+        net.rhs(0.0, net.initial_state())
+        self.assertEqual(refused, [Status.ERR_STATE])
+        net.close()
+
     def test_module_level_run(self):
         net, barrier, mass, spring, dashpot = one_dof()
         with net, mrcrash.run(net, t_end=0.01, sample_dt=1e-3) as res:
