@@ -335,6 +335,46 @@ MRC_API int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *
 MRC_API int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a,
                          double *d, double *ddot, double *f);
 
+/* Reading back what was set, before or after finalisation (also from inside one of the network's
+ * callbacks, where calls that evaluate or change the network return MRC_ERR_STATE). Errors of
+ * every getter: MRC_ERR_NULL (net or an output required), MRC_ERR_NODE / MRC_ERR_ELEMENT (no such
+ * id, or one of the wrong kind; the errmsg names it). */
+/*! mrc_net_get_mass() : mass (kg) of a mass node (MRC_ERR_NODE for a fixed or massless node). */
+MRC_API int mrc_net_get_mass(const mrc_net *net, int node, double *m);
+/*! mrc_net_get_initial() : initial position x0 (m) and velocity v0 (m/s) of any node (a fixed
+ *  node: its prescribed position and 0; a massless node: v0 = 0). Either output may be NULL. */
+MRC_API int mrc_net_get_initial(const mrc_net *net, int node, double *x0, double *v0);
+/*! mrc_net_get_coef() : k of a spring (N/m) or c of a dashpot (N s/m), as mrc_net_set_coef sets
+ *  them. MRC_ERR_ELEMENT for an MRA element (its coefficients: mrc_net_get_mra_param). */
+MRC_API int mrc_net_get_coef(const mrc_net *net, int elem, double *value);
+/*! mrc_net_set_d0() : zero-force compression d0 (m, finite) of a spring, f = k*(d - d0); allowed
+ *  before and after finalisation. Errors: MRC_ERR_NULL, MRC_ERR_ELEMENT (no such element, or not
+ *  a spring), MRC_ERR_COEF (d0 not finite; the spring is unchanged), MRC_ERR_STATE (called from
+ *  inside a callback of this network). */
+MRC_API int mrc_net_set_d0(mrc_net *net, int elem, double d0);
+/*! mrc_net_get_d0() : zero-force compression d0 (m) of a spring. */
+MRC_API int mrc_net_get_d0(const mrc_net *net, int elem, double *d0);
+/* How an MRA element's commanded voltage is given (pinned). */
+typedef enum mrc_voltage_mode {
+  MRC_VOLTAGE_CONSTANT = 0,  /* mrc_net_set_voltage (the default: the device's voltage) */
+  MRC_VOLTAGE_SCHEDULE = 1,  /* mrc_net_set_voltage_schedule */
+  MRC_VOLTAGE_CONTROLLER = 2 /* mrc_net_set_voltage_controller */
+} mrc_voltage_mode;
+/*! mrc_net_voltage_mode() : the mrc_voltage_mode of an MRA element into *mode. */
+MRC_API int mrc_net_voltage_mode(const mrc_net *net, int elem, int *mode);
+/*! mrc_net_get_voltage() : the constant commanded voltage (V) of an MRA element. MRC_ERR_STATE
+ *  when its voltage is a schedule or a controller (see mrc_net_voltage_mode). */
+MRC_API int mrc_net_get_voltage(const mrc_net *net, int elem, double *volts);
+/*! mrc_net_get_voltage_schedule() : the points of an MRA element's voltage schedule. *n gets the
+ *  number of points; with cap >= *n they are copied into t[0..*n-1] (s) and v[0..*n-1] (V). cap = 0
+ *  asks for the count alone (t and v may then be NULL). Errors: MRC_ERR_NULL, MRC_ERR_ELEMENT,
+ *  MRC_ERR_STATE (the voltage is not a schedule), MRC_ERR_RANGE (0 < cap < *n; nothing copied). */
+MRC_API int mrc_net_get_voltage_schedule(const mrc_net *net, int elem, double *t, double *v, size_t cap,
+                                         size_t *n);
+/*! mrc_net_get_mra_state() : initial (y, z, u) of an MRA element's devices into state[3], as
+ *  mrc_net_set_mra_state sets it (m, m, V). */
+MRC_API int mrc_net_get_mra_state(const mrc_net *net, int elem, double *state);
+
 /* ------------------------------------------------------------------------------------------------
  * Generic ODE integrators over any right-hand side y' = f(t, y).
  * ----------------------------------------------------------------------------------------------*/

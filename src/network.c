@@ -493,6 +493,142 @@ int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value) 
   return MRC_OK;
 }
 
+/* ---- reading back what was set ------------------------------------------------------------ */
+
+/* The getters take a const network but still explain a failure: the message buffer is the one
+ * part a const call writes (a handle is never used by two threads at once). */
+static mrc_net *net_for_error(const mrc_net *net) { return (mrc_net *)net; }
+
+static int getter_node(const mrc_net *net, int node, const void *out) {
+  if (out == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "output pointer is NULL");
+  if (bad_node(net, node)) return node_error(net_for_error(net), node);
+  return MRC_OK;
+}
+
+/* elem must exist and, when kind >= 0, be of that kind. */
+static int getter_elem(const mrc_net *net, int elem, int kind, const void *out) {
+  if (out == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "output pointer is NULL");
+  if (bad_elem(net, elem)) return elem_error(net_for_error(net), elem);
+  if (kind >= 0 && net->els[elem].kind != kind)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is a %s, not a%s %s", elem,
+                     kind_name[net->els[elem].kind], kind == MRC_ELEMENT_MRA ? "n" : "", kind_name[kind]);
+  return MRC_OK;
+}
+
+int mrc_net_get_mass(const mrc_net *net, int node, double *m) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_node(net, node, m);
+  if (rc != MRC_OK) return rc;
+  if (net->nodes[node].kind != MRC_NODE_MASS)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_NODE, "node %d is %s, not a mass", node,
+                     node_kind_name[net->nodes[node].kind]);
+  *m = net->nodes[node].m;
+  return MRC_OK;
+}
+
+int mrc_net_get_initial(const mrc_net *net, int node, double *x0, double *v0) {
+  NET_CHECK(net);
+  if (bad_node(net, node)) return node_error(net_for_error(net), node);
+  if (x0 != NULL) *x0 = net->nodes[node].x0;
+  if (v0 != NULL) *v0 = net->nodes[node].v0;
+  return MRC_OK;
+}
+
+int mrc_net_get_coef(const mrc_net *net, int elem, double *value) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, -1, value);
+  if (rc != MRC_OK) return rc;
+  switch (net->els[elem].kind) {
+  case MRC_ELEMENT_SPRING: *value = net->els[elem].k; return MRC_OK;
+  case MRC_ELEMENT_DASHPOT: *value = net->els[elem].c; return MRC_OK;
+  default:
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is an MRA: use mrc_net_get_mra_param",
+                     elem);
+  }
+}
+
+int mrc_net_get_d0(const mrc_net *net, int elem, double *d0) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_SPRING, d0);
+  if (rc != MRC_OK) return rc;
+  *d0 = net->els[elem].d0;
+  return MRC_OK;
+}
+
+/* The private MRC__VOLT_* values are the public mrc_voltage_mode ones. */
+int mrc_net_voltage_mode(const mrc_net *net, int elem, int *mode) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, mode);
+  if (rc != MRC_OK) return rc;
+  switch (net->els[elem].vmode) {
+  case MRC__VOLT_SCHED: *mode = MRC_VOLTAGE_SCHEDULE; break;
+  case MRC__VOLT_CTRL: *mode = MRC_VOLTAGE_CONTROLLER; break;
+  default: *mode = MRC_VOLTAGE_CONSTANT; break;
+  }
+  return MRC_OK;
+}
+
+static const char *const volt_mode_name[] = {"a constant", "a schedule", "a controller"};
+
+int mrc_net_get_voltage(const mrc_net *net, int elem, double *volts) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, volts);
+  if (rc != MRC_OK) return rc;
+  if (net->els[elem].vmode != MRC__VOLT_CONST)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_STATE, "the voltage of MRA element %d is %s, not a constant",
+                     elem, volt_mode_name[net->els[elem].vmode]);
+  *volts = net->els[elem].volts;
+  return MRC_OK;
+}
+
+int mrc_net_get_voltage_schedule(const mrc_net *net, int elem, double *t, double *v, size_t cap, size_t *n) {
+  const mrc__element *e;
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, n);
+  if (rc != MRC_OK) return rc;
+  e = &net->els[elem];
+  if (e->vmode != MRC__VOLT_SCHED)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_STATE, "the voltage of MRA element %d is %s, not a schedule",
+                     elem, volt_mode_name[e->vmode]);
+  *n = e->sched_n;
+  if (cap == 0) return MRC_OK;
+  if (cap < e->sched_n)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_RANGE,
+                     "the schedule of MRA element %d has %zu points, more than the %zu given room", elem, e->sched_n,
+                     cap);
+  if (t == NULL || v == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "schedule arrays");
+  memcpy(t, e->sched_t, e->sched_n * sizeof *t);
+  memcpy(v, e->sched_v, e->sched_n * sizeof *v);
+  return MRC_OK;
+}
+
+int mrc_net_get_mra_state(const mrc_net *net, int elem, double *state) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, state);
+  if (rc != MRC_OK) return rc;
+  memcpy(state, net->els[elem].s0, sizeof net->els[elem].s0);
+  return MRC_OK;
+}
+
+int mrc_net_set_d0(mrc_net *net, int elem, double d0) {
+  NET_USABLE(net, "mrc_net_set_d0");
+  if (bad_elem(net, elem)) return elem_error(net, elem);
+  if (net->els[elem].kind != MRC_ELEMENT_SPRING)
+    return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is a %s, not a spring", elem,
+                     kind_name[net->els[elem].kind]);
+  if (!mrc__finite(d0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "spring element %d: zero-force compression d0 = %g m", elem, d0);
+  net->els[elem].d0 = d0;
+  return MRC_OK;
+}
+
 int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state) {
   int rc;
   char who[32];

@@ -296,6 +296,124 @@ static void test_voltage_modes(void **state) {
   mrc_mra_free(mra);
 }
 
+/* Every value that can be set reads back as set, before and after finalisation; wrong ids and
+ * kinds are refused with the right code and a message naming them. */
+static void test_getters_round_trip(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, s, w, k, c, e, mode = -1;
+  double x, v, val, st[3];
+  const double s0[3] = {0.01, -0.002, 0.7}, ts[3] = {0.0, 0.01, 0.03}, vs[3] = {0.5, 2.0, 1.0};
+  double tb[3], vb[3];
+  size_t n = 99;
+  int pass;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set_voltage(mra, 1.25));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 12.5, 0.1, 3.0, &m));
+  assert_ok(mrc_net_add_massless(net, -0.2, &s));
+  assert_ok(mrc_net_add_fixed(net, 0.3, &w));
+  assert_ok(mrc_net_add_spring(net, m, s, 1e4, 0.02, &k));
+  assert_ok(mrc_net_add_dashpot(net, s, w, 50.0, &c));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 2, &e));
+  for (pass = 0; pass < 2; pass++) { /* before, then after finalisation */
+    assert_ok(mrc_net_get_mass(net, m, &val));
+    assert_close(val, pass ? 20.0 : 12.5, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, m, &x, &v));
+    assert_close(x, pass ? -0.05 : 0.1, 0.0, 0.0);
+    assert_close(v, pass ? 4.5 : 3.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, s, &x, &v));
+    assert_close(x, -0.2, 0.0, 0.0);
+    assert_close(v, 0.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, w, &x, NULL));
+    assert_close(x, 0.3, 0.0, 0.0);
+    assert_ok(mrc_net_get_coef(net, k, &val));
+    assert_close(val, pass ? 2e4 : 1e4, 0.0, 0.0);
+    assert_ok(mrc_net_get_coef(net, c, &val));
+    assert_close(val, pass ? 75.0 : 50.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_d0(net, k, &val));
+    assert_close(val, pass ? -0.01 : 0.02, 0.0, 0.0);
+    assert_ok(mrc_net_voltage_mode(net, e, &mode));
+    assert_int_equal(mode, MRC_VOLTAGE_CONSTANT);
+    assert_ok(mrc_net_get_voltage(net, e, &val));
+    assert_close(val, pass ? 0.25 : 1.25, 0.0, 0.0); /* the device's voltage until set */
+    assert_ok(mrc_net_get_mra_state(net, e, st));
+    assert_close(st[2], pass ? s0[2] : 0.0, 0.0, 0.0); /* u of a device created at 0 V */
+    if (pass == 0) {
+      assert_ok(mrc_net_finalize(net));
+      assert_ok(mrc_net_set_mass(net, m, 20.0));
+      assert_ok(mrc_net_set_initial(net, m, -0.05, 4.5));
+      assert_ok(mrc_net_set_coef(net, k, 2e4));
+      assert_ok(mrc_net_set_coef(net, c, 75.0));
+      assert_ok(mrc_net_set_d0(net, k, -0.01));
+      assert_ok(mrc_net_set_voltage(net, e, 0.25));
+      assert_ok(mrc_net_set_mra_state(net, e, s0));
+    }
+  }
+  assert_close(st[0], s0[0], 0.0, 0.0);
+  assert_close(st[1], s0[1], 0.0, 0.0);
+
+  /* The spring's new d0 is the one the right-hand side uses: f = k (d - d0). */
+  {
+    double y[16], f[8];
+    size_t ns;
+    assert_ok(mrc_net_state_size(net, &ns));
+    assert_ok(mrc_net_initial_state(net, y, ns));
+    assert_ok(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f));
+    assert_close(f[k], 2e4 * ((-0.05 - -0.2) - -0.01), 1e-15, 0.0);
+  }
+
+  /* Schedules: count query, copy, too little room, then the controller mode. */
+  assert_ok(mrc_net_set_voltage_schedule(net, e, ts, vs, 3));
+  assert_ok(mrc_net_voltage_mode(net, e, &mode));
+  assert_int_equal(mode, MRC_VOLTAGE_SCHEDULE);
+  assert_ok(mrc_net_get_voltage_schedule(net, e, NULL, NULL, 0, &n));
+  assert_int_equal(n, 3);
+  n = 0;
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 2, &n), MRC_ERR_RANGE);
+  assert_int_equal(n, 3);
+  assert_msg_contains(net, "has 3 points");
+  assert_ok(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n));
+  for (pass = 0; pass < 3; pass++) {
+    assert_close(tb[pass], ts[pass], 0.0, 0.0);
+    assert_close(vb[pass], vs[pass], 0.0, 0.0);
+  }
+  assert_status(mrc_net_get_voltage(net, e, &val), MRC_ERR_STATE);
+  assert_msg_contains(net, "is a schedule, not a constant");
+  assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
+  assert_ok(mrc_net_voltage_mode(net, e, &mode));
+  assert_int_equal(mode, MRC_VOLTAGE_CONTROLLER);
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n), MRC_ERR_STATE);
+  assert_msg_contains(net, "is a controller, not a schedule");
+
+  /* Wrong ids and kinds. */
+  assert_status(mrc_net_get_mass(net, s, &val), MRC_ERR_NODE);
+  assert_msg_contains(net, "node 1 is massless, not a mass");
+  assert_status(mrc_net_get_mass(net, 7, &val), MRC_ERR_NODE);
+  assert_msg_contains(net, "node 7 does not exist");
+  assert_status(mrc_net_get_initial(net, -1, &x, &v), MRC_ERR_NODE);
+  assert_status(mrc_net_get_coef(net, e, &val), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 2 is an MRA");
+  assert_status(mrc_net_get_coef(net, 3, &val), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_d0(net, c, &val), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 1 is a dashpot, not a spring");
+  assert_status(mrc_net_set_d0(net, c, 0.0), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_set_d0(net, k, NAN), MRC_ERR_COEF);
+  assert_ok(mrc_net_get_d0(net, k, &val));
+  assert_close(val, -0.01, 0.0, 0.0); /* unchanged by the refusal */
+  assert_status(mrc_net_voltage_mode(net, k, &mode), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 0 is a spring, not an MRA");
+  assert_status(mrc_net_get_voltage(net, c, &val), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_mra_state(net, k, st), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, NULL), MRC_ERR_NULL);
+  assert_status(mrc_net_get_mass(net, m, NULL), MRC_ERR_NULL);
+  assert_status(mrc_net_get_coef(NULL, k, &val), MRC_ERR_NULL);
+  assert_status(mrc_net_set_d0(NULL, k, 0.0), MRC_ERR_NULL);
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
 /* The element force is count x the device force from the model-exchange call. */
 static void test_mra_element_force(void **state) {
   mrc_net *net;
@@ -503,7 +621,7 @@ int main(void) {
       cmocka_unit_test(test_rhs_by_hand),      cmocka_unit_test(test_massless_balance),
       cmocka_unit_test(test_voltage_modes),    cmocka_unit_test(test_mra_element_force),
       cmocka_unit_test(test_allocator),        cmocka_unit_test(test_callback_cannot_reenter),
-      cmocka_unit_test(test_massless_tree_balance),
+      cmocka_unit_test(test_massless_tree_balance), cmocka_unit_test(test_getters_round_trip),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

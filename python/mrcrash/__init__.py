@@ -24,7 +24,7 @@ from ._lib import path as library_path
 from .models import (G, MODEL_NAMES, Model, build_model, kmh, model_defaults, model_id,
                      model_name, role_id)
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
-from .network import NetEval, Network
+from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
 from .sim import PeakValue, Result, run
 from .wpm import WpmResult, wpm
@@ -44,5 +44,5 @@ __all__ = [
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "kmh", "library_path",
     "maximize", "model_defaults", "model_id", "model_name", "param_bounds", "param_default",
     "role_id", "run",
-    "status_name", "strerror", "version_info", "wpm",
+    "status_name", "strerror", "version_info", "VoltageMode", "wpm",
 ]

@@ -15,6 +15,7 @@ calls that would evaluate or change the network (MRC_ERR_STATE).
 
 import collections
 import ctypes
+import enum
 from ctypes import byref, c_int, c_size_t
 
 from . import _arrays
@@ -25,6 +26,13 @@ from .mra import MRA, param_key
 
 #: Every node's x, v, a and every element's d, ddot, f at one state (arrays, SI units).
 NetEval = collections.namedtuple("NetEval", "x v a d ddot f")
+
+
+class VoltageMode(enum.IntEnum):
+    """How an MRA element's commanded voltage is given (mrc_voltage_mode)."""
+    CONSTANT = 0
+    SCHEDULE = 1
+    CONTROLLER = 2
 
 
 def _controller_callback(fn, guard):
@@ -199,6 +207,59 @@ class Network(Handle):
         """Initial (y, z, u) of an MRA element's devices."""
         keep, ptr, _ = _arrays.doubles(state, "state (y, z, u)", 3)
         self._check(lib.mrc_net_set_mra_state(self._h, elem, ptr))
+
+    # ---- reading back what was set --------------------------------------------------------------
+    def _double_query(self, fn, *args):
+        out = ctypes.c_double()
+        self._check(fn(self._h, *args, byref(out)))
+        return out.value
+
+    def get_mass(self, node):
+        """Mass (kg) of a mass node."""
+        return self._double_query(lib.mrc_net_get_mass, node)
+
+    def get_initial(self, node):
+        """(x0, v0): initial position (m) and velocity (m/s) of a node (fixed, massless: v0 = 0)."""
+        x0, v0 = ctypes.c_double(), ctypes.c_double()
+        self._check(lib.mrc_net_get_initial(self._h, node, byref(x0), byref(v0)))
+        return x0.value, v0.value
+
+    def get_coef(self, elem):
+        """k of a spring (N/m) or c of a dashpot (N s/m)."""
+        return self._double_query(lib.mrc_net_get_coef, elem)
+
+    def get_d0(self, elem):
+        """Zero-force compression d0 (m) of a spring."""
+        return self._double_query(lib.mrc_net_get_d0, elem)
+
+    def set_d0(self, elem, d0):
+        """Zero-force compression d0 (m, finite) of a spring, f = k*(d - d0)."""
+        self._check(lib.mrc_net_set_d0(self._h, elem, d0))
+
+    def get_mra_state(self, elem):
+        """Initial (y, z, u) of an MRA element's devices, as a tuple (m, m, V)."""
+        out, ptr = _arrays.new(3)
+        self._check(lib.mrc_net_get_mra_state(self._h, elem, ptr))
+        return tuple(float(x) for x in out)
+
+    def voltage_mode(self, elem):
+        """VoltageMode of an MRA element: CONSTANT, SCHEDULE or CONTROLLER."""
+        return VoltageMode(self._int_query(lib.mrc_net_voltage_mode, elem))
+
+    def get_voltage(self, elem):
+        """Constant commanded voltage (V) of an MRA element (MrcrashError ERR_STATE when its
+        voltage is a schedule or a controller)."""
+        return self._double_query(lib.mrc_net_get_voltage, elem)
+
+    def get_voltage_schedule(self, elem):
+        """(t, v): the points of an MRA element's voltage schedule (arrays, s and V; MrcrashError
+        ERR_STATE when its voltage is not a schedule)."""
+        n = c_size_t()
+        self._check(lib.mrc_net_get_voltage_schedule(self._h, elem, None, None, 0, byref(n)))
+        t, tp = _arrays.new(n.value)
+        v, vp = _arrays.new(n.value)
+        self._check(lib.mrc_net_get_voltage_schedule(self._h, elem, tp, vp, n.value, byref(n)))
+        return t, v
 
     # ---- voltage -------------------------------------------------------------------------------
     def set_voltage(self, elem, volts):

@@ -11,7 +11,7 @@ import unittest
 import mrcrash
 from mrcrash import MRA, MrcrashError, Network, Status
 
-from support import Case
+from support import Case, header_enum_values
 from test_mra import TABLE2, spencer
 
 M, K, C = 873.0, 344150.0, 2427.0  # the paper's 1-DoF structure (Table 4)
@@ -498,6 +498,81 @@ class Refusals(Case):
                 with self.assertRaises(MrcrashError) as ctx:
                     res.peak(99, 0)
                 self.assertStatus(ctx, Status.ERR_KEY)
+
+
+class Getters(Case):
+    def test_round_trip_before_and_after_finalisation(self):
+        net = Network()
+        with net, MRA(voltage=1.25) as device:
+            mass = net.add_mass(12.5, 0.1, 3.0)
+            series = net.add_massless(-0.2)
+            wall = net.add_fixed(0.3)
+            spring = net.add_spring(mass, series, 1e4, 0.02)
+            dashpot = net.add_dashpot(series, wall, 50.0)
+            elem = net.add_mra(mass, wall, device, 2)
+            self.assertEqual(net.get_mass(mass), 12.5)
+            self.assertEqual(net.get_initial(mass), (0.1, 3.0))
+            self.assertEqual(net.get_initial(series), (-0.2, 0.0))
+            self.assertEqual(net.get_initial(wall), (0.3, 0.0))
+            self.assertEqual(net.get_coef(spring), 1e4)
+            self.assertEqual(net.get_coef(dashpot), 50.0)
+            self.assertEqual(net.get_d0(spring), 0.02)
+            self.assertEqual(net.voltage_mode(elem), mrcrash.VoltageMode.CONSTANT)
+            self.assertEqual(net.get_voltage(elem), 1.25)
+            self.assertEqual(net.get_mra_state(elem), device.state)  # copied from the device
+            net.finalize()
+            net.set_mass(mass, 20.0)
+            net.set_initial(mass, -0.05, 4.5)
+            net.set_coef(spring, 2e4)
+            net.set_d0(spring, -0.01)
+            net.set_mra_state(elem, (0.01, -0.002, 0.7))
+            self.assertEqual(net.get_mass(mass), 20.0)
+            self.assertEqual(net.get_initial(mass), (-0.05, 4.5))
+            self.assertEqual(net.get_coef(spring), 2e4)
+            self.assertEqual(net.get_d0(spring), -0.01)
+            self.assertEqual(net.get_mra_state(elem), (0.01, -0.002, 0.7))
+            # the right-hand side uses the new d0: f = k (d - d0)
+            f = net.eval(0.0, net.initial_state()).f
+            self.assertClose(f[spring], 2e4 * ((-0.05 + 0.2) + 0.01), 1e-15)
+            net.set_voltage_schedule(elem, [0.0, 0.01, 0.03], [0.5, 2.0, 1.0])
+            self.assertEqual(net.voltage_mode(elem), mrcrash.VoltageMode.SCHEDULE)
+            t, v = net.get_voltage_schedule(elem)
+            self.assertEqual((list(t), list(v)), ([0.0, 0.01, 0.03], [0.5, 2.0, 1.0]))
+            with self.assertRaises(MrcrashError) as ctx:
+                net.get_voltage(elem)
+            self.assertStatus(ctx, Status.ERR_STATE)
+            self.assertIn("schedule", ctx.exception.message)
+            net.set_voltage_controller(elem, lambda t, x, v: 1.0)
+            self.assertEqual(net.voltage_mode(elem), mrcrash.VoltageMode.CONTROLLER)
+            with self.assertRaises(MrcrashError) as ctx:
+                net.get_voltage_schedule(elem)
+            self.assertStatus(ctx, Status.ERR_STATE)
+            net.set_voltage(elem, 0.75)
+            self.assertEqual(net.get_voltage(elem), 0.75)
+
+    def test_wrong_ids_and_kinds(self):
+        net, barrier, mass, spring, dashpot = one_dof()
+        with net:
+            for call, code in ((lambda: net.get_mass(barrier), Status.ERR_NODE),
+                               (lambda: net.get_mass(9), Status.ERR_NODE),
+                               (lambda: net.get_initial(-1), Status.ERR_NODE),
+                               (lambda: net.get_coef(7), Status.ERR_ELEMENT),
+                               (lambda: net.get_d0(dashpot), Status.ERR_ELEMENT),
+                               (lambda: net.set_d0(dashpot, 0.0), Status.ERR_ELEMENT),
+                               (lambda: net.set_d0(spring, math.nan), Status.ERR_COEF),
+                               (lambda: net.voltage_mode(spring), Status.ERR_ELEMENT),
+                               (lambda: net.get_voltage(dashpot), Status.ERR_ELEMENT),
+                               (lambda: net.get_voltage_schedule(spring), Status.ERR_ELEMENT),
+                               (lambda: net.get_mra_state(spring), Status.ERR_ELEMENT)):
+                with self.assertRaises(MrcrashError) as ctx:
+                    call()
+                self.assertStatus(ctx, code)
+                self.assertTrue(ctx.exception.message)
+            self.assertEqual(net.get_d0(spring), 0.0)  # unchanged by the refusal
+
+    def test_voltage_mode_follows_the_header(self):
+        values = header_enum_values("VOLTAGE_")
+        self.assertEqual({m.name: int(m) for m in mrcrash.VoltageMode}, values)
 
 
 class LifeCycle(Case):
