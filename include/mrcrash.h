@@ -184,12 +184,15 @@ MRC_API int mrc_mra_reset(mrc_mra *m);
 
 /* Model exchange: pure evaluations for a host that integrates (y, z, u) in its own solver.
  * `state` is a (y, z, u) array, or NULL to use the device's own state. Nothing is modified. */
+/* Each of the three returns MRC_ERR_VALUE, leaving its outputs untouched, when an input is not
+ * finite (d, ddot, the state) or when finite inputs overflow (a parameter near DBL_MAX): a result
+ * is always finite. */
 /*! mrc_mra_affine() : f0 and c of F = f0 + c*ddot at stroke d (N, N s/m). */
 MRC_API int mrc_mra_affine(const mrc_mra *m, const double *state, double d, double *f0, double *c);
 /*! mrc_mra_force() : F (N) at stroke d (m) and stroke rate ddot (m/s), eq 1 with eq 2. */
 MRC_API int mrc_mra_force(const mrc_mra *m, const double *state, double d, double ddot, double *force);
 /*! mrc_mra_derivs() : dstate[3] = (ydot, zdot, udot) by eqs 2, 3, 7 at (d, ddot) and the
- *  commanded voltage. Errors: MRC_ERR_NULL, MRC_ERR_VALUE (d or ddot not finite). */
+ *  commanded voltage. Errors: MRC_ERR_NULL, MRC_ERR_VALUE (d or ddot not finite, or overflow). */
 MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate);
 
 /* Co-simulation: the device keeps its own time, state, stroke and absorbed energy. */
@@ -207,8 +210,12 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  success *force is F at the end of the step (may be NULL) and the absorbed energy has grown by
  *  the integral of F d(stroke) over the step. With MRC_INTERP_LINEAR the step uses the constant
  *  rate (d - d_start)/dt, also for *force; ddot is only stored. On failure the device is unchanged.
- *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md).
- *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt <= 0 or not finite), MRC_ERR_VALUE, MRC_ERR_CONVERGENCE. */
+ *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md). The filtered
+ *  voltage u of the new state is >= 0 (eq 7 keeps it between its start and the commanded voltage;
+ *  the integration's last ulps are clamped), so the state read back can always be set again.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt not finite, dt < 1e-15 s, or so small that the device
+ *  time t + dt rounds to t), MRC_ERR_VALUE (d or ddot not finite; the force at the step's start or
+ *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed). */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
 MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
@@ -227,7 +234,11 @@ MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
  * velocities because every element force is affine in its compression rate). Elements: spring,
  * dashpot, MRA. Node and element ids are consecutive from 0 in order of creation. After
  * mrc_net_finalize() the topology is frozen and nothing allocates; initial conditions, element
- * coefficients and voltages may still be changed.
+ * coefficients and voltages may still be changed. While one of the network's own callbacks runs (a
+ * voltage controller), every call that evaluates or changes the network (add, finalise, set,
+ * rhs, eval, a run) returns MRC_ERR_STATE with the call named in the errmsg, so that the
+ * evaluation in progress is left intact; reads (counts, kinds, getters) still work. Freeing the
+ * network from inside its own callback is not allowed.
  *
  * Flat state vector of a finalised network (see mrc_net_state_index): for each mass node in id
  * order x then v; then x of each massless node; then the internal states of each element in id
@@ -323,15 +334,23 @@ MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *i
 MRC_API int mrc_net_initial_state(const mrc_net *net, double *y, size_t n);
 /*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0; a controller's positive
  *  return (reject the step) as it is; MRC_ERR_CALLBACK when a controller aborts or commands a
- *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_SINGULAR;
- *  MRC_ERR_STATE (not finalised); MRC_ERR_NULL. Allocates nothing. Not safe to
- *  call on one network from two threads at once (it uses the network's work arrays). */
+ *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_VALUE when an
+ *  entry of y is not finite, or when finite values overflow so that an entry of dydt is not (the
+ *  errmsg names the index and what it holds); MRC_ERR_SINGULAR; MRC_ERR_STATE (not finalised, or
+ *  called from inside a callback of this network); MRC_ERR_NULL. Allocates nothing. Not safe to
+ *  call on one network from two threads at once (it uses the network's work arrays). The cost
+ *  grows linearly with the network for chains and trees of massless nodes (their velocity system
+ *  is factorised sparsely, in an order chosen at finalisation). */
 MRC_API int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt);
-/*! mrc_net_rhs_callback() : the same as an mrc_rhs_fn with user = the network. */
+/*! mrc_net_rhs_callback() : the same evaluation as an mrc_rhs_fn with user = the network, for the
+ *  integrators, which screen states and derivatives themselves: it does not check y and dydt for
+ *  non-finite entries (a non-finite derivative makes an adaptive integrator retry a smaller step).
+ *  Its other statuses are mrc_net_rhs's. */
 MRC_API int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net);
 /*! mrc_net_eval() : from a state y, every node's position, velocity and acceleration (arrays of
  *  n_nodes, may be NULL) and every element's compression, rate and force (arrays of n_elems,
- *  may be NULL). */
+ *  may be NULL). Errors as mrc_net_rhs (MRC_ERR_VALUE: y not finite, or a computed quantity
+ *  overflows; the outputs are then untouched). Controllers are not called. */
 MRC_API int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a,
                          double *d, double *ddot, double *f);
 
@@ -609,7 +628,8 @@ MRC_API const char *mrc_model_name(int model);
  *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
  *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
  *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size below the first version's),
- *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. *out is NULL on failure. */
+ *  MRC_ERR_VALUE (a bad option), MRC_ERR_FLOATING (a series node without damping), MRC_ERR_NOMEM.
+ *  *out is NULL on failure; mrc_model_check says why. */
 MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
 
 /* Roles of a model's nodes and elements (pinned). */
@@ -624,6 +644,14 @@ typedef enum mrc_model_role {
  *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the
  *  model does not have). */
 MRC_API int mrc_model_role_id(int model, int role, int *id);
+
+/*! mrc_model_check() : the status mrc_model_build(model, o) returns (o = NULL: the defaults), and
+ *  its reason in msg (cap bytes, NUL-terminated and truncated to fit; msg may be NULL or cap 0):
+ *  the options field at fault ("mrc_model_options.speed = -1 m/s must be finite and > 0"), or the
+ *  network's own message when the model cannot be assembled (e.g. a series node left without
+ *  damping: MRC_ERR_FLOATING naming the node and its elements). mrc_model_build has no handle to
+ *  carry a message when it fails; call this to learn why. "" on success. */
+MRC_API int mrc_model_check(int model, const mrc_model_options *o, char *msg, size_t cap);
 
 /* ------------------------------------------------------------------------------------------------
  * Weighted product method (paper eq 16): m alternatives scored on n criteria.

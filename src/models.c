@@ -10,6 +10,7 @@
 #include "internal.h"
 
 #include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 static const char *const model_names[MRC_MODEL_COUNT] = {
@@ -115,30 +116,48 @@ int mrc_model_role_id(int model, int role, int *id) {
   }
 }
 
-static int model_positive(double x) { return mrc__finite(x) && x > 0.0; }
-static int model_nonnegative(double x) { return mrc__finite(x) && x >= 0.0; }
+/* The checked double fields: name, unit, offset, and whether 0 is allowed. */
+typedef struct model_field {
+  const char *name, *unit;
+  size_t offset;
+  int zero_ok;
+} model_field;
 
-/* Every field is checked, whichever model is built, so one options struct is valid for all. */
-static int model_check_options(const mrc_model_options *o) {
-  if (!model_positive(o->speed) || !model_nonnegative(o->voltage) || o->mra_count < 1 ||
-      !model_nonnegative(o->u0) || !mrc__finite(o->x0))
-    return MRC_ERR_VALUE;
-  if (!model_positive(o->m) || !model_positive(o->m1) || !model_positive(o->m2))
-    return MRC_ERR_VALUE;
-  if (!model_nonnegative(o->k2) || !model_nonnegative(o->c2) || !model_nonnegative(o->k3) ||
-      !model_nonnegative(o->c3) || !model_nonnegative(o->k4) || !model_nonnegative(o->c4))
-    return MRC_ERR_VALUE;
+static const model_field model_fields[] = {
+    {"speed", "m/s", offsetof(mrc_model_options, speed), 0},   {"voltage", "V", offsetof(mrc_model_options, voltage), 1},
+    {"u0", "V", offsetof(mrc_model_options, u0), 1},           {"m", "kg", offsetof(mrc_model_options, m), 0},
+    {"m1", "kg", offsetof(mrc_model_options, m1), 0},          {"m2", "kg", offsetof(mrc_model_options, m2), 0},
+    {"k2", "N/m", offsetof(mrc_model_options, k2), 1},         {"c2", "N s/m", offsetof(mrc_model_options, c2), 1},
+    {"k3", "N/m", offsetof(mrc_model_options, k3), 1},         {"c3", "N s/m", offsetof(mrc_model_options, c3), 1},
+    {"k4", "N/m", offsetof(mrc_model_options, k4), 1},         {"c4", "N s/m", offsetof(mrc_model_options, c4), 1},
+};
+
+/* Every field is checked, whichever model is built, so one options struct is valid for all. The
+ * message (err, MRC_ERRMSG_CAP bytes) names the first field at fault. */
+static int model_check_options(const mrc_model_options *o, char *err) {
+  size_t i;
+  for (i = 0; i < sizeof model_fields / sizeof *model_fields; i++) {
+    const model_field *f = &model_fields[i];
+    const double x = *(const double *)(const void *)((const char *)o + f->offset);
+    if (!(mrc__finite(x) && (x > 0.0 || (f->zero_ok && x == 0.0))))
+      return mrc__fail(err, MRC_ERR_VALUE, "mrc_model_options.%s = %g %s must be finite and %s", f->name, x, f->unit,
+                       f->zero_ok ? ">= 0" : "> 0");
+  }
+  if (!mrc__finite(o->x0))
+    return mrc__fail(err, MRC_ERR_VALUE, "mrc_model_options.x0 = %g m must be finite", o->x0);
+  if (o->mra_count < 1)
+    return mrc__fail(err, MRC_ERR_VALUE, "mrc_model_options.mra_count = %d must be >= 1", o->mra_count);
   return MRC_OK;
 }
 
 /* The device every MRA element copies: Table 2 or the caller's parameters, then the options'
  * accumulator offset, commanded voltage and initial state (y, z, u) = (0, 0, u0). */
-static int model_make_device(const mrc_model_options *o, const mrc_allocator *alloc, mrc_mra **out) {
+static int model_make_device(const mrc_model_options *o, const mrc_allocator *alloc, mrc_mra **out, char *err) {
   mrc_mra *dev = NULL;
   double state[MRC_MRA_STATE_COUNT];
   int rc = o->mra != NULL ? mrc_mra_clone(o->mra, &dev, alloc) : mrc_mra_create(&dev, alloc);
   if (rc != MRC_OK)
-    return rc;
+    return mrc__fail(err, rc, "the MRA device of the model");
   state[MRC_MRA_STATE_Y] = 0.0;
   state[MRC_MRA_STATE_Z] = 0.0;
   state[MRC_MRA_STATE_U] = o->u0;
@@ -148,6 +167,7 @@ static int model_make_device(const mrc_model_options *o, const mrc_allocator *al
   if (rc == MRC_OK)
     rc = mrc_mra_set_state(dev, state);
   if (rc != MRC_OK) {
+    snprintf(err, MRC_ERRMSG_CAP, "%s", mrc_mra_errmsg(dev));
     mrc_mra_free(dev);
     return rc;
   }
@@ -221,33 +241,35 @@ static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_
   return mrc_net_add_mra(net, mra_a, mra_b, dev, o->mra_count, NULL);
 }
 
-int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out) {
+/* mrc_model_build, with the reason of a failure in err (MRC_ERRMSG_CAP bytes): the options
+ * field, the device's or the network's own message. */
+static int model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out, char *err) {
   mrc_model_options opts;
   mrc_net *net = NULL;
   mrc_mra *dev = NULL;
   model_mra_place place;
   int rc;
   if (out == NULL)
-    return MRC_ERR_NULL;
+    return mrc__fail(err, MRC_ERR_NULL, "the output pointer is NULL");
   *out = NULL;
   if (model < 0 || model >= MRC_MODEL_COUNT)
-    return MRC_ERR_MODEL;
+    return mrc__fail(err, MRC_ERR_MODEL, "model %d (valid 0..%d)", model, MRC_MODEL_COUNT - 1);
   /* The known prefix of the caller's options over the defaults. */
   model_defaults(&opts);
   if (o != NULL) {
     mrc_model_options d;
     model_defaults(&d);
-    rc = mrc__options_read(&opts, &d, sizeof opts, MODEL_OPTIONS_V1_SIZE, o, "mrc_model_options", NULL);
+    rc = mrc__options_read(&opts, &d, sizeof opts, MODEL_OPTIONS_V1_SIZE, o, "mrc_model_options", err);
     if (rc != MRC_OK)
       return rc;
   }
   o = &opts;
-  rc = model_check_options(o);
+  rc = model_check_options(o, err);
   if (rc != MRC_OK)
     return rc;
   place = model_place(model);
   if (place != MODEL_PLACE_NONE) {
-    rc = model_make_device(o, alloc, &dev);
+    rc = model_make_device(o, alloc, &dev, err);
     if (rc != MRC_OK)
       return rc;
   }
@@ -258,9 +280,29 @@ int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *
     rc = mrc_net_finalize(net);
   mrc_mra_free(dev);
   if (rc != MRC_OK) {
+    if (net != NULL)
+      snprintf(err, MRC_ERRMSG_CAP, "%s: %s", mrc_model_name(model), mrc_net_errmsg(net));
+    else
+      mrc__fail(err, rc, "creating the network of %s", mrc_model_name(model));
     mrc_net_free(net);
     return rc;
   }
+  mrc__fail(err, MRC_OK, NULL);
   *out = net;
   return MRC_OK;
+}
+
+int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out) {
+  char err[MRC_ERRMSG_CAP];
+  return model_build(model, o, alloc, out, err);
+}
+
+int mrc_model_check(int model, const mrc_model_options *o, char *msg, size_t cap) {
+  char err[MRC_ERRMSG_CAP];
+  mrc_net *net = NULL;
+  const int rc = model_build(model, o, NULL, &net, err);
+  mrc_net_free(net);
+  if (msg != NULL && cap > 0)
+    snprintf(msg, cap, "%s", err);
+  return rc;
 }

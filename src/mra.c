@@ -50,6 +50,9 @@
  * two orders of magnitude here; measured against a fixed-step reference (docs/mra.md) the force
  * stays within 1e-9 of its peak and the energy within 1e-11 at host steps from 1e-6 to 1e-2 s. */
 #define MRC__MRA_TOL 1e-10
+/* The shortest host step mrc_mra_advance accepts, s (documented in the header): a millionth of the
+ * fastest Bouc-Wen time scale, and far above the steps whose stroke interpolation overflows. */
+#define MRC__MRA_DT_MIN 1e-15
 /* Internal steps allowed in one host step before the call fails. */
 #define MRC__MRA_MAX_STEPS 1000000
 
@@ -309,14 +312,27 @@ static int mrc__mra_eval_args(const mrc_mra *m, const double *state, double d, d
   return MRC_OK;
 }
 
+/* Finite inputs can still overflow (a parameter near DBL_MAX): an evaluation that is not finite
+ * is an error, never a silent inf or NaN. */
+static int mrc__mra_overflow(const mrc_mra *m, const char *fn, const char *what, double value, double d, double ddot) {
+  return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_VALUE,
+                   "%s: %s = %g at d = %g m, ddot = %g m/s is not finite (the parameters or the state overflow)", fn,
+                   what, value, d, ddot);
+}
+
 int mrc_mra_affine(const mrc_mra *m, const double *state, double d, double *f0, double *c) {
   const double *s;
+  double f0v, cv;
   int rc;
   if (m == NULL) return MRC_ERR_NULL;
   if (c == NULL) return mrc__fail(mrc__mra_errbuf(m), MRC_ERR_NULL, "mrc_mra_affine: c is NULL");
   rc = mrc__mra_eval_args(m, state, d, 0.0, f0, "mrc_mra_affine", &s);
   if (rc != MRC_OK) return rc;
-  mrc__mra_affine(m->p, s, d, f0, c);
+  mrc__mra_affine(m->p, s, d, &f0v, &cv);
+  if (!mrc__finite(f0v)) return mrc__mra_overflow(m, "mrc_mra_affine", "f0", f0v, d, 0.0);
+  if (!mrc__finite(cv)) return mrc__mra_overflow(m, "mrc_mra_affine", "c", cv, d, 0.0);
+  *f0 = f0v;
+  *c = cv;
   return MRC_OK;
 }
 
@@ -328,17 +344,23 @@ int mrc_mra_force(const mrc_mra *m, const double *state, double d, double ddot, 
   rc = mrc__mra_eval_args(m, state, d, ddot, force, "mrc_mra_force", &s);
   if (rc != MRC_OK) return rc;
   mrc__mra_affine(m->p, s, d, &f0, &c);
+  if (!mrc__finite(f0 + c * ddot)) return mrc__mra_overflow(m, "mrc_mra_force", "F", f0 + c * ddot, d, ddot);
   *force = f0 + c * ddot;
   return MRC_OK;
 }
 
 int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate) {
+  static const char *const names[MRC_MRA_STATE_COUNT] = {"ydot", "zdot", "udot"};
   const double *s;
-  int rc;
+  double ds[MRC_MRA_STATE_COUNT];
+  int rc, i;
   if (m == NULL) return MRC_ERR_NULL;
   rc = mrc__mra_eval_args(m, state, d, ddot, dstate, "mrc_mra_derivs", &s);
   if (rc != MRC_OK) return rc;
-  mrc__mra_derivs(m->p, s, d, ddot, m->volts, dstate);
+  mrc__mra_derivs(m->p, s, d, ddot, m->volts, ds);
+  for (i = 0; i < MRC_MRA_STATE_COUNT; ++i)
+    if (!mrc__finite(ds[i])) return mrc__mra_overflow(m, "mrc_mra_derivs", names[i], ds[i], d, ddot);
+  memcpy(dstate, ds, sizeof ds);
   return MRC_OK;
 }
 
@@ -530,15 +552,42 @@ static void mrc__mra_count(mrc_mra *m) {
   }
 }
 
-int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force) {
-  double Y[4];
-  int rc, i;
-  if (m == NULL) return MRC_ERR_NULL;
+/* The force at the end of a host step with state s (the rate of the linear stroke is its slope). */
+static double mrc__mra_end_force(const mrc_mra *m, const double *s, double dt, double d, double ddot) {
+  double f0, c;
+  const double rate = m->interp == MRC_INTERP_LINEAR ? (d - m->d) / dt : ddot;
+  mrc__mra_affine(m->p, s, d, &f0, &c);
+  return f0 + c * rate;
+}
+
+/* Refuses a host step that cannot be integrated meaningfully: not finite or not positive, below
+ * the floor MRC__MRA_DT_MIN, or so small against the device time that t + dt rounds to t. */
+static int mrc__mra_check_step(mrc_mra *m, double dt) {
   if (!mrc__finite(dt) || !(dt > 0.0))
     return mrc__fail(m->err, MRC_ERR_ARG, "host step dt = %g s must be finite and > 0", dt);
+  if (dt < MRC__MRA_DT_MIN)
+    return mrc__fail(m->err, MRC_ERR_ARG, "host step dt = %g s is below the floor of %g s", dt, MRC__MRA_DT_MIN);
+  if (m->t + dt == m->t)
+    return mrc__fail(m->err, MRC_ERR_ARG, "host step dt = %g s is lost in the device time t = %.17g s (t + dt == t)",
+                     dt, m->t);
+  return MRC_OK;
+}
+
+int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force) {
+  double Y[4], f_end, s_end[MRC_MRA_STATE_COUNT];
+  int rc, i;
+  if (m == NULL) return MRC_ERR_NULL;
+  rc = mrc__mra_check_step(m, dt);
+  if (rc != MRC_OK) return rc;
   if (!mrc__finite(d)) return mrc__fail(m->err, MRC_ERR_VALUE, "stroke d = %g m at the step's end is not finite", d);
   if (!mrc__finite(ddot))
     return mrc__fail(m->err, MRC_ERR_VALUE, "stroke rate ddot = %g m/s at the step's end is not finite", ddot);
+  {
+    double f0, c;
+    mrc__mra_affine(m->p, m->s, m->d, &f0, &c);
+    if (!mrc__finite(f0 + c * m->ddot))
+      return mrc__mra_overflow(m, "mrc_mra_advance", "the force at the step's start", f0 + c * m->ddot, m->d, m->ddot);
+  }
   mrc__path_init(m, dt, d, ddot);
   mrc__mra_scales(m);
   for (i = 0; i < 3; ++i) Y[i] = m->s[i] / m->scale[i];
@@ -555,22 +604,24 @@ int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force)
                      "%g s into it): %s",
                      dt, m->t, tau, mrc_ode_errmsg(m->ode));
   }
+  for (i = 0; i < 3; ++i) s_end[i] = Y[i] * m->scale[i];
+  /* Eq 7 keeps u between its start and the commanded voltage, both >= 0: a state this device
+   * produces must be one it accepts, so the last ulps of the integration do not make u negative. */
+  if (s_end[MRC_MRA_STATE_U] < 0.0) s_end[MRC_MRA_STATE_U] = 0.0;
+  f_end = mrc__mra_end_force(m, s_end, dt, d, ddot);
+  if (!mrc__finite(f_end)) return mrc__mra_overflow(m, "mrc_mra_advance", "the force at the step's end", f_end, d, ddot);
 
   /* Commit. */
   {
-    double f0, c, rate_end = ddot, h_next = 0.0;
-    if (m->interp == MRC_INTERP_LINEAR) rate_end = (d - m->d) / dt;
+    double h_next = 0.0;
     mrc_ode_last_step(m->ode, NULL, NULL, &h_next);
-    for (i = 0; i < 3; ++i) m->s[i] = Y[i] * m->scale[i];
+    memcpy(m->s, s_end, sizeof m->s);
     m->energy = Y[3] * m->scale[3];
     m->t += dt;
     m->d = d;
     m->ddot = ddot;
     m->h_next = h_next;
-    if (force != NULL) {
-      mrc__mra_affine(m->p, m->s, d, &f0, &c);
-      *force = f0 + c * rate_end;
-    }
+    if (force != NULL) *force = f_end;
   }
   return MRC_OK;
 }

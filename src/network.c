@@ -206,6 +206,40 @@ static int element_damps(const mrc__element *e) {
   }
 }
 
+/* Why element e at floating node `node` gives it no damping path, as a short clause. */
+static int element_reason(const mrc_net *net, int i, int node, char *buf, size_t cap) {
+  const mrc__element *e = &net->els[i];
+  const int other = e->a == node ? e->b : e->a;
+  if (element_damps(e))
+    return snprintf(buf, cap, "%s %d leads to node %d, also undamped", kind_name[e->kind], i, other);
+  switch (e->kind) {
+  case MRC_ELEMENT_SPRING:
+    return snprintf(buf, cap, "spring %d does not damp", i);
+  case MRC_ELEMENT_DASHPOT:
+    return snprintf(buf, cap, "dashpot %d has c = 0", i);
+  default:
+    return snprintf(buf, cap, "MRA %d has %s = 0 (needs c0a, c1a > 0)", i,
+                    e->p[MRC_MRA_C0A] > 0.0 ? "c1a" : "c0a");
+  }
+}
+
+/* The elements at a floating massless node and why none of them gives it a damping path. */
+static void floating_reason(const mrc_net *net, int node, char *buf, size_t cap) {
+  size_t used = 0;
+  int i, listed = 0;
+  buf[0] = '\0';
+  for (i = 0; i < net->ne && used + 1 < cap; i++) {
+    const mrc__element *e = &net->els[i];
+    int w;
+    if (e->a != node && e->b != node) continue;
+    if (listed++) used += (size_t)snprintf(buf + used, cap - used, "; ");
+    if (used + 1 >= cap) break;
+    w = element_reason(net, i, node, buf + used, cap - used);
+    used += w > 0 ? (size_t)w : 0;
+  }
+  if (listed == 0) snprintf(buf, cap, "it has no elements");
+}
+
 /* Every massless node must reach a mass or fixed node through elements with c > 0; otherwise its
  * velocity is undetermined and C is singular. A simple relaxation over elements is enough: the
  * networks are small and this runs at finalisation or when a coefficient changes. */
@@ -223,11 +257,11 @@ static int check_floating(mrc_net *net) {
     }
   }
   for (i = 0; i < net->nn; i++) {
-    if (!net->nodes[i].reach)
-      return mrc__fail(net->err, MRC_ERR_FLOATING,
-                       "massless node %d is not joined to a mass or fixed node through elements with damping "
-                       "(dashpot c > 0 or MRA), so its velocity is undetermined",
-                       i);
+    if (!net->nodes[i].reach) {
+      char why[160];
+      floating_reason(net, i, why, sizeof why);
+      return mrc__fail(net->err, MRC_ERR_FLOATING, "massless node %d (its velocity is undetermined): %s", i, why);
+    }
   }
   return MRC_OK;
 }
@@ -916,11 +950,9 @@ static int voltages(mrc_net *net, double t) {
   return MRC_OK;
 }
 
-int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
+/* dydt at (t, y) of a finalised network, without screening inputs or outputs. */
+static int rhs_eval(mrc_net *net, double t, const double *y, double *dydt) {
   int i, rc;
-  NET_USABLE(net, "mrc_net_rhs");
-  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs: y or dydt is NULL");
-  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
   rc = mrc__net_kinematics(net, y);
   if (rc != MRC_OK) return rc;
   rc = voltages(net, t);
@@ -952,18 +984,91 @@ int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   return MRC_OK;
 }
 
-int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net) {
-  return mrc_net_rhs((mrc_net *)net, t, y, dydt);
+/* What flat state index i holds, for messages ("v of node 3", "u of MRA element 2"). */
+static void describe_index(const mrc_net *net, size_t idx, char *buf, size_t cap) {
+  int i;
+  snprintf(buf, cap, "no variable");
+  for (i = 0; i < net->nn; i++) {
+    if (net->nodes[i].ix == idx) snprintf(buf, cap, "x of node %d", i);
+    if (net->nodes[i].iv == idx) snprintf(buf, cap, "v of node %d", i);
+  }
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    if (e->is != MRC__NONE && idx >= e->is && idx < e->is + MRC_MRA_STATE_COUNT)
+      snprintf(buf, cap, "%c of MRA element %d", "yzu"[idx - e->is], i);
+    if (e->ie == idx) snprintf(buf, cap, "absorbed energy of element %d", i);
+  }
+}
+
+static size_t first_nonfinite(const double *x, size_t n) {
+  size_t i;
+  for (i = 0; i < n; i++)
+    if (!mrc__finite(x[i])) break;
+  return i;
+}
+
+/* MRC_ERR_VALUE naming the first non-finite entry of y (a state passed in) or dydt (finite inputs
+ * that overflowed), MRC_OK when there is none. */
+static int screen(mrc_net *net, const char *call, const char *what, const double *x, double t) {
+  const size_t i = first_nonfinite(x, net->n_state);
+  char var[48];
+  if (i == net->n_state) return MRC_OK;
+  describe_index(net, i, var, sizeof var);
+  return mrc__fail(net->err, MRC_ERR_VALUE, "%s: %s[%zu] (%s) = %g at t = %g s is not finite%s", call, what, i, var,
+                   x[i], t, what[0] == 'y' ? "" : " (the state or a coefficient overflows)");
+}
+
+int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
+  int rc;
+  NET_USABLE(net, "mrc_net_rhs");
+  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs: y or dydt is NULL");
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = screen(net, "mrc_net_rhs", "y", y, t);
+  if (rc != MRC_OK) return rc;
+  rc = rhs_eval(net, t, y, dydt);
+  if (rc != MRC_OK) return rc;
+  return screen(net, "mrc_net_rhs", "dydt", dydt, t);
+}
+
+/* The integrators screen every state and derivative themselves (a non-finite derivative rejects
+ * the step, which a negative status here would turn into an abort), so this entry does not. */
+int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *user) {
+  mrc_net *net = (mrc_net *)user;
+  NET_USABLE(net, "mrc_net_rhs_callback");
+  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs_callback: y or dydt is NULL");
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  return rhs_eval(net, t, y, dydt);
+}
+
+/* The work arrays mrc_net_eval reports from, all finite (finite inputs may still overflow). The
+ * per-node arrays wx, wv, wfs and the per-element ones wd, wdd, wf0, wc, wf are contiguous. */
+static int screen_outputs(mrc_net *net, double t) {
+  static const char *const node_what[] = {"position", "velocity", "force sum"};
+  static const char *const elem_what[] = {"compression", "compression rate", "force offset f0", "damping c",
+                                          "force"};
+  const size_t nn = (size_t)net->nn, ne = (size_t)net->ne;
+  size_t i = first_nonfinite(net->wd, 5 * ne); /* the elements first: the node sums follow them */
+  if (i < 5 * ne)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the %s of element %zu at t = %g s is not finite (the "
+                     "state or a coefficient overflows)", elem_what[i / ne], i % ne, t);
+  i = first_nonfinite(net->wx, 3 * nn);
+  if (i < 3 * nn)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the %s of node %zu at t = %g s is not finite (the state "
+                     "or a coefficient overflows)", node_what[i / nn], i % nn, t);
+  return MRC_OK;
 }
 
 int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a, double *d, double *ddot,
                  double *f) {
   int i, rc;
-  (void)t;
   NET_USABLE(net, "mrc_net_eval");
   if (y == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_eval: y is NULL");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = screen(net, "mrc_net_eval", "y", y, t);
+  if (rc != MRC_OK) return rc;
   rc = mrc__net_kinematics(net, y);
+  if (rc != MRC_OK) return rc;
+  rc = screen_outputs(net, t);
   if (rc != MRC_OK) return rc;
   for (i = 0; i < net->nn; i++) {
     if (x != NULL) x[i] = net->wx[i];

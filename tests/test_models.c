@@ -150,6 +150,16 @@ static void expect_build_error(mrc_model_options o, int model, int code) {
   assert_null(net);
 }
 
+/* mrc_model_check returns mrc_model_build's status and a message that names what is wrong. */
+static void expect_check_names(const mrc_model_options *o, int model, int code, const char *needle) {
+  char msg[256];
+  assert_status(mrc_model_check(model, o, msg, sizeof msg), code);
+  if (strstr(msg, needle) == NULL) {
+    print_error("mrc_model_check message \"%s\" lacks \"%s\"\n", msg, needle);
+    fail();
+  }
+}
+
 static void test_build_validation(void **state) {
   const mrc_model_options d = defaults();
   mrc_model_options o;
@@ -171,6 +181,7 @@ static void test_build_validation(void **state) {
     o = d;                                                                                                   \
     o.field = bad;                                                                                           \
     expect_build_error(o, m, MRC_ERR_VALUE);                                                                 \
+    expect_check_names(&o, m, MRC_ERR_VALUE, "mrc_model_options." #field " = ");                           \
   } while (0)
     SPOIL(speed, 0.0);
     SPOIL(speed, -1.0);
@@ -197,6 +208,41 @@ static void test_build_validation(void **state) {
   /* NULL options are the defaults. */
   assert_ok(mrc_model_build(MRC_MODEL_2DOF_EXTENDED_M2, NULL, NULL, &net));
   mrc_net_free(net);
+  expect_check_names(NULL, MRC_MODEL_2DOF_EXTENDED_M2, MRC_OK, "");
+  expect_check_names(&d, 99, MRC_ERR_MODEL, "model 99");
+  o = d;
+  o.size = 3;
+  expect_check_names(&o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE, "mrc_model_options");
+  {
+    char tiny[8];
+    o = d;
+    o.speed = -1.0;
+    assert_status(mrc_model_check(MRC_MODEL_1DOF_BASE, &o, tiny, sizeof tiny), MRC_ERR_VALUE);
+    assert_int_equal(strlen(tiny), sizeof tiny - 1); /* truncated, terminated */
+    assert_status(mrc_model_check(MRC_MODEL_1DOF_BASE, &o, NULL, 0), MRC_ERR_VALUE);
+  }
+}
+
+/* A series node whose only damping would be an MRA with c0a = 0 floats: build and check say so,
+ * the message naming the node and what each of its elements lacks. */
+static void test_floating_series_node(void **state) {
+  mrc_model_options o = defaults();
+  mrc_mra *dev;
+  mrc_net *net = NULL;
+  (void)state;
+  assert_ok(mrc_mra_create(&dev, NULL));
+  assert_ok(mrc_mra_set(dev, MRC_MRA_C0A, 0.0));
+  o.mra = dev;
+  o.c2 = 0.0;
+  assert_status(mrc_model_build(MRC_MODEL_1DOF_EXTENDED, &o, NULL, &net), MRC_ERR_FLOATING);
+  assert_null(net);
+  expect_check_names(&o, MRC_MODEL_1DOF_EXTENDED, MRC_ERR_FLOATING, "1dof_extended: ");
+  expect_check_names(&o, MRC_MODEL_1DOF_EXTENDED, MRC_ERR_FLOATING, "massless node 2");
+  expect_check_names(&o, MRC_MODEL_1DOF_EXTENDED, MRC_ERR_FLOATING, "dashpot 1 has c = 0");
+  expect_check_names(&o, MRC_MODEL_1DOF_EXTENDED, MRC_ERR_FLOATING, "MRA 2 has c0a = 0");
+  /* The integrated model has no series node: the same options build. */
+  expect_check_names(&o, MRC_MODEL_1DOF_INTEGRATED, MRC_OK, "");
+  mrc_mra_free(dev);
 }
 
 /* ---- topology ------------------------------------------------------------------------------- */
@@ -802,6 +848,7 @@ int main(void) {
       cmocka_unit_test(test_options_defaults),
       cmocka_unit_test(test_names),
       cmocka_unit_test(test_build_validation),
+      cmocka_unit_test(test_floating_series_node),
       cmocka_unit_test(test_topologies),
       cmocka_unit_test(test_mra_override),
       cmocka_unit_test(test_1dof_base_closed_form),

@@ -7,6 +7,7 @@
  * error codes that leave the device unchanged, and that nothing allocates after creation. */
 #include "mrc_test.h"
 
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -790,6 +791,79 @@ static void test_cosim_failure_leaves_device_unchanged(void **st) {
   mrc_mra_free(m);
 }
 
+/* Finite inputs that overflow (c0a = DBL_MAX makes c0*c1 infinite) are errors with outputs left
+ * untouched, never an infinite or NaN result; the device works again once the value is sane. */
+static void test_overflow_is_an_error(void **st) {
+  mrc_mra *m;
+  snapshot before;
+  double F = 7.0, f0 = 7.0, c = 7.0, ds[3];
+  (void)st;
+  assert_ok(mrc_mra_create(&m, NULL));
+  assert_ok(mrc_mra_set(m, MRC_MRA_C0A, DBL_MAX));
+  assert_status(mrc_mra_force(m, NULL, 0.1, 1.0, &F), MRC_ERR_VALUE);
+  assert_errmsg_has(m, "mrc_mra_force: F = ", "overflow");
+  assert_close(F, 7.0, 0.0, 0.0);
+  assert_status(mrc_mra_affine(m, NULL, 0.1, &f0, &c), MRC_ERR_VALUE);
+  assert_errmsg_has(m, "mrc_mra_affine: c = inf", NULL);
+  assert_close(f0, 7.0, 0.0, 0.0);
+  assert_close(c, 7.0, 0.0, 0.0);
+  assert_ok(mrc_mra_derivs(m, NULL, 0.1, 1.0, ds)); /* ydot = c0 ddot/(c0 + c1): finite */
+  assert_ok(mrc_mra_set(m, MRC_MRA_A, DBL_MAX));      /* zdot = A w overflows */
+  ds[1] = 7.0;
+  assert_ok(mrc_mra_set(m, MRC_MRA_C0A, 2100.0));
+  assert_status(mrc_mra_derivs(m, NULL, 0.1, 10.0, ds), MRC_ERR_VALUE);
+  assert_errmsg_has(m, "mrc_mra_derivs: zdot = inf", NULL);
+  assert_close(ds[1], 7.0, 0.0, 0.0);
+  assert_ok(mrc_mra_set(m, MRC_MRA_A, 301.0));
+  assert_ok(mrc_mra_set(m, MRC_MRA_C0A, DBL_MAX));
+  assert_ok(mrc_mra_set_stroke(m, 0.0, 1.0));
+  take(m, &before);
+  assert_status(mrc_mra_advance(m, 1e-3, 1e-3, 1.0, &F), MRC_ERR_VALUE);
+  assert_errmsg_has(m, "mrc_mra_advance", "overflow");
+  assert_unchanged(m, &before);
+  assert_ok(mrc_mra_set(m, MRC_MRA_C0A, 2100.0));
+  assert_ok(mrc_mra_force(m, NULL, 0.1, 1.0, &F));
+  assert_ok(mrc_mra_advance(m, 1e-3, 1e-3, 1.0, &F));
+  mrc_mra_free(m);
+}
+
+/* A host step too short to mean anything is a bad argument, not a failed integration: below the
+ * documented floor of 1e-15 s (1e-300 s used to report MRC_ERR_CONVERGENCE). */
+static void test_tiny_host_step_is_an_argument_error(void **st) {
+  mrc_mra *m;
+  snapshot before;
+  double F;
+  (void)st;
+  assert_ok(mrc_mra_create(&m, NULL));
+  assert_ok(mrc_mra_set_stroke(m, 0.0, 12.8));
+  take(m, &before);
+  assert_status(mrc_mra_advance(m, 1e-300, 0.0, 12.8, &F), MRC_ERR_ARG);
+  assert_errmsg_has(m, "dt = 1e-300 s is below the floor", NULL);
+  assert_status(mrc_mra_advance(m, 5e-16, 0.0, 12.8, &F), MRC_ERR_ARG);
+  assert_unchanged(m, &before);
+  assert_ok(mrc_mra_advance(m, 1e-15, 1.28e-14, 12.8, &F)); /* the floor itself is accepted */
+  mrc_mra_free(m);
+}
+
+/* A state the device produces is one it accepts: from u = 0 at 0 V eq 7 keeps u = 0 exactly, and
+ * the integration's last ulps must not leave it negative (these host steps gave u = -4.05e-16 and
+ * -7.85e-16, which mrc_mra_set_state then refused). */
+static void test_advanced_state_can_be_set_again(void **st) {
+  static const double dts[] = {0.01594323, 0.004389, 0.004457, 0.004462};
+  size_t k;
+  (void)st;
+  for (k = 0; k < sizeof dts / sizeof *dts; ++k) {
+    mrc_mra *m;
+    double F, s[3];
+    assert_ok(mrc_mra_create(&m, NULL));
+    assert_ok(mrc_mra_advance(m, dts[k], 12.8 * dts[k], 12.8, &F));
+    assert_ok(mrc_mra_get_state(m, s));
+    assert_ge(s[2], 0.0);
+    assert_ok(mrc_mra_set_state(m, s));
+    mrc_mra_free(m);
+  }
+}
+
 static void test_allocator_and_no_allocation_after_create(void **st) {
   counting_alloc ca = {0, 0};
   const mrc_allocator a = {count_alloc, count_free, &ca};
@@ -879,6 +953,9 @@ int main(void) {
       cmocka_unit_test(test_cosim_failure_leaves_device_unchanged),
       cmocka_unit_test(test_allocator_and_no_allocation_after_create),
       cmocka_unit_test(test_step_size_is_carried),
+      cmocka_unit_test(test_overflow_is_an_error),
+      cmocka_unit_test(test_tiny_host_step_is_an_argument_error),
+      cmocka_unit_test(test_advanced_state_can_be_set_again),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

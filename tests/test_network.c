@@ -3,6 +3,7 @@
  * massless-node force balance against a hand solution, and voltage schedules and controllers. */
 #include "mrc_test.h"
 
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -55,6 +56,7 @@ static void test_builder_errors(void **state) {
   assert_ok(mrc_net_add_spring(net, s, f, 10.0, 0.0, NULL));
   assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
   assert_msg_contains(net, "massless node 2");
+  assert_msg_contains(net, "spring 0 does not damp; spring 1 does not damp");
   /* A damping path heals it; the network is still buildable after the failed finalisation. */
   assert_ok(mrc_net_add_dashpot(net, s, f, 3.0, &id));
   assert_ok(mrc_net_finalize(net));
@@ -570,6 +572,75 @@ static void test_massless_tree_balance(void **state) {
   mrc_net_free(net);
 }
 
+/* A non-finite state is refused naming its index, and finite values that overflow are an error,
+ * never OK with inf or NaN in the outputs; the integrators' entry leaves screening to them. */
+static void test_nonfinite_state_and_overflow(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, w, e;
+  double y[16], dy[16], f[4];
+  size_t n, ie;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 10.0, 0.01, 4.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 1, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_ENERGY, e, &ie));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  y[1] = NAN;
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "y[1] (v of node 0) = nan");
+  assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
+  assert_msg_contains(net, "mrc_net_eval: y[1]");
+  assert_ok(mrc_net_rhs_callback(0.0, y, dy, net)); /* the integrator sees the NaN itself */
+  y[1] = 4.0;
+  y[ie] = INFINITY; /* not read by the right-hand side, still not a state */
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "(absorbed energy of element 0) = inf");
+  y[ie] = 0.0;
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  /* c0a = DBL_MAX: c = c0 c1/(c0 + c1) overflows */
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, DBL_MAX));
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "overflows");
+  assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
+  assert_msg_contains(net, "of element 0");
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, 2100.0));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* The floating-node message says what is really missing: an MRA with c0a = 0 has c = 0 at u = 0,
+ * so it is no damping path (the message used to suggest "dashpot c > 0 or MRA"). */
+static void test_floating_reason(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, s, w, s2;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set(mra, MRC_MRA_C0A, 0.0));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s2));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, s, mra, 2, NULL));       /* element 0 */
+  assert_ok(mrc_net_add_spring(net, s, w, 1e3, 0.0, NULL));  /* element 1 */
+  assert_ok(mrc_net_add_dashpot(net, s, w, 0.0, NULL));      /* element 2 */
+  assert_ok(mrc_net_add_dashpot(net, s, s2, 4.0, NULL));     /* element 3: to another floating node */
+  assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
+  assert_msg_contains(net, "massless node 1 (its velocity is undetermined)");
+  assert_msg_contains(net, "MRA 0 has c0a = 0 (needs c0a, c1a > 0)");
+  assert_msg_contains(net, "dashpot 2 has c = 0");
+  assert_msg_contains(net, "dashpot 3 leads to node 2, also undamped");
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
 /* Counting allocator: all memory goes through it, and the RHS allocates nothing. */
 typedef struct counter {
   int allocs, frees;
@@ -622,6 +693,7 @@ int main(void) {
       cmocka_unit_test(test_voltage_modes),    cmocka_unit_test(test_mra_element_force),
       cmocka_unit_test(test_allocator),        cmocka_unit_test(test_callback_cannot_reenter),
       cmocka_unit_test(test_massless_tree_balance), cmocka_unit_test(test_getters_round_trip),
+      cmocka_unit_test(test_nonfinite_state_and_overflow), cmocka_unit_test(test_floating_reason),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,8 +21,8 @@ from ._core import (CallbackError, ClosedError, ElementKind, Interp, Method, Mrc
                     lib as _clib, status_name, strerror, text as _text)
 from ._lib import ABI_VERSION
 from ._lib import path as library_path
-from .models import (G, MODEL_NAMES, Model, build_model, kmh, model_defaults, model_id,
-                     model_name, role_id)
+from .models import (G, MODEL_NAMES, Model, build_model, check_model, kmh, model_defaults,
+                     model_id, model_name, role_id)
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
@@ -41,7 +41,7 @@ __all__ = [
     "ABI_VERSION", "CallbackError", "ClosedError", "ElementKind", "G", "HAVE_NUMPY", "Interp",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
-    "Stat", "StateVar", "Status", "WpmResult", "build_model", "kmh", "library_path",
+    "Stat", "StateVar", "Status", "WpmResult", "build_model", "check_model", "kmh", "library_path",
     "maximize", "model_defaults", "model_id", "model_name", "param_bounds", "param_default",
     "role_id", "run",
     "status_name", "strerror", "version_info", "VoltageMode", "wpm",

@@ -220,6 +220,7 @@ PROTOTYPES = {
     "mrc_model_name": (_s, [_i]),
     "mrc_model_build": (_i, [_i, POINTER(ModelOptions), _alloc, POINTER(NetPtr)]),
     "mrc_model_role_id": (_i, [_i, _i, _pi]),
+    "mrc_model_check": (_i, [_i, POINTER(ModelOptions), c_char_p, _z]),
     # weighted product method
     "mrc_wpm": (_i, [_z, _z, _pd, _pd, _pi, _pd, _pd, _pd]),
     "mrc_maximize": (_i, [SCALAR_FN, c_void_p, _d, _d, _d, _d, _pd, _pd]),

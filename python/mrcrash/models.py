@@ -8,7 +8,7 @@ None keep the library's defaults, which are the paper's (``model_defaults()`` li
 are named as the library names them (``MODEL_NAMES``) or given by their pinned integer id.
 """
 
-from ctypes import byref, c_int, sizeof
+from ctypes import byref, c_int, create_string_buffer, sizeof
 
 from ._core import MrcrashError, Role, Status, check, enum_value, lib, text
 from ._lib import ModelOptions, NetPtr
@@ -124,6 +124,23 @@ class Model(Network):
             self.name, self.node_count, self.element_count)
 
 
+def _why(ident, o):
+    """The library's reason why building model ``ident`` with options ``o`` fails (or "")."""
+    msg = create_string_buffer(256)
+    lib.mrc_model_check(ident, byref(o), msg, len(msg))
+    return text(msg.value) or None
+
+
+def check_model(model, **options):
+    """None if ``build_model(model, **options)`` would succeed; otherwise the MrcrashError it
+    would raise (status and the library's message naming the field or element at fault)."""
+    ident = model_id(model)
+    o = model_options(**options)
+    msg = create_string_buffer(256)
+    code = lib.mrc_model_check(ident, byref(o), msg, len(msg))
+    return MrcrashError(code, text(msg.value) or None) if code < 0 else None
+
+
 def build_model(model, *, speed=None, voltage=None, mra_count=None, u0=None, x0=None, mra=None,
                 **structure):
     """Builds one of the paper's models as a finalised Model.
@@ -132,7 +149,8 @@ def build_model(model, *, speed=None, voltage=None, mra_count=None, u0=None, x0=
     ``voltage`` the commanded MRA voltage (V), ``mra_count`` the devices per MRA element, ``u0`` the
     filtered voltage at impact (V), ``x0`` the accumulator offset of eq 1 (m), ``mra`` an MRA whose
     other parameters are used, and the remaining keywords (m, k2, c2, m1, m2, k3, c3, k4, c4) the
-    structure. A bad option raises MrcrashError (MRC_ERR_VALUE), a bad model MRC_ERR_MODEL.
+    structure. A bad option raises MrcrashError (MRC_ERR_VALUE) whose message names the field, a
+    bad model MRC_ERR_MODEL; see ``check_model``.
     """
     ident = model_id(model)
     o = model_options(speed=speed, voltage=voltage, mra_count=mra_count, u0=u0, x0=x0, mra=mra,
@@ -142,6 +160,6 @@ def build_model(model, *, speed=None, voltage=None, mra_count=None, u0=None, x0=
     if code < 0:
         if out:  # the contract says NULL on failure; never leak if it is not
             lib.mrc_net_free(out)
-        check(code)
+        check(code, _why(ident, o))
     used = {name: getattr(o, name) for name in OPTION_NAMES}
     return Model(out, ident, used)

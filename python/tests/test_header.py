@@ -20,6 +20,7 @@ CTYPE_OF = {
     "double": c_double,
     "size_t": c_size_t,
     "const char *": c_char_p,
+    "char *": c_char_p,
     "void *": c_void_p,
     "double *": POINTER(c_double),
     "const double *": POINTER(c_double),

@@ -162,6 +162,18 @@ class Options(Case):
             with self.assertRaises(MrcrashError, msg=str(kw)) as ctx:
                 build_model("2dof_integrated_m1", **kw)
             self.assertStatus(ctx, Status.ERR_VALUE)
+            field = next(iter(kw))
+            self.assertIn("mrc_model_options.%s = " % field, ctx.exception.message)
+            why = mrcrash.check_model("2dof_integrated_m1", **kw)
+            self.assertEqual((why.code, why.message), (ctx.exception.code, ctx.exception.message))
+        self.assertIsNone(mrcrash.check_model("2dof_extended_m2"))
+        # a series node whose only damping would be an MRA with c0a = 0 floats, and says why
+        with mrcrash.MRA(c0a=0.0) as device:
+            with self.assertRaises(MrcrashError) as ctx:
+                build_model("1dof_extended", mra=device, c2=0.0)
+        self.assertStatus(ctx, Status.ERR_FLOATING)
+        self.assertIn("massless node 2", ctx.exception.message)
+        self.assertIn("MRA 2 has c0a = 0", ctx.exception.message)
         with self.assertRaises(MrcrashError) as ctx:
             build_model(42)
         self.assertStatus(ctx, Status.ERR_MODEL)
