@@ -770,9 +770,9 @@ static void test_trends(void **state) {
        * reduce its peak deceleration. */
       if (m == MRC_MODEL_1DOF_INTEGRATED || m == MRC_MODEL_2DOF_INTEGRATED_M1 ||
           m == MRC_MODEL_2DOF_INTEGRATED_M2)
-        assert_true(p[m][j].occ_x < p[base_of(m)][j].occ_x);
+        assert_lt(p[m][j].occ_x, p[base_of(m)][j].occ_x);
       if (m == MRC_MODEL_1DOF_EXTENDED || m == MRC_MODEL_2DOF_EXTENDED_M1 || m == MRC_MODEL_2DOF_EXTENDED_M2)
-        assert_true(p[m][j].occ_a < p[base_of(m)][j].occ_a);
+        assert_lt(p[m][j].occ_a, p[base_of(m)][j].occ_a);
     }
   }
   /* The energy absorbed by the MRAs grows with the impact speed. */
@@ -780,14 +780,14 @@ static void test_trends(void **state) {
     if (is_base(m))
       continue;
     for (j = 1; j < nspeeds; j++)
-      assert_true(p[m][j].mra_energy > p[m][j - 1].mra_energy);
+      assert_gt(p[m][j].mra_energy, p[m][j - 1].mra_energy);
   }
   /* The stroke of the 2-DoF integrated MRAs falls as the voltage rises (Table 12). */
   for (m = MRC_MODEL_2DOF_INTEGRATED_M1; m <= MRC_MODEL_2DOF_INTEGRATED_M2; m += 2) {
     double prev = INFINITY;
     for (j = 0; j < 4; j++) {
       const double stroke = crash(m, 35.0, volts[j], t_end).mra_stroke;
-      assert_true(stroke < prev);
+      assert_lt(stroke, prev);
       prev = stroke;
     }
   }
@@ -816,7 +816,9 @@ static void test_energy_balance(void **state) {
     v = calloc(ns, sizeof *v);
     e = calloc(ns, sizeof *e);
     total = calloc(ns, sizeof *total);
-    assert_true(v && e && total);
+    assert_non_null(v);
+    assert_non_null(e);
+    assert_non_null(total);
     for (i = 0; i < nodes; i++) {
       int kind = -1;
       const double mass = m <= MRC_MODEL_1DOF_EXTENDED ? 873.0 : (i == 1 ? 582.0 : 291.0);

@@ -192,18 +192,18 @@ static void test_defaults_names_bounds(void **st) {
   assert_ok(mrc_mra_create(&m, NULL));
   for (k = 0; k < MRC_MRA_PARAM_COUNT; ++k) {
     assert_ok(mrc_mra_get(m, k, &v));
-    assert_true(v == table2[k]);
+    assert_close(v, table2[k], 0.0, 0.0);
     assert_ok(mrc_mra_param_default(k, &v));
-    assert_true(v == table2[k]);
+    assert_close(v, table2[k], 0.0, 0.0);
     assert_string_equal(mrc_mra_param_name(k), names[k]);
     assert_ok(mrc_mra_param_bounds(k, &lo, &hi));
-    assert_true(isinf(hi) && hi > 0.0);
+    assert_gt(hi, DBL_MAX); /* +inf */
     if (k == MRC_MRA_X0) {
-      assert_true(isinf(lo) && lo < 0.0);
+      assert_lt(lo, -DBL_MAX); /* -inf */
     } else if (k == MRC_MRA_N) {
-      assert_true(lo == 1.0);
+      assert_close(lo, 1.0, 0.0, 0.0);
     } else {
-      assert_true(lo == 0.0);
+      assert_close(lo, 0.0, 0.0, 0.0);
     }
   }
   assert_null(mrc_mra_param_name(-1));
@@ -214,13 +214,13 @@ static void test_defaults_names_bounds(void **st) {
   assert_status(mrc_mra_param_bounds(0, NULL, &hi), MRC_ERR_NULL);
   /* A fresh device: voltage 0, reset state, nothing absorbed, no failure recorded. */
   assert_ok(mrc_mra_get_voltage(m, &v));
-  assert_true(v == 0.0);
+  assert_close(v, 0.0, 0.0, 0.0);
   assert_ok(mrc_mra_get_state(m, s));
-  assert_true(s[0] == 0.0 && s[1] == 0.0 && s[2] == 0.0);
+  for (k = 0; k < 3; ++k) assert_close(s[k], 0.0, 0.0, 0.0);
   assert_ok(mrc_mra_energy(m, &v));
-  assert_true(v == 0.0);
+  assert_close(v, 0.0, 0.0, 0.0);
   assert_ok(mrc_mra_time(m, &v));
-  assert_true(v == 0.0);
+  assert_close(v, 0.0, 0.0, 0.0);
   assert_string_equal(mrc_mra_errmsg(m), "");
   mrc_mra_free(m);
 }
@@ -236,7 +236,7 @@ static void test_set_get_and_validation(void **st) {
     const double good = (k == MRC_MRA_X0) ? -0.25 : 1.5 + k;
     assert_ok(mrc_mra_set(m, k, good));
     assert_ok(mrc_mra_get(m, k, &v));
-    assert_true(v == good);
+    assert_close(v, good, 0.0, 0.0);
   }
   for (k = 0; k < MRC_MRA_PARAM_COUNT; ++k) {
     const double bad[3] = {NAN, INFINITY, -INFINITY};
@@ -284,7 +284,7 @@ static void test_set_get_and_validation(void **st) {
   assert_unchanged(m, &before);
   assert_status(mrc_mra_set(NULL, 0, 1.0), MRC_ERR_NULL);
   assert_status(mrc_mra_get(NULL, 0, &v), MRC_ERR_NULL);
-  assert_true(strlen(mrc_mra_errmsg(NULL)) > 0);
+  assert_int_not_equal(strlen(mrc_mra_errmsg(NULL)), 0);
   mrc_mra_free(m);
 }
 
@@ -297,7 +297,7 @@ static void test_state_voltage_reset(void **st) {
   assert_ok(mrc_mra_create(&m, NULL));
   assert_ok(mrc_mra_set_voltage(m, 2.25));
   assert_ok(mrc_mra_get_voltage(m, &v));
-  assert_true(v == 2.25);
+  assert_close(v, 2.25, 0.0, 0.0);
   assert_ok(mrc_mra_set_state(m, s));
   assert_ok(mrc_mra_get_state(m, r));
   assert_memory_equal(r, s, sizeof s);
@@ -326,13 +326,18 @@ static void test_state_voltage_reset(void **st) {
   assert_ok(mrc_mra_set(m, MRC_MRA_K1, 777.0));
   assert_ok(mrc_mra_reset(m));
   assert_ok(mrc_mra_get_state(m, r));
-  assert_true(r[0] == 0.0 && r[1] == 0.0 && r[2] == 2.25);
+  assert_close(r[0], 0.0, 0.0, 0.0);
+  assert_close(r[1], 0.0, 0.0, 0.0);
+  assert_close(r[2], 2.25, 0.0, 0.0);
   assert_ok(mrc_mra_get_stroke(m, &d, &dd));
   assert_ok(mrc_mra_energy(m, &E));
   assert_ok(mrc_mra_time(m, &t));
-  assert_true(d == 0.0 && dd == 0.0 && E == 0.0 && t == 0.0);
+  assert_close(d, 0.0, 0.0, 0.0);
+  assert_close(dd, 0.0, 0.0, 0.0);
+  assert_close(E, 0.0, 0.0, 0.0);
+  assert_close(t, 0.0, 0.0, 0.0);
   assert_ok(mrc_mra_get(m, MRC_MRA_K1, &v));
-  assert_true(v == 777.0);
+  assert_close(v, 777.0, 0.0, 0.0);
   assert_status(mrc_mra_reset(NULL), MRC_ERR_NULL);
   mrc_mra_free(m);
 }
@@ -386,7 +391,7 @@ static void test_affine_force_derivs_by_hand(void **st) {
     double F1, F2, ds1[3], ds2[3], after[3];
     assert_ok(mrc_mra_force(m, NULL, d, dd, &F1));
     assert_ok(mrc_mra_force(m, s, d, dd, &F2));
-    assert_true(F1 == F2);
+    assert_close(F1, F2, 0.0, 0.0);
     assert_ok(mrc_mra_derivs(m, NULL, d, dd, ds1));
     assert_ok(mrc_mra_derivs(m, s, d, dd, ds2));
     assert_memory_equal(ds1, ds2, sizeof ds1);
@@ -414,7 +419,7 @@ static void test_affine_force_derivs_by_hand(void **st) {
     assert_status(mrc_mra_derivs(NULL, s, d, dd, ds), MRC_ERR_NULL);
     assert_unchanged(m, &before);
   }
-  for (k = 0; k < 3; ++k) assert_true(isfinite(ds[k]));
+  for (k = 0; k < 3; ++k) assert_lt(fabs(ds[k]), HUGE_VAL); /* finite */
   mrc_mra_free(m);
 }
 
@@ -431,9 +436,9 @@ static void test_cosim_sine_matches_reference(void **st) {
     const cosim_cmp r = cosim_vs_reference(stroke_sine, 2.25, MRC_INTERP_HERMITE, host[i], 0.4, 2e-6);
     print_message("sine, host step %g s: max |F - F_ref| = %.2e of the peak, |E - E_ref| = %.2e of E\n", host[i],
                   r.max_dF / r.peak_F, r.max_dE / r.E_ref);
-    assert_true(r.peak_F > 1000.0);
+    assert_gt(r.peak_F, 1000.0);
     assert_close(r.max_dF, 0.0, 0.0, 1e-6 * r.peak_F);
-    assert_true(r.E_ref > 10.0);
+    assert_gt(r.E_ref, 10.0);
     assert_close(r.max_dE, 0.0, 0.0, 1e-6 * r.E_ref);
   }
 }
@@ -483,7 +488,7 @@ static void test_cosim_crash_matches_reference(void **st) {
     E_ref[i + 1] = Y[3];
     if (fabs(F_ref[i + 1]) > peak) peak = fabs(F_ref[i + 1]);
   }
-  assert_true(peak > 2e4); /* c*ddot alone is about 19.5 kN at impact */
+  assert_gt(peak, 2e4); /* c*ddot alone is about 19.5 kN at impact */
   for (h = 0; h < 5; ++h) {
     const long every = lround(host[h] / (t_end / (double)n_us));
     double max_dF = 0.0, max_dE = 0.0, d0, v0;
@@ -543,7 +548,7 @@ static void test_cosim_bouc_wen_closed_form(void **st) {
         double F;
         assert_ok(mrc_mra_advance(m, host[h], d, rate, &F));
         assert_ok(mrc_mra_get_state(m, s));
-        assert_true(s[0] == 0.0); /* ydot = 0 exactly */
+        assert_close(s[0], 0.0, 0.0, 0.0); /* ydot = 0 exactly */
         if (fabs(s[1] - z) > max_dz) max_dz = fabs(s[1] - z);
         assert_close(F, k1 * (d - x0), 1e-14, 0.0);
       }
@@ -645,8 +650,8 @@ static void test_z_stays_bounded(void **st) {
         assert_ok(mrc_mra_get_state(m, s));
         if (fabs(s[1]) > max_z) max_z = fabs(s[1]);
       }
-      assert_true(max_z <= zmax * (1.0 + 1e-10));
-      assert_true(max_z > 0.99 * zmax); /* the bound is reached, so the check has teeth */
+      assert_le(max_z, zmax * (1.0 + 1e-10));
+      assert_gt(max_z, 0.99 * zmax); /* the bound is reached, so the check has teeth */
       mrc_mra_free(m);
     }
   }
@@ -693,13 +698,13 @@ static void test_dissipation_grows_with_voltage(void **st) {
       assert_ok(mrc_mra_energy(m, &E));
       E_cycle[cyc] = E - E_start;
       E_start = E;
-      assert_true(E_cycle[cyc] > 0.0);
+      assert_gt(E_cycle[cyc], 0.0);
     }
     assert_close(E_cycle[3], E_cycle[2], 1e-6, 0.0);
     assert_close(loop_Fdx, E_cycle[2], 1e-3, 0.0);
-    assert_true(loop_Fdv < -0.1 * E_cycle[2]);
-    assert_true(E_cycle[2] > prev_E * 1.2);
-    assert_true(fmax - fmin > prev_range * 1.2);
+    assert_lt(loop_Fdv, -0.1 * E_cycle[2]);
+    assert_gt(E_cycle[2], prev_E * 1.2);
+    assert_gt(fmax - fmin, prev_range * 1.2);
     prev_E = E_cycle[2];
     prev_range = fmax - fmin;
     mrc_mra_free(m);
@@ -786,7 +791,7 @@ static void test_cosim_failure_leaves_device_unchanged(void **st) {
   assert_ok(mrc_mra_set_stroke(m, 0.0, 1e10));
   take(m, &before);
   assert_status(mrc_mra_advance(m, 1e-3, 1e7, 1e10, &F), MRC_ERR_CONVERGENCE);
-  assert_true(strlen(mrc_mra_errmsg(m)) > 0);
+  assert_int_not_equal(strlen(mrc_mra_errmsg(m)), 0);
   assert_unchanged(m, &before);
   mrc_mra_free(m);
 }
@@ -894,11 +899,12 @@ static void test_allocator_and_no_allocation_after_create(void **st) {
     double F1, F2;
     assert_ok(mrc_mra_advance(m, 1e-3, 0.01 * sin(0.1 * i), 0.1 * cos(0.1 * i), &F1));
     assert_ok(mrc_mra_advance(c, 1e-3, 0.01 * sin(0.1 * i), 0.1 * cos(0.1 * i), &F2));
-    assert_true(F1 == F2);
+    assert_close(F1, F2, 0.0, 0.0);
   }
   assert_ok(mrc_mra_energy(m, &E1));
   assert_ok(mrc_mra_energy(c, &E2));
-  assert_true(E1 == E2 && E1 > 0.0);
+  assert_close(E1, E2, 0.0, 0.0);
+  assert_gt(E1, 0.0);
   assert_int_equal(ca.allocs, 2);
   mrc_mra_free(c);
   mrc_mra_free(m);
@@ -930,8 +936,8 @@ static void test_step_size_is_carried(void **st) {
   assert_ok(mrc_mra_stat(m, MRC_STAT_ACCEPTED, &acc));
   assert_ok(mrc_mra_stat(m, MRC_STAT_REJECTED, &rej));
   assert_int_equal(steps, acc + rej);
-  assert_true(acc >= n);
-  assert_true(acc < n + n / 20);
+  assert_ge((double)acc, (double)n);
+  assert_lt((double)acc, (double)(n + n / 20));
   mrc_mra_free(m);
 }
 
