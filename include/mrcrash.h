@@ -335,8 +335,9 @@ MRC_API int mrc_net_initial_state(const mrc_net *net, double *y, size_t n);
 /*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0; a controller's positive
  *  return (reject the step) as it is; MRC_ERR_CALLBACK when a controller aborts or commands a
  *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_VALUE when an
- *  entry of y is not finite, or when finite values overflow so that an entry of dydt is not (the
- *  errmsg names the index and what it holds); MRC_ERR_SINGULAR; MRC_ERR_STATE (not finalised, or
+ *  entry of dydt is not finite: an entry of y is not (the errmsg names its index and what it holds;
+ *  the absorbed energies, which no derivative depends on, are not read), or finite values overflow
+ *  (the errmsg names the derivative). dydt is then undefined. MRC_ERR_SINGULAR; MRC_ERR_STATE (not finalised, or
  *  called from inside a callback of this network); MRC_ERR_NULL. Allocates nothing. Not safe to
  *  call on one network from two threads at once (it uses the network's work arrays). The cost
  *  grows linearly with the network for chains and trees of massless nodes (their velocity system

@@ -10,8 +10,9 @@
 #include "net_impl.h"
 #include "sparse_chol.h"
 
-#include <stdio.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 static const char *const kind_name[] = {"spring", "dashpot", "MRA"};
@@ -1007,12 +1008,28 @@ static size_t first_nonfinite(const double *x, size_t n) {
   return i;
 }
 
+/* Whether every x[i] is finite, cheaply enough to run on every evaluation: a double is not finite
+ * when its exponent bits are all ones, and adding one to that field then carries into the top
+ * bit; an integer OR over the array, which compilers vectorise. */
+static int all_finite(const double *x, size_t n) {
+  const uint64_t exponent = 0x7ff0000000000000u, one = 0x0010000000000000u;
+  uint64_t carry = 0;
+  size_t i;
+  for (i = 0; i < n; i++) {
+    uint64_t bits;
+    memcpy(&bits, x + i, sizeof bits);
+    carry |= (bits & exponent) + one;
+  }
+  return (carry >> 63) == 0;
+}
+
 /* MRC_ERR_VALUE naming the first non-finite entry of y (a state passed in) or dydt (finite inputs
  * that overflowed), MRC_OK when there is none. */
 static int screen(mrc_net *net, const char *call, const char *what, const double *x, double t) {
-  const size_t i = first_nonfinite(x, net->n_state);
+  size_t i;
   char var[48];
-  if (i == net->n_state) return MRC_OK;
+  if (all_finite(x, net->n_state)) return MRC_OK;
+  i = first_nonfinite(x, net->n_state);
   describe_index(net, i, var, sizeof var);
   return mrc__fail(net->err, MRC_ERR_VALUE, "%s: %s[%zu] (%s) = %g at t = %g s is not finite%s", call, what, i, var,
                    x[i], t, what[0] == 'y' ? "" : " (the state or a coefficient overflows)");
@@ -1023,11 +1040,12 @@ int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   NET_USABLE(net, "mrc_net_rhs");
   if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs: y or dydt is NULL");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
-  rc = screen(net, "mrc_net_rhs", "y", y, t);
-  if (rc != MRC_OK) return rc;
   rc = rhs_eval(net, t, y, dydt);
   if (rc != MRC_OK) return rc;
-  return screen(net, "mrc_net_rhs", "dydt", dydt, t);
+  /* One pass over the outputs: a non-finite state shows in them, and is then named exactly. */
+  if (all_finite(dydt, net->n_state)) return MRC_OK;
+  rc = screen(net, "mrc_net_rhs", "y", y, t);
+  return rc != MRC_OK ? rc : screen(net, "mrc_net_rhs", "dydt", dydt, t);
 }
 
 /* The integrators screen every state and derivative themselves (a non-finite derivative rejects

@@ -579,7 +579,7 @@ static void test_nonfinite_state_and_overflow(void **state) {
   mrc_mra *mra;
   int m, w, e;
   double y[16], dy[16], f[4];
-  size_t n, ie;
+  size_t n, iz;
   (void)state;
   assert_ok(mrc_mra_create(&mra, NULL));
   assert_ok(mrc_net_create(&net, NULL));
@@ -588,7 +588,7 @@ static void test_nonfinite_state_and_overflow(void **state) {
   assert_ok(mrc_net_add_mra(net, m, w, mra, 1, &e));
   assert_ok(mrc_net_finalize(net));
   assert_ok(mrc_net_state_size(net, &n));
-  assert_ok(mrc_net_state_index(net, MRC_VAR_ENERGY, e, &ie));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_Z, e, &iz));
   assert_ok(mrc_net_initial_state(net, y, n));
   y[1] = NAN;
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
@@ -597,10 +597,10 @@ static void test_nonfinite_state_and_overflow(void **state) {
   assert_msg_contains(net, "mrc_net_eval: y[1]");
   assert_ok(mrc_net_rhs_callback(0.0, y, dy, net)); /* the integrator sees the NaN itself */
   y[1] = 4.0;
-  y[ie] = INFINITY; /* not read by the right-hand side, still not a state */
+  y[iz + 1] = INFINITY; /* the filtered voltage u, named as such */
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
-  assert_msg_contains(net, "(absorbed energy of element 0) = inf");
-  y[ie] = 0.0;
+  assert_msg_contains(net, "(u of MRA element 0) = inf");
+  y[iz + 1] = 0.0;
   assert_ok(mrc_net_rhs(net, 0.0, y, dy));
   /* c0a = DBL_MAX: c = c0 c1/(c0 + c1) overflows */
   assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, DBL_MAX));
