@@ -848,6 +848,14 @@ static void test_tiny_host_step_is_an_argument_error(void **st) {
   assert_unchanged(m, &before);
   assert_ok(mrc_mra_advance(m, 1e-15, 1.28e-14, 12.8, &F)); /* the floor itself is accepted */
   mrc_mra_free(m);
+  /* Above the floor but lost in the device time: at t = 1e10 s an ulp is 1.9e-6 s. */
+  assert_ok(mrc_mra_create(&m, NULL));
+  assert_ok(mrc_mra_advance(m, 1e10, 0.0, 0.0, &F));
+  take(m, &before);
+  assert_status(mrc_mra_advance(m, 1e-7, 0.0, 0.0, &F), MRC_ERR_ARG);
+  assert_errmsg_has(m, "lost in the device time", "t + dt == t");
+  assert_unchanged(m, &before);
+  mrc_mra_free(m);
 }
 
 /* A state the device produces is one it accepts: from u = 0 at 0 V eq 7 keeps u = 0 exactly, and

@@ -7,6 +7,7 @@ cycle."""
 import copy
 import gc
 import math
+import sys
 import unittest
 
 import mrcrash
@@ -179,6 +180,21 @@ class ModelExchange(Case):
                 m.derivs(math.nan, 0.0)
             self.assertStatus(ctx, Status.ERR_VALUE)
 
+    def test_overflow_is_an_error(self):
+        # finite parameters whose product overflows: an error, never inf or NaN
+        with MRA(c0a=sys.float_info.max) as m:
+            with self.assertRaises(MrcrashError) as ctx:
+                m.force(0.1, 1.0)
+            self.assertStatus(ctx, Status.ERR_VALUE)
+            self.assertIn("overflow", ctx.exception.message)
+
+    def test_advanced_state_can_be_set_again(self):
+        # this host step left u = -4e-16 < 0 behind, which set_state then refused
+        with MRA() as m:
+            m.advance(0.004389, 12.8 * 0.004389, 12.8)
+            self.assertGreaterEqual(m.state[2], 0.0)
+            m.state = m.state
+
 
 def sinusoid(amplitude, hz):
     w = 2 * math.pi * hz
@@ -241,7 +257,7 @@ class CoSimulation(Case):
             m.set_stroke(0.0, 0.1)
             m.advance(1e-3, 1e-4, 0.1)
             before = (m.time, m.state, m.stroke, m.energy)
-            for dt in (0.0, -1e-3, math.inf):
+            for dt in (0.0, -1e-3, math.inf, 1e-300):  # 1e-300: below the 1e-15 s floor
                 with self.assertRaises(MrcrashError) as ctx:
                     m.advance(dt, 2e-4, 0.1)
                 self.assertStatus(ctx, Status.ERR_ARG)
