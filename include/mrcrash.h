@@ -651,7 +651,8 @@ MRC_API int mrc_model_role_id(int model, int role, int *id);
  *  the options field at fault ("mrc_model_options.speed = -1 m/s must be finite and > 0"), or the
  *  network's own message when the model cannot be assembled (e.g. a series node left without
  *  damping: MRC_ERR_FLOATING naming the node and its elements). mrc_model_build has no handle to
- *  carry a message when it fails; call this to learn why. "" on success. */
+ *  carry a message when it fails; call this to learn why. "" on success. It builds the model
+ *  (with malloc/free) and frees it. */
 MRC_API int mrc_model_check(int model, const mrc_model_options *o, char *msg, size_t cap);
 
 /* ------------------------------------------------------------------------------------------------
