@@ -188,12 +188,15 @@ MRC_API int mrc_mra_reset(mrc_mra *m);
 
 /* Model exchange: pure evaluations for a host that integrates (y, z, u) in its own solver.
  * `state` is a (y, z, u) array, or NULL to use the device's own state. Nothing is modified. */
+/* Each of the three returns MRC_ERR_VALUE, leaving its outputs untouched, when an input is not
+ * finite (d, ddot, the state) or when finite inputs overflow (a parameter near DBL_MAX): a result
+ * is always finite. */
 /*! mrc_mra_affine() : f0 and c of F = f0 + c*ddot at stroke d (N, N s/m). */
 MRC_API int mrc_mra_affine(const mrc_mra *m, const double *state, double d, double *f0, double *c);
 /*! mrc_mra_force() : F (N) at stroke d (m) and stroke rate ddot (m/s), eq 1 with eq 2. */
 MRC_API int mrc_mra_force(const mrc_mra *m, const double *state, double d, double ddot, double *force);
 /*! mrc_mra_derivs() : dstate[3] = (ydot, zdot, udot) by eqs 2, 3, 7 at (d, ddot) and the
- *  commanded voltage. Errors: MRC_ERR_NULL, MRC_ERR_VALUE (d or ddot not finite). */
+ *  commanded voltage. Errors: MRC_ERR_NULL, MRC_ERR_VALUE (d or ddot not finite, or overflow). */
 MRC_API int mrc_mra_derivs(const mrc_mra *m, const double *state, double d, double ddot, double *dstate);
 
 /* Co-simulation: the device keeps its own time, state, stroke and absorbed energy. */
@@ -211,8 +214,12 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  success *force is F at the end of the step (may be NULL) and the absorbed energy has grown by
  *  the integral of F d(stroke) over the step. With MRC_INTERP_LINEAR the step uses the constant
  *  rate (d - d_start)/dt, also for *force; ddot is only stored. On failure the device is unchanged.
- *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md).
- *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt <= 0 or not finite), MRC_ERR_VALUE, MRC_ERR_CONVERGENCE. */
+ *  Method: adaptive L-stable Rosenbrock RODAS 4(3), analytic Jacobian (docs/mra.md). The filtered
+ *  voltage u of the new state is >= 0 (eq 7 keeps it between its start and the commanded voltage;
+ *  the integration's last ulps are clamped), so the state read back can always be set again.
+ *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt not finite, dt < 1e-15 s, or so small that the device
+ *  time t + dt rounds to t), MRC_ERR_VALUE (d or ddot not finite; the force at the step's start or
+ *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed). */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
 MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
@@ -231,7 +238,11 @@ MRC_API int mrc_mra_stat(const mrc_mra *m, int key, int64_t *value);
  * velocities because every element force is affine in its compression rate). Elements: spring,
  * dashpot, MRA. Node and element ids are consecutive from 0 in order of creation. After
  * mrc_net_finalize() the topology is frozen and nothing allocates; initial conditions, element
- * coefficients and voltages may still be changed.
+ * coefficients and voltages may still be changed. While one of the network's own callbacks runs (a
+ * voltage controller), every call that evaluates or changes the network (add, finalise, set,
+ * rhs, eval, a run) returns MRC_ERR_STATE with the call named in the errmsg, so that the
+ * evaluation in progress is left intact; reads (counts, kinds, getters) still work. Freeing the
+ * network from inside its own callback is not allowed.
  *
  * Flat state vector of a finalised network (see mrc_net_state_index): for each mass node in id
  * order x then v; then x of each massless node; then the internal states of each element in id
@@ -327,17 +338,66 @@ MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *i
 MRC_API int mrc_net_initial_state(const mrc_net *net, double *y, size_t n);
 /*! mrc_net_rhs() : dydt = f(t, y) of the finalised network. Returns 0; a controller's positive
  *  return (reject the step) as it is; MRC_ERR_CALLBACK when a controller aborts or commands a
- *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_SINGULAR;
- *  MRC_ERR_STATE (not finalised); MRC_ERR_NULL. Allocates nothing. Not safe to
- *  call on one network from two threads at once (it uses the network's work arrays). */
+ *  voltage that is not finite or negative (the errmsg says which and when); MRC_ERR_VALUE when an
+ *  entry of dydt is not finite: an entry of y is not (the errmsg names its index and what it holds;
+ *  the absorbed energies, which no derivative depends on, are not read), or finite values overflow
+ *  (the errmsg names the derivative). dydt is then undefined. MRC_ERR_SINGULAR; MRC_ERR_STATE (not finalised, or
+ *  called from inside a callback of this network); MRC_ERR_NULL. Allocates nothing. Not safe to
+ *  call on one network from two threads at once (it uses the network's work arrays). The cost
+ *  grows linearly with the network for chains and trees of massless nodes (their velocity system
+ *  is factorised sparsely, in an order chosen at finalisation). */
 MRC_API int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt);
-/*! mrc_net_rhs_callback() : the same as an mrc_rhs_fn with user = the network. */
+/*! mrc_net_rhs_callback() : the same evaluation as an mrc_rhs_fn with user = the network, for the
+ *  integrators, which screen states and derivatives themselves: it does not check y and dydt for
+ *  non-finite entries (a non-finite derivative makes an adaptive integrator retry a smaller step).
+ *  Its other statuses are mrc_net_rhs's. */
 MRC_API int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net);
 /*! mrc_net_eval() : from a state y, every node's position, velocity and acceleration (arrays of
  *  n_nodes, may be NULL) and every element's compression, rate and force (arrays of n_elems,
- *  may be NULL). */
+ *  may be NULL). Errors as mrc_net_rhs (MRC_ERR_VALUE: y not finite, or a computed quantity
+ *  overflows; the outputs are then untouched). Controllers are not called. */
 MRC_API int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a,
                          double *d, double *ddot, double *f);
+
+/* Reading back what was set, before or after finalisation (also from inside one of the network's
+ * callbacks, where calls that evaluate or change the network return MRC_ERR_STATE). Errors of
+ * every getter: MRC_ERR_NULL (net or an output required), MRC_ERR_NODE / MRC_ERR_ELEMENT (no such
+ * id, or one of the wrong kind; the errmsg names it). */
+/*! mrc_net_get_mass() : mass (kg) of a mass node (MRC_ERR_NODE for a fixed or massless node). */
+MRC_API int mrc_net_get_mass(const mrc_net *net, int node, double *m);
+/*! mrc_net_get_initial() : initial position x0 (m) and velocity v0 (m/s) of any node (a fixed
+ *  node: its prescribed position and 0; a massless node: v0 = 0). Either output may be NULL. */
+MRC_API int mrc_net_get_initial(const mrc_net *net, int node, double *x0, double *v0);
+/*! mrc_net_get_coef() : k of a spring (N/m) or c of a dashpot (N s/m), as mrc_net_set_coef sets
+ *  them. MRC_ERR_ELEMENT for an MRA element (its coefficients: mrc_net_get_mra_param). */
+MRC_API int mrc_net_get_coef(const mrc_net *net, int elem, double *value);
+/*! mrc_net_set_d0() : zero-force compression d0 (m, finite) of a spring, f = k*(d - d0); allowed
+ *  before and after finalisation. Errors: MRC_ERR_NULL, MRC_ERR_ELEMENT (no such element, or not
+ *  a spring), MRC_ERR_COEF (d0 not finite; the spring is unchanged), MRC_ERR_STATE (called from
+ *  inside a callback of this network). */
+MRC_API int mrc_net_set_d0(mrc_net *net, int elem, double d0);
+/*! mrc_net_get_d0() : zero-force compression d0 (m) of a spring. */
+MRC_API int mrc_net_get_d0(const mrc_net *net, int elem, double *d0);
+/* How an MRA element's commanded voltage is given (pinned). */
+typedef enum mrc_voltage_mode {
+  MRC_VOLTAGE_CONSTANT = 0,  /* mrc_net_set_voltage (the default: the device's voltage) */
+  MRC_VOLTAGE_SCHEDULE = 1,  /* mrc_net_set_voltage_schedule */
+  MRC_VOLTAGE_CONTROLLER = 2 /* mrc_net_set_voltage_controller */
+} mrc_voltage_mode;
+/*! mrc_net_voltage_mode() : the mrc_voltage_mode of an MRA element into *mode. */
+MRC_API int mrc_net_voltage_mode(const mrc_net *net, int elem, int *mode);
+/*! mrc_net_get_voltage() : the constant commanded voltage (V) of an MRA element. MRC_ERR_STATE
+ *  when its voltage is a schedule or a controller (see mrc_net_voltage_mode). */
+MRC_API int mrc_net_get_voltage(const mrc_net *net, int elem, double *volts);
+/*! mrc_net_get_voltage_schedule() : the points of an MRA element's voltage schedule. *n gets the
+ *  number of points; with cap >= *n they are copied into t[0..*n-1] (s) and v[0..*n-1] (V). cap = 0
+ *  asks for the count alone (t and v may then be NULL). Errors: MRC_ERR_NULL, MRC_ERR_ELEMENT,
+ *  MRC_ERR_STATE (the voltage is not a schedule), MRC_ERR_RANGE (0 < cap < *n; nothing copied). */
+MRC_API int mrc_net_get_voltage_schedule(const mrc_net *net, int elem, double *t, double *v, size_t cap,
+                                         size_t *n);
+/*! mrc_net_get_mra_state() : initial (y, z, u) of an MRA element's devices into state[3], as
+ *  mrc_net_set_mra_state sets it (m, m, V). */
+MRC_API int mrc_net_get_mra_state(const mrc_net *net, int elem, double *state);
 
 /* ------------------------------------------------------------------------------------------------
  * Generic ODE integrators over any right-hand side y' = f(t, y).
@@ -647,7 +707,8 @@ MRC_API const char *mrc_model_name(int model);
  *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
  *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
  *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size below the first version's),
- *  MRC_ERR_VALUE (a bad option), MRC_ERR_NOMEM. *out is NULL on failure. */
+ *  MRC_ERR_VALUE (a bad option), MRC_ERR_FLOATING (a series node without damping), MRC_ERR_NOMEM.
+ *  *out is NULL on failure; mrc_model_check says why. */
 MRC_API int mrc_model_build(int model, const mrc_model_options *o, const mrc_allocator *alloc, mrc_net **out);
 
 /* Roles of a model's nodes and elements (pinned). */
@@ -662,6 +723,15 @@ typedef enum mrc_model_role {
  *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the
  *  model does not have). */
 MRC_API int mrc_model_role_id(int model, int role, int *id);
+
+/*! mrc_model_check() : the status mrc_model_build(model, o) returns (o = NULL: the defaults), and
+ *  its reason in msg (cap bytes, NUL-terminated and truncated to fit; msg may be NULL or cap 0):
+ *  the options field at fault ("mrc_model_options.speed = -1 m/s must be finite and > 0"), or the
+ *  network's own message when the model cannot be assembled (e.g. a series node left without
+ *  damping: MRC_ERR_FLOATING naming the node and its elements). mrc_model_build has no handle to
+ *  carry a message when it fails; call this to learn why. "" on success. It builds the model
+ *  (with malloc/free) and frees it. */
+MRC_API int mrc_model_check(int model, const mrc_model_options *o, char *msg, size_t cap);
 
 /* ------------------------------------------------------------------------------------------------
  * Weighted product method (paper eq 16): m alternatives scored on n criteria.

@@ -56,7 +56,9 @@ struct mrc_net {
   double *wx, *wv, *wfs;        /* per node: position, velocity, sum of element forces */
   double *wd, *wdd, *wf0, *wc;  /* per element: compression, rate, affine parts */
   double *wf, *wvolt, *wz;      /* per element: force, commanded voltage, closed-form z */
-  double *wC, *wr;              /* massless-node system */
+  double *wdiag, *wedge, *wr;   /* massless-node system C v = r: diagonal, off-diagonal entries
+                                   (one per damping element between two massless nodes), r */
+  struct mrc__spchol *chol;     /* its sparse factorisation, pattern fixed at finalisation */
   char err[MRC_ERRMSG_CAP];
 };
 
@@ -73,5 +75,9 @@ static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {
 /* Fills wx, wv (massless velocities solved), wd, wdd, wf0, wc, wf, wfs (and wz in a
  * hysteresis-exact run) from state y. */
 int mrc__net_kinematics(mrc_net *net, const double *y);
+/* dydt at (t, y) of a finalised network, unscreened: what the integrators call through a run's
+ * formulation (they screen states and derivatives themselves, and a non-finite derivative
+ * rejects the step rather than aborting it). mrc_net_rhs is this plus the screening. */
+int mrc__net_rhs(mrc_net *net, double t, const double *y, double *dydt);
 
 #endif /* MRC_NET_IMPL_H */

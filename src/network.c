@@ -2,16 +2,34 @@
  * (spring, dashpot, MRA) are added one by one; mrc_net_finalize validates the topology, lays out
  * one flat ODE state vector and sizes every work array, after which the right-hand side runs
  * without allocating. Every element reports its force as affine in its compression rate,
- * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one small symmetric
- * positive definite linear system C v = r (a Laplacian weighted by the c's), solved by Cholesky
- * at every evaluation. The paper's series ("extended") arrangements need exactly this. */
+ * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one symmetric positive
+ * definite linear system C v = r (a Laplacian weighted by the c's). Its pattern is fixed by the
+ * topology, so it is ordered and analysed once at finalisation and factorised sparsely at every
+ * evaluation (sparse_chol.c): the cost grows with the number of massless nodes, not its cube. The
+ * paper's series ("extended") arrangements need exactly this. */
 #include "net_impl.h"
+#include "sparse_chol.h"
 
-#include <stdio.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 static const char *const kind_name[] = {"spring", "dashpot", "MRA"};
+
+/* While one of the network's own callbacks runs (a voltage controller inside voltages(), or a
+ * run's monitor), net->busy is set: the caller up the stack is in the middle of an evaluation that
+ * uses the work arrays and the elements, so every call that evaluates or changes the network is
+ * refused instead of corrupting it. Reads of what was set stay allowed. */
+static int busy_refusal(mrc_net *net, const char *call) {
+  return mrc__fail(net->err, MRC_ERR_STATE, "%s called from inside a callback of this network", call);
+}
+
+#define NET_USABLE(net, call)                                                                      \
+  do {                                                                                             \
+    if ((net) == NULL) return MRC_ERR_NULL;                                                        \
+    if ((net)->busy) return busy_refusal((net), (call));                                           \
+  } while (0)
 static const char *const node_kind_name[] = {"fixed", "mass", "massless"};
 
 int mrc_net_create(mrc_net **out, const mrc_allocator *alloc) {
@@ -38,6 +56,7 @@ void mrc_net_free(mrc_net *net) {
   mrc__free(&a, net->nodes);
   mrc__free(&a, net->els);
   mrc__free(&a, net->work);
+  mrc__spchol_free(net->chol);
   mrc__free(&a, net);
 }
 
@@ -84,19 +103,19 @@ static int add_node(mrc_net *net, int kind, double m, double x0, double v0, int 
 }
 
 int mrc_net_add_fixed(mrc_net *net, double x, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_fixed");
   return add_node(net, MRC_NODE_FIXED, 0.0, x, 0.0, id);
 }
 
 int mrc_net_add_mass(mrc_net *net, double m, double x0, double v0, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_mass");
   if (!(mrc__finite(m) && m > 0.0))
     return mrc__fail(net->err, MRC_ERR_MASS, "mass %g kg of new node %d", m, net->nn);
   return add_node(net, MRC_NODE_MASS, m, x0, v0, id);
 }
 
 int mrc_net_add_massless(mrc_net *net, double x0, int *id) {
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_massless");
   return add_node(net, MRC_NODE_MASSLESS, 0.0, x0, 0.0, id);
 }
 
@@ -129,7 +148,7 @@ static int add_element(mrc_net *net, const mrc__element *proto, int *id) {
 
 int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id) {
   mrc__element e;
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_spring");
   if (!(mrc__finite(k) && k >= 0.0))
     return mrc__fail(net->err, MRC_ERR_COEF, "new spring element %d: stiffness k = %g N/m", net->ne, k);
   if (!mrc__finite(d0))
@@ -145,7 +164,7 @@ int mrc_net_add_spring(mrc_net *net, int a, int b, double k, double d0, int *id)
 
 int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id) {
   mrc__element e;
-  if (net == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_add_dashpot");
   if (!(mrc__finite(c) && c >= 0.0))
     return mrc__fail(net->err, MRC_ERR_COEF, "new dashpot element %d: damping c = %g N s/m", net->ne, c);
   memset(&e, 0, sizeof e);
@@ -158,6 +177,7 @@ int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id) {
 
 int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id) {
   mrc__element e;
+  NET_USABLE(net, "mrc_net_add_mra");
   if (net == NULL || device == NULL) return net == NULL ? MRC_ERR_NULL : mrc__fail(net->err, MRC_ERR_NULL, "device");
   if (count < 1)
     return mrc__fail(net->err, MRC_ERR_VALUE, "new MRA element %d: device count %d must be >= 1", net->ne, count);
@@ -187,6 +207,40 @@ static int element_damps(const mrc__element *e) {
   }
 }
 
+/* Why element e at floating node `node` gives it no damping path, as a short clause. */
+static int element_reason(const mrc_net *net, int i, int node, char *buf, size_t cap) {
+  const mrc__element *e = &net->els[i];
+  const int other = e->a == node ? e->b : e->a;
+  if (element_damps(e))
+    return snprintf(buf, cap, "%s %d leads to node %d, also undamped", kind_name[e->kind], i, other);
+  switch (e->kind) {
+  case MRC_ELEMENT_SPRING:
+    return snprintf(buf, cap, "spring %d does not damp", i);
+  case MRC_ELEMENT_DASHPOT:
+    return snprintf(buf, cap, "dashpot %d has c = 0", i);
+  default:
+    return snprintf(buf, cap, "MRA %d has %s = 0 (needs c0a, c1a > 0)", i,
+                    e->p[MRC_MRA_C0A] > 0.0 ? "c1a" : "c0a");
+  }
+}
+
+/* The elements at a floating massless node and why none of them gives it a damping path. */
+static void floating_reason(const mrc_net *net, int node, char *buf, size_t cap) {
+  size_t used = 0;
+  int i, listed = 0;
+  buf[0] = '\0';
+  for (i = 0; i < net->ne && used + 1 < cap; i++) {
+    const mrc__element *e = &net->els[i];
+    int w;
+    if (e->a != node && e->b != node) continue;
+    if (listed++) used += (size_t)snprintf(buf + used, cap - used, "; ");
+    if (used + 1 >= cap) break;
+    w = element_reason(net, i, node, buf + used, cap - used);
+    used += w > 0 ? (size_t)w : 0;
+  }
+  if (listed == 0) snprintf(buf, cap, "it has no elements");
+}
+
 /* Every massless node must reach a mass or fixed node through elements with c > 0; otherwise its
  * velocity is undetermined and C is singular. A simple relaxation over elements is enough: the
  * networks are small and this runs at finalisation or when a coefficient changes. */
@@ -204,19 +258,50 @@ static int check_floating(mrc_net *net) {
     }
   }
   for (i = 0; i < net->nn; i++) {
-    if (!net->nodes[i].reach)
-      return mrc__fail(net->err, MRC_ERR_FLOATING,
-                       "massless node %d is not joined to a mass or fixed node through elements with damping "
-                       "(dashpot c > 0 or MRA), so its velocity is undetermined",
-                       i);
+    if (!net->nodes[i].reach) {
+      char why[160];
+      floating_reason(net, i, why, sizeof why);
+      return mrc__fail(net->err, MRC_ERR_FLOATING, "massless node %d (its velocity is undetermined): %s", i, why);
+    }
   }
+  return MRC_OK;
+}
+
+/* The off-diagonal entries of the massless-node system: one per element that can damp (not a
+ * spring) between two massless nodes, in element order; the right-hand side walks the elements in
+ * the same order. Writes their node pairs (massless indices) when ei, ej are not NULL. */
+static int ml_edges(const mrc_net *net, int *ei, int *ej) {
+  int i, m = 0;
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
+    if (e->kind == MRC_ELEMENT_SPRING || ja < 0 || jb < 0) continue;
+    if (ei != NULL) {
+      ei[m] = ja;
+      ej[m] = jb;
+    }
+    m++;
+  }
+  return m;
+}
+
+/* Orders and analyses the massless-node system once; every evaluation then reuses the pattern. */
+static int analyse_massless(mrc_net *net, size_t n_edges) {
+  int *pairs = (int *)mrc__calloc(&net->alloc, 2 * n_edges + 1, sizeof(int));
+  int rc;
+  if (pairs == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "massless-node system of %zu entries", n_edges);
+  ml_edges(net, pairs, pairs + n_edges);
+  rc = mrc__spchol_create(&net->chol, net->n_ml, (int)n_edges, pairs, pairs + n_edges, &net->alloc);
+  mrc__free(&net->alloc, pairs);
+  if (rc != MRC_OK)
+    return mrc__fail(net->err, rc, "analysing the massless-node system (%d nodes, %zu entries)", net->n_ml, n_edges);
   return MRC_OK;
 }
 
 int mrc_net_finalize(mrc_net *net) {
   int i, rc;
-  size_t idx = 0, nml, nwork;
-  if (net == NULL) return MRC_ERR_NULL;
+  size_t idx = 0, nml, n_edges, nwork;
+  NET_USABLE(net, "mrc_net_finalize");
   if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
   for (i = 0; i < net->nn; i++)
     if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
@@ -259,9 +344,11 @@ int mrc_net_finalize(mrc_net *net) {
   for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
   net->n_state = idx;
 
-  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts; Cholesky C, r. */
+  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts, z; the
+   * massless-node system's diagonal, right-hand side and off-diagonal entries. */
   nml = (size_t)net->n_ml;
-  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + nml * nml + nml;
+  n_edges = (size_t)ml_edges(net, NULL, NULL);
+  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + 2 * nml + n_edges;
   net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
   if (net->work == NULL) {
     net->n_mass = 0;
@@ -277,8 +364,16 @@ int mrc_net_finalize(mrc_net *net) {
   net->wf = net->wc + net->ne;
   net->wvolt = net->wf + net->ne;
   net->wz = net->wvolt + net->ne;
-  net->wC = net->wz + net->ne;
-  net->wr = net->wC + nml * nml;
+  net->wdiag = net->wz + net->ne;
+  net->wr = net->wdiag + nml;
+  net->wedge = net->wr + nml;
+  rc = nml > 0 ? analyse_massless(net, n_edges) : MRC_OK;
+  if (rc != MRC_OK) {
+    mrc__free(&net->alloc, net->work);
+    net->work = NULL;
+    net->n_mass = 0;
+    return rc;
+  }
   net->finalized = 1;
   net->err[0] = '\0';
   return MRC_OK;
@@ -358,7 +453,7 @@ int mrc_net_mra_count(const mrc_net *net, int elem, int *count) {
 
 int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
   mrc__node *nd;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_initial");
   if (bad_node(net, node)) return node_error(net, node);
   if (!mrc__finite(x0) || !mrc__finite(v0))
     return mrc__fail(net->err, MRC_ERR_VALUE, "node %d: initial x0 = %g, v0 = %g must be finite", node, x0, v0);
@@ -372,7 +467,7 @@ int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
 }
 
 int mrc_net_set_mass(mrc_net *net, int node, double m) {
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mass");
   if (bad_node(net, node)) return node_error(net, node);
   if (net->nodes[node].kind != MRC_NODE_MASS)
     return mrc__fail(net->err, MRC_ERR_NODE, "node %d is %s, not a mass", node, node_kind_name[net->nodes[node].kind]);
@@ -389,7 +484,7 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
   mrc__element *e;
   double old;
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_coef");
   if (bad_elem(net, elem)) return elem_error(net, elem);
   e = &net->els[elem];
   if (e->kind == MRC_ELEMENT_MRA)
@@ -410,7 +505,7 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
 int mrc_net_set_mra_param(mrc_net *net, int elem, int key, double value) {
   int rc;
   double old;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mra_param");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
   if (key < 0 || key >= MRC_MRA_PARAM_COUNT)
@@ -433,10 +528,146 @@ int mrc_net_get_mra_param(const mrc_net *net, int elem, int key, double *value) 
   return MRC_OK;
 }
 
+/* ---- reading back what was set ------------------------------------------------------------ */
+
+/* The getters take a const network but still explain a failure: the message buffer is the one
+ * part a const call writes (a handle is never used by two threads at once). */
+static mrc_net *net_for_error(const mrc_net *net) { return (mrc_net *)net; }
+
+static int getter_node(const mrc_net *net, int node, const void *out) {
+  if (out == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "output pointer is NULL");
+  if (bad_node(net, node)) return node_error(net_for_error(net), node);
+  return MRC_OK;
+}
+
+/* elem must exist and, when kind >= 0, be of that kind. */
+static int getter_elem(const mrc_net *net, int elem, int kind, const void *out) {
+  if (out == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "output pointer is NULL");
+  if (bad_elem(net, elem)) return elem_error(net_for_error(net), elem);
+  if (kind >= 0 && net->els[elem].kind != kind)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is a %s, not a%s %s", elem,
+                     kind_name[net->els[elem].kind], kind == MRC_ELEMENT_MRA ? "n" : "", kind_name[kind]);
+  return MRC_OK;
+}
+
+int mrc_net_get_mass(const mrc_net *net, int node, double *m) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_node(net, node, m);
+  if (rc != MRC_OK) return rc;
+  if (net->nodes[node].kind != MRC_NODE_MASS)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_NODE, "node %d is %s, not a mass", node,
+                     node_kind_name[net->nodes[node].kind]);
+  *m = net->nodes[node].m;
+  return MRC_OK;
+}
+
+int mrc_net_get_initial(const mrc_net *net, int node, double *x0, double *v0) {
+  NET_CHECK(net);
+  if (bad_node(net, node)) return node_error(net_for_error(net), node);
+  if (x0 != NULL) *x0 = net->nodes[node].x0;
+  if (v0 != NULL) *v0 = net->nodes[node].v0;
+  return MRC_OK;
+}
+
+int mrc_net_get_coef(const mrc_net *net, int elem, double *value) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, -1, value);
+  if (rc != MRC_OK) return rc;
+  switch (net->els[elem].kind) {
+  case MRC_ELEMENT_SPRING: *value = net->els[elem].k; return MRC_OK;
+  case MRC_ELEMENT_DASHPOT: *value = net->els[elem].c; return MRC_OK;
+  default:
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is an MRA: use mrc_net_get_mra_param",
+                     elem);
+  }
+}
+
+int mrc_net_get_d0(const mrc_net *net, int elem, double *d0) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_SPRING, d0);
+  if (rc != MRC_OK) return rc;
+  *d0 = net->els[elem].d0;
+  return MRC_OK;
+}
+
+/* The private MRC__VOLT_* values are the public mrc_voltage_mode ones. */
+int mrc_net_voltage_mode(const mrc_net *net, int elem, int *mode) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, mode);
+  if (rc != MRC_OK) return rc;
+  switch (net->els[elem].vmode) {
+  case MRC__VOLT_SCHED: *mode = MRC_VOLTAGE_SCHEDULE; break;
+  case MRC__VOLT_CTRL: *mode = MRC_VOLTAGE_CONTROLLER; break;
+  default: *mode = MRC_VOLTAGE_CONSTANT; break;
+  }
+  return MRC_OK;
+}
+
+static const char *const volt_mode_name[] = {"a constant", "a schedule", "a controller"};
+
+int mrc_net_get_voltage(const mrc_net *net, int elem, double *volts) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, volts);
+  if (rc != MRC_OK) return rc;
+  if (net->els[elem].vmode != MRC__VOLT_CONST)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_STATE, "the voltage of MRA element %d is %s, not a constant",
+                     elem, volt_mode_name[net->els[elem].vmode]);
+  *volts = net->els[elem].volts;
+  return MRC_OK;
+}
+
+int mrc_net_get_voltage_schedule(const mrc_net *net, int elem, double *t, double *v, size_t cap, size_t *n) {
+  const mrc__element *e;
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, n);
+  if (rc != MRC_OK) return rc;
+  e = &net->els[elem];
+  if (e->vmode != MRC__VOLT_SCHED)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_STATE, "the voltage of MRA element %d is %s, not a schedule",
+                     elem, volt_mode_name[e->vmode]);
+  *n = e->sched_n;
+  if (cap == 0) return MRC_OK;
+  if (cap < e->sched_n)
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_RANGE,
+                     "the schedule of MRA element %d has %zu points, more than the %zu given room", elem, e->sched_n,
+                     cap);
+  if (t == NULL || v == NULL) return mrc__fail(net_for_error(net)->err, MRC_ERR_NULL, "schedule arrays");
+  memcpy(t, e->sched_t, e->sched_n * sizeof *t);
+  memcpy(v, e->sched_v, e->sched_n * sizeof *v);
+  return MRC_OK;
+}
+
+int mrc_net_get_mra_state(const mrc_net *net, int elem, double *state) {
+  int rc;
+  NET_CHECK(net);
+  rc = getter_elem(net, elem, MRC_ELEMENT_MRA, state);
+  if (rc != MRC_OK) return rc;
+  memcpy(state, net->els[elem].s0, sizeof net->els[elem].s0);
+  return MRC_OK;
+}
+
+int mrc_net_set_d0(mrc_net *net, int elem, double d0) {
+  NET_USABLE(net, "mrc_net_set_d0");
+  if (bad_elem(net, elem)) return elem_error(net, elem);
+  if (net->els[elem].kind != MRC_ELEMENT_SPRING)
+    return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is a %s, not a spring", elem,
+                     kind_name[net->els[elem].kind]);
+  if (!mrc__finite(d0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "spring element %d: zero-force compression d0 = %g m", elem, d0);
+  net->els[elem].d0 = d0;
+  return MRC_OK;
+}
+
 int mrc_net_set_mra_state(mrc_net *net, int elem, const double *state) {
   int rc;
   char who[32];
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_mra_state");
   if (state == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "state");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -455,7 +686,7 @@ static void clear_schedule(mrc_net *net, mrc__element *e) {
 
 int mrc_net_set_voltage(mrc_net *net, int elem, double volts) {
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
   if (!(mrc__finite(volts) && volts >= 0.0))
@@ -471,7 +702,7 @@ int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const 
   size_t i;
   double *buf;
   mrc__element *e;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage_schedule");
   if (t == NULL || v == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "schedule arrays");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -499,7 +730,7 @@ int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const 
 
 int mrc_net_set_voltage_controller(mrc_net *net, int elem, mrc_voltage_fn fn, void *user) {
   int rc;
-  NET_CHECK(net);
+  NET_USABLE(net, "mrc_net_set_voltage_controller");
   if (fn == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "controller function");
   rc = mra_elem(net, elem);
   if (rc != MRC_OK) return rc;
@@ -584,34 +815,6 @@ static double schedule_at(const mrc__element *e, double t) {
   return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 
-/* In-place Cholesky solve of the n x n SPD system C v = r (row-major, lower triangle used). */
-static int cholesky_solve(double *C, double *r, int n) {
-  int i, j, k;
-  for (j = 0; j < n; j++) {
-    double s = C[j * n + j];
-    for (k = 0; k < j; k++) s -= C[j * n + k] * C[j * n + k];
-    if (!(s > 0.0)) return MRC_ERR_SINGULAR;
-    s = sqrt(s);
-    C[j * n + j] = s;
-    for (i = j + 1; i < n; i++) {
-      double t = C[i * n + j];
-      for (k = 0; k < j; k++) t -= C[i * n + k] * C[j * n + k];
-      C[i * n + j] = t / s;
-    }
-  }
-  for (i = 0; i < n; i++) {
-    double t = r[i];
-    for (k = 0; k < i; k++) t -= C[i * n + k] * r[k];
-    r[i] = t / C[i * n + i];
-  }
-  for (i = n - 1; i >= 0; i--) {
-    double t = r[i];
-    for (k = i + 1; k < n; k++) t -= C[k * n + i] * r[k];
-    r[i] = t / C[i * n + i];
-  }
-  return MRC_OK;
-}
-
 /* Positions, velocities (massless ones solved), element compression/rate/force at state y.
  * Fills the network's work arrays; leaves per-node force sums in wfs. */
 int mrc__net_kinematics(mrc_net *net, const double *y) {
@@ -668,35 +871,32 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
   if (nml > 0) {
     /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
      * sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it is b). */
-    double *C = net->wC, *r = net->wr;
-    memset(C, 0, (size_t)nml * (size_t)nml * sizeof *C);
+    double *diag = net->wdiag, *edge = net->wedge, *r = net->wr;
+    int k = 0;
+    memset(diag, 0, (size_t)nml * sizeof *diag);
     memset(r, 0, (size_t)nml * sizeof *r);
     for (i = 0; i < ne; i++) {
       const mrc__element *e = &net->els[i];
       const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
       const double c = net->wc[i], f0 = net->wf0[i];
       if (ja >= 0) {
-        C[ja * nml + ja] += c;
+        diag[ja] += c;
         r[ja] -= f0;
-        if (jb >= 0)
-          C[ja * nml + jb] -= c;
-        else
-          r[ja] += c * v[e->b];
+        if (jb < 0) r[ja] += c * v[e->b];
       }
       if (jb >= 0) {
-        C[jb * nml + jb] += c;
+        diag[jb] += c;
         r[jb] += f0;
-        if (ja >= 0)
-          C[jb * nml + ja] -= c;
-        else
-          r[jb] += c * v[e->a];
+        if (ja < 0) r[jb] += c * v[e->a];
       }
+      if (ja >= 0 && jb >= 0 && e->kind != MRC_ELEMENT_SPRING) edge[k++] = -c; /* as ml_edges */
     }
-    if (cholesky_solve(C, r, nml) != MRC_OK) {
+    if (mrc__spchol_factor(net->chol, diag, edge) != MRC_OK) {
       mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
                                             "its damping)");
       return MRC_ERR_SINGULAR;
     }
+    mrc__spchol_solve(net->chol, r);
     for (i = 0; i < nn; i++) {
       const int j = net->nodes[i].ml;
       if (j >= 0) v[i] = r[j];
@@ -729,7 +929,11 @@ static int voltages(mrc_net *net, double t) {
       break;
     default: {
       double volts = 0.0;
-      const int rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
+      const int was_busy = net->busy;
+      int rc;
+      net->busy = 1;
+      rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
+      net->busy = was_busy;
       if (rc < 0)
         return mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s",
                          i, rc, t);
@@ -747,10 +951,9 @@ static int voltages(mrc_net *net, double t) {
   return MRC_OK;
 }
 
-int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
+/* dydt at (t, y) of a finalised network, without screening inputs or outputs. */
+int mrc__net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   int i, rc;
-  if (net == NULL || y == NULL || dydt == NULL) return MRC_ERR_NULL;
-  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
   rc = mrc__net_kinematics(net, y);
   if (rc != MRC_OK) return rc;
   rc = voltages(net, t);
@@ -782,17 +985,108 @@ int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   return MRC_OK;
 }
 
-int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *net) {
-  return mrc_net_rhs((mrc_net *)net, t, y, dydt);
+/* What flat state index i holds, for messages ("v of node 3", "u of MRA element 2"). */
+static void describe_index(const mrc_net *net, size_t idx, char *buf, size_t cap) {
+  int i;
+  snprintf(buf, cap, "no variable");
+  for (i = 0; i < net->nn; i++) {
+    if (net->nodes[i].ix == idx) snprintf(buf, cap, "x of node %d", i);
+    if (net->nodes[i].iv == idx) snprintf(buf, cap, "v of node %d", i);
+  }
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    if (e->is != MRC__NONE && idx >= e->is && idx < e->is + MRC_MRA_STATE_COUNT)
+      snprintf(buf, cap, "%c of MRA element %d", "yzu"[idx - e->is], i);
+    if (e->ie == idx) snprintf(buf, cap, "absorbed energy of element %d", i);
+  }
+}
+
+static size_t first_nonfinite(const double *x, size_t n) {
+  size_t i;
+  for (i = 0; i < n; i++)
+    if (!mrc__finite(x[i])) break;
+  return i;
+}
+
+/* Whether every x[i] is finite, cheaply enough to run on every evaluation: a double is not finite
+ * when its exponent bits are all ones, and adding one to that field then carries into the top
+ * bit; an integer OR over the array, which compilers vectorise. */
+static int all_finite(const double *x, size_t n) {
+  const uint64_t exponent = 0x7ff0000000000000u, one = 0x0010000000000000u;
+  uint64_t carry = 0;
+  size_t i;
+  for (i = 0; i < n; i++) {
+    uint64_t bits;
+    memcpy(&bits, x + i, sizeof bits);
+    carry |= (bits & exponent) + one;
+  }
+  return (carry >> 63) == 0;
+}
+
+/* MRC_ERR_VALUE naming the first non-finite entry of y (a state passed in) or dydt (finite inputs
+ * that overflowed), MRC_OK when there is none. */
+static int screen(mrc_net *net, const char *call, const char *what, const double *x, double t) {
+  size_t i;
+  char var[48];
+  if (all_finite(x, net->n_state)) return MRC_OK;
+  i = first_nonfinite(x, net->n_state);
+  describe_index(net, i, var, sizeof var);
+  return mrc__fail(net->err, MRC_ERR_VALUE, "%s: %s[%zu] (%s) = %g at t = %g s is not finite%s", call, what, i, var,
+                   x[i], t, what[0] == 'y' ? "" : " (the state or a coefficient overflows)");
+}
+
+int mrc_net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
+  int rc;
+  NET_USABLE(net, "mrc_net_rhs");
+  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs: y or dydt is NULL");
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = mrc__net_rhs(net, t, y, dydt);
+  if (rc != MRC_OK) return rc;
+  /* One pass over the outputs: a non-finite state shows in them, and is then named exactly. */
+  if (all_finite(dydt, net->n_state)) return MRC_OK;
+  rc = screen(net, "mrc_net_rhs", "y", y, t);
+  return rc != MRC_OK ? rc : screen(net, "mrc_net_rhs", "dydt", dydt, t);
+}
+
+/* The integrators screen every state and derivative themselves (a non-finite derivative rejects
+ * the step, which a negative status here would turn into an abort), so this entry does not. */
+int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *user) {
+  mrc_net *net = (mrc_net *)user;
+  NET_USABLE(net, "mrc_net_rhs_callback");
+  if (y == NULL || dydt == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_rhs_callback: y or dydt is NULL");
+  if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  return mrc__net_rhs(net, t, y, dydt);
+}
+
+/* The work arrays mrc_net_eval reports from, all finite (finite inputs may still overflow). The
+ * per-node arrays wx, wv, wfs and the per-element ones wd, wdd, wf0, wc, wf are contiguous. */
+static int screen_outputs(mrc_net *net, double t) {
+  static const char *const node_what[] = {"position", "velocity", "force sum"};
+  static const char *const elem_what[] = {"compression", "compression rate", "force offset f0", "damping c",
+                                          "force"};
+  const size_t nn = (size_t)net->nn, ne = (size_t)net->ne;
+  size_t i = first_nonfinite(net->wd, 5 * ne); /* the elements first: the node sums follow them */
+  if (i < 5 * ne)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the %s of element %zu at t = %g s is not finite (the "
+                     "state or a coefficient overflows)", elem_what[i / ne], i % ne, t);
+  i = first_nonfinite(net->wx, 3 * nn);
+  if (i < 3 * nn)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the %s of node %zu at t = %g s is not finite (the state "
+                     "or a coefficient overflows)", node_what[i / nn], i % nn, t);
+  return MRC_OK;
 }
 
 int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, double *a, double *d, double *ddot,
                  double *f) {
   int i, rc;
-  (void)t;
-  if (net == NULL || y == NULL) return MRC_ERR_NULL;
+  NET_USABLE(net, "mrc_net_eval");
+  if (y == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "mrc_net_eval: y is NULL");
   if (!net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is not finalised");
+  rc = screen(net, "mrc_net_eval", "y", y, t);
+  if (rc != MRC_OK) return rc;
   rc = mrc__net_kinematics(net, y);
+  if (rc != MRC_OK) return rc;
+  rc = screen_outputs(net, t);
   if (rc != MRC_OK) return rc;
   for (i = 0; i < net->nn; i++) {
     if (x != NULL) x[i] = net->wx[i];

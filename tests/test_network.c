@@ -3,6 +3,7 @@
  * massless-node force balance against a hand solution, and voltage schedules and controllers. */
 #include "mrc_test.h"
 
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -55,6 +56,7 @@ static void test_builder_errors(void **state) {
   assert_ok(mrc_net_add_spring(net, s, f, 10.0, 0.0, NULL));
   assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
   assert_msg_contains(net, "massless node 2");
+  assert_msg_contains(net, "spring 0 does not damp; spring 1 does not damp");
   /* A damping path heals it; the network is still buildable after the failed finalisation. */
   assert_ok(mrc_net_add_dashpot(net, s, f, 3.0, &id));
   assert_ok(mrc_net_finalize(net));
@@ -296,6 +298,124 @@ static void test_voltage_modes(void **state) {
   mrc_mra_free(mra);
 }
 
+/* Every value that can be set reads back as set, before and after finalisation; wrong ids and
+ * kinds are refused with the right code and a message naming them. */
+static void test_getters_round_trip(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, s, w, k, c, e, mode = -1;
+  double x, v, val, st[3];
+  const double s0[3] = {0.01, -0.002, 0.7}, ts[3] = {0.0, 0.01, 0.03}, vs[3] = {0.5, 2.0, 1.0};
+  double tb[3], vb[3];
+  size_t n = 99;
+  int pass;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set_voltage(mra, 1.25));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 12.5, 0.1, 3.0, &m));
+  assert_ok(mrc_net_add_massless(net, -0.2, &s));
+  assert_ok(mrc_net_add_fixed(net, 0.3, &w));
+  assert_ok(mrc_net_add_spring(net, m, s, 1e4, 0.02, &k));
+  assert_ok(mrc_net_add_dashpot(net, s, w, 50.0, &c));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 2, &e));
+  for (pass = 0; pass < 2; pass++) { /* before, then after finalisation */
+    assert_ok(mrc_net_get_mass(net, m, &val));
+    assert_close(val, pass ? 20.0 : 12.5, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, m, &x, &v));
+    assert_close(x, pass ? -0.05 : 0.1, 0.0, 0.0);
+    assert_close(v, pass ? 4.5 : 3.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, s, &x, &v));
+    assert_close(x, -0.2, 0.0, 0.0);
+    assert_close(v, 0.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_initial(net, w, &x, NULL));
+    assert_close(x, 0.3, 0.0, 0.0);
+    assert_ok(mrc_net_get_coef(net, k, &val));
+    assert_close(val, pass ? 2e4 : 1e4, 0.0, 0.0);
+    assert_ok(mrc_net_get_coef(net, c, &val));
+    assert_close(val, pass ? 75.0 : 50.0, 0.0, 0.0);
+    assert_ok(mrc_net_get_d0(net, k, &val));
+    assert_close(val, pass ? -0.01 : 0.02, 0.0, 0.0);
+    assert_ok(mrc_net_voltage_mode(net, e, &mode));
+    assert_int_equal(mode, MRC_VOLTAGE_CONSTANT);
+    assert_ok(mrc_net_get_voltage(net, e, &val));
+    assert_close(val, pass ? 0.25 : 1.25, 0.0, 0.0); /* the device's voltage until set */
+    assert_ok(mrc_net_get_mra_state(net, e, st));
+    assert_close(st[2], pass ? s0[2] : 0.0, 0.0, 0.0); /* u of a device created at 0 V */
+    if (pass == 0) {
+      assert_ok(mrc_net_finalize(net));
+      assert_ok(mrc_net_set_mass(net, m, 20.0));
+      assert_ok(mrc_net_set_initial(net, m, -0.05, 4.5));
+      assert_ok(mrc_net_set_coef(net, k, 2e4));
+      assert_ok(mrc_net_set_coef(net, c, 75.0));
+      assert_ok(mrc_net_set_d0(net, k, -0.01));
+      assert_ok(mrc_net_set_voltage(net, e, 0.25));
+      assert_ok(mrc_net_set_mra_state(net, e, s0));
+    }
+  }
+  assert_close(st[0], s0[0], 0.0, 0.0);
+  assert_close(st[1], s0[1], 0.0, 0.0);
+
+  /* The spring's new d0 is the one the right-hand side uses: f = k (d - d0). */
+  {
+    double y[16], f[8];
+    size_t ns;
+    assert_ok(mrc_net_state_size(net, &ns));
+    assert_ok(mrc_net_initial_state(net, y, ns));
+    assert_ok(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f));
+    assert_close(f[k], 2e4 * ((-0.05 - -0.2) - -0.01), 1e-15, 0.0);
+  }
+
+  /* Schedules: count query, copy, too little room, then the controller mode. */
+  assert_ok(mrc_net_set_voltage_schedule(net, e, ts, vs, 3));
+  assert_ok(mrc_net_voltage_mode(net, e, &mode));
+  assert_int_equal(mode, MRC_VOLTAGE_SCHEDULE);
+  assert_ok(mrc_net_get_voltage_schedule(net, e, NULL, NULL, 0, &n));
+  assert_int_equal(n, 3);
+  n = 0;
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 2, &n), MRC_ERR_RANGE);
+  assert_int_equal(n, 3);
+  assert_msg_contains(net, "has 3 points");
+  assert_ok(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n));
+  for (pass = 0; pass < 3; pass++) {
+    assert_close(tb[pass], ts[pass], 0.0, 0.0);
+    assert_close(vb[pass], vs[pass], 0.0, 0.0);
+  }
+  assert_status(mrc_net_get_voltage(net, e, &val), MRC_ERR_STATE);
+  assert_msg_contains(net, "is a schedule, not a constant");
+  assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
+  assert_ok(mrc_net_voltage_mode(net, e, &mode));
+  assert_int_equal(mode, MRC_VOLTAGE_CONTROLLER);
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n), MRC_ERR_STATE);
+  assert_msg_contains(net, "is a controller, not a schedule");
+
+  /* Wrong ids and kinds. */
+  assert_status(mrc_net_get_mass(net, s, &val), MRC_ERR_NODE);
+  assert_msg_contains(net, "node 1 is massless, not a mass");
+  assert_status(mrc_net_get_mass(net, 7, &val), MRC_ERR_NODE);
+  assert_msg_contains(net, "node 7 does not exist");
+  assert_status(mrc_net_get_initial(net, -1, &x, &v), MRC_ERR_NODE);
+  assert_status(mrc_net_get_coef(net, e, &val), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 2 is an MRA");
+  assert_status(mrc_net_get_coef(net, 3, &val), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_d0(net, c, &val), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 1 is a dashpot, not a spring");
+  assert_status(mrc_net_set_d0(net, c, 0.0), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_set_d0(net, k, NAN), MRC_ERR_COEF);
+  assert_ok(mrc_net_get_d0(net, k, &val));
+  assert_close(val, -0.01, 0.0, 0.0); /* unchanged by the refusal */
+  assert_status(mrc_net_voltage_mode(net, k, &mode), MRC_ERR_ELEMENT);
+  assert_msg_contains(net, "element 0 is a spring, not an MRA");
+  assert_status(mrc_net_get_voltage(net, c, &val), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_mra_state(net, k, st), MRC_ERR_ELEMENT);
+  assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, NULL), MRC_ERR_NULL);
+  assert_status(mrc_net_get_mass(net, m, NULL), MRC_ERR_NULL);
+  assert_status(mrc_net_get_coef(NULL, k, &val), MRC_ERR_NULL);
+  assert_status(mrc_net_set_d0(NULL, k, 0.0), MRC_ERR_NULL);
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
 /* The element force is count x the device force from the model-exchange call. */
 static void test_mra_element_force(void **state) {
   mrc_net *net;
@@ -334,6 +454,189 @@ static void test_mra_element_force(void **state) {
   assert_close(dy[is], ddev[0], 1e-14, 0);
   assert_close(dy[is + 1], ddev[1], 1e-14, 0);
   assert_close(dy[is + 2], ddev[2], 1e-14, 0);
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* A controller that calls back into its own network: the calls that would evaluate or change the
+ * network under the running evaluation are refused with MRC_ERR_STATE, reads still work, and the
+ * run is exactly the one without those calls. (Before the busy flag the nested calls overwrote the
+ * work arrays the outer evaluation was reading and changed the spring under the run, status OK.) */
+typedef struct reentry {
+  mrc_net *net;
+  double y[16], dy[16];
+  int meddle, calls, refused, reads_ok, named;
+} reentry;
+
+static int ctrl_reentrant(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
+  reentry *r = (reentry *)user;
+  (void)n, (void)x;
+  r->calls++;
+  if (r->meddle) {
+    double k = 0.0;
+    r->refused += mrc_net_rhs(r->net, t, r->y, r->dy) == MRC_ERR_STATE;
+    r->named += strstr(mrc_net_errmsg(r->net), "mrc_net_rhs called from inside a callback of this network") != NULL;
+    r->refused += mrc_net_set_coef(r->net, 0, 1.0) == MRC_ERR_STATE;
+    r->refused += mrc_net_eval(r->net, t, r->y, NULL, NULL, NULL, NULL, NULL, NULL) == MRC_ERR_STATE;
+    r->refused += mrc_net_set_voltage(r->net, 2, 0.0) == MRC_ERR_STATE;
+    r->refused += mrc_net_rhs_callback(t, r->y, r->dy, r->net) == MRC_ERR_STATE;
+    r->reads_ok += mrc_net_get_mra_param(r->net, 2, MRC_MRA_C0A, &k) == MRC_OK;
+  }
+  *volts = 0.5 * fabs(v[1]);
+  return 0;
+}
+
+static double reentry_run(int meddle, reentry *r) {
+  mrc_sim_options so;
+  mrc_result *res = NULL;
+  double crush = 0.0;
+  size_t n;
+  int e, mass;
+  memset(r, 0, sizeof *r);
+  r->meddle = meddle;
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, NULL, NULL, &r->net));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_MRA, &e));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_FRONT, &mass));
+  assert_ok(mrc_net_set_voltage_controller(r->net, e, ctrl_reentrant, r));
+  assert_ok(mrc_net_state_size(r->net, &n));
+  assert_ok(mrc_net_initial_state(r->net, r->y, n)); /* the state the meddling calls pass: t = 0 */
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.t_end = 0.15;
+  so.sample_dt = 0.0;
+  so.peaks = (int64_t)1 << MRC_PEAK_NODE_MAX_X;
+  assert_ok(mrc_sim_run(r->net, &so, &res));
+  assert_ok(mrc_result_peak(res, MRC_PEAK_NODE_MAX_X, mass, &crush, NULL));
+  mrc_result_free(res);
+  /* outside the callback the network is usable again */
+  assert_ok(mrc_net_rhs(r->net, 0.0, r->y, r->dy));
+  mrc_net_free(r->net);
+  return crush;
+}
+
+static void test_callback_cannot_reenter(void **state) {
+  reentry plain, meddling;
+  const double crush = reentry_run(0, &plain);
+  const double crush_meddled = reentry_run(1, &meddling);
+  (void)state;
+  assert_int_equal(meddling.calls, plain.calls);
+  assert_int_equal(meddling.refused, 5 * meddling.calls);
+  assert_int_equal(meddling.reads_ok, meddling.calls);
+  assert_int_equal(meddling.named, meddling.calls);
+  assert_close(crush_meddled, crush, 0.0, 0.0);
+}
+
+/* Force balance at every massless node of a random tree with extra cross links (fill): the sum of
+ * the element forces on a massless node is zero, whatever the numbering. */
+static void test_massless_tree_balance(void **state) {
+  enum { NS = 60 };
+  mrc_net *net;
+  int ids[NS + 2], i, mass, wall;
+  double y[512], dy[512], f[512], sum[NS + 2], scale = 0.0;
+  unsigned rs = 99u;
+  int ne = 0, ea[512], eb[512];
+  size_t n;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 50.0, 0.0, 3.0, &mass));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+  for (i = 0; i < NS; i++) assert_ok(mrc_net_add_massless(net, 0.001 * (i % 5), &ids[i]));
+  for (i = 0; i < NS; i++) {
+    int a, k;
+    rs = rs * 1103515245u + 12345u;
+    a = i == 0 ? mass : ids[(int)((rs >> 8) % (unsigned)i)];
+    k = (int)((rs >> 20) % 3u);
+    ea[ne] = a, eb[ne++] = ids[i];
+    assert_ok(mrc_net_add_dashpot(net, a, ids[i], 10.0 + 5.0 * k, NULL));
+    ea[ne] = a, eb[ne++] = ids[i];
+    assert_ok(mrc_net_add_spring(net, a, ids[i], 1e3 * (1 + k), 0.0, NULL));
+    if (i % 6 == 5) { /* to the wall and across, so the system fills */
+      ea[ne] = ids[i], eb[ne++] = wall;
+      assert_ok(mrc_net_add_dashpot(net, ids[i], wall, 7.0, NULL));
+      ea[ne] = ids[i], eb[ne++] = ids[i / 2];
+      assert_ok(mrc_net_add_dashpot(net, ids[i], ids[i / 2], 3.0, NULL));
+    }
+  }
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  assert_ok(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f));
+  memset(sum, 0, sizeof sum);
+  for (i = 0; i < ne; i++) {
+    sum[ea[i]] -= f[i];
+    sum[eb[i]] += f[i];
+    scale = fmax(scale, fabs(f[i]));
+  }
+  assert_gt(scale, 1.0);
+  for (i = 0; i < NS; i++) assert_close(sum[ids[i]], 0.0, 0.0, 1e-12 * scale);
+  mrc_net_free(net);
+}
+
+/* A non-finite state is refused naming its index, and finite values that overflow are an error,
+ * never OK with inf or NaN in the outputs; the integrators' entry leaves screening to them. */
+static void test_nonfinite_state_and_overflow(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, w, e;
+  double y[16], dy[16], f[4];
+  size_t n, iz;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 10.0, 0.01, 4.0, &m));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, w, mra, 1, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_net_state_size(net, &n));
+  assert_ok(mrc_net_state_index(net, MRC_VAR_MRA_Z, e, &iz));
+  assert_ok(mrc_net_initial_state(net, y, n));
+  y[1] = NAN;
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "y[1] (v of node 0) = nan");
+  assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
+  assert_msg_contains(net, "mrc_net_eval: y[1]");
+  assert_ok(mrc_net_rhs_callback(0.0, y, dy, net)); /* the integrator sees the NaN itself */
+  y[1] = 4.0;
+  y[iz + 1] = INFINITY; /* the filtered voltage u, named as such */
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "(u of MRA element 0) = inf");
+  y[iz + 1] = 0.0;
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  /* c0a = DBL_MAX: c = c0 c1/(c0 + c1) overflows */
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, DBL_MAX));
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
+  assert_msg_contains(net, "overflows");
+  assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
+  assert_msg_contains(net, "of element 0");
+  assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, 2100.0));
+  assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  mrc_net_free(net);
+  mrc_mra_free(mra);
+}
+
+/* The floating-node message says what is really missing: an MRA with c0a = 0 has c = 0 at u = 0,
+ * so it is no damping path (the message used to suggest "dashpot c > 0 or MRA"). */
+static void test_floating_reason(void **state) {
+  mrc_net *net;
+  mrc_mra *mra;
+  int m, s, w, s2;
+  (void)state;
+  assert_ok(mrc_mra_create(&mra, NULL));
+  assert_ok(mrc_mra_set(mra, MRC_MRA_C0A, 0.0));
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 1.0, &m));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s));
+  assert_ok(mrc_net_add_massless(net, 0.0, &s2));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mra(net, m, s, mra, 2, NULL));       /* element 0 */
+  assert_ok(mrc_net_add_spring(net, s, w, 1e3, 0.0, NULL));  /* element 1 */
+  assert_ok(mrc_net_add_dashpot(net, s, w, 0.0, NULL));      /* element 2 */
+  assert_ok(mrc_net_add_dashpot(net, s, s2, 4.0, NULL));     /* element 3: to another floating node */
+  assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
+  assert_msg_contains(net, "massless node 1 (its velocity is undetermined)");
+  assert_msg_contains(net, "MRA 0 has c0a = 0 (needs c0a, c1a > 0)");
+  assert_msg_contains(net, "dashpot 2 has c = 0");
+  assert_msg_contains(net, "dashpot 3 leads to node 2, also undamped");
   mrc_net_free(net);
   mrc_mra_free(mra);
 }
@@ -377,7 +680,7 @@ static void test_allocator(void **state) {
   before = c.allocs;
   for (i = 0; i < 1000; i++) assert_ok(mrc_net_rhs(net, 1e-4 * i, y, dy));
   assert_int_equal(c.allocs, before);
-  assert_true(c.allocs > 0);
+  assert_int_not_equal(c.allocs, 0);
   mrc_net_free(net);
   assert_int_equal(c.allocs, c.frees);
   mrc_mra_free(mra);
@@ -388,7 +691,9 @@ int main(void) {
       cmocka_unit_test(test_builder_errors),   cmocka_unit_test(test_state_layout),
       cmocka_unit_test(test_rhs_by_hand),      cmocka_unit_test(test_massless_balance),
       cmocka_unit_test(test_voltage_modes),    cmocka_unit_test(test_mra_element_force),
-      cmocka_unit_test(test_allocator),
+      cmocka_unit_test(test_allocator),        cmocka_unit_test(test_callback_cannot_reenter),
+      cmocka_unit_test(test_massless_tree_balance), cmocka_unit_test(test_getters_round_trip),
+      cmocka_unit_test(test_nonfinite_state_and_overflow), cmocka_unit_test(test_floating_reason),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

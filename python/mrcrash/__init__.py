@@ -22,10 +22,10 @@ from ._core import (CallbackError, ClosedError, ElementKind, Formulation, Interp
                     lib as _clib, status_name, strerror, text as _text)
 from ._lib import ABI_VERSION
 from ._lib import path as library_path
-from .models import (G, MODEL_NAMES, Model, build_model, kmh, model_defaults, model_id,
-                     model_name, role_id)
+from .models import (G, MODEL_NAMES, Model, build_model, check_model, kmh, model_defaults,
+                     model_id, model_name, role_id)
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
-from .network import NetEval, Network
+from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
 from .sim import Crossings, PeakValue, Result, WorkEnergy, run
 from .wpm import WpmResult, wpm
@@ -43,8 +43,8 @@ __all__ = [
     "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
-    "Stat", "StateVar", "Status", "WpmResult", "build_model", "kmh", "library_path",
+    "Stat", "StateVar", "Status", "WpmResult", "build_model", "check_model", "kmh", "library_path",
     "maximize", "model_defaults", "model_id", "model_name", "param_bounds", "param_default",
     "role_id", "run",
-    "status_name", "strerror", "version_info", "wpm",
+    "status_name", "strerror", "version_info", "VoltageMode", "wpm",
 ]

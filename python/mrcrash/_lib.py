@@ -191,6 +191,15 @@ PROTOTYPES = {
     "mrc_net_rhs": (_i, [NetPtr, _d, _pd, _pd]),
     "mrc_net_rhs_callback": (_i, [_d, _pd, _pd, c_void_p]),
     "mrc_net_eval": (_i, [NetPtr, _d, _pd, _pd, _pd, _pd, _pd, _pd, _pd]),
+    "mrc_net_get_mass": (_i, [NetPtr, _i, _pd]),
+    "mrc_net_get_initial": (_i, [NetPtr, _i, _pd, _pd]),
+    "mrc_net_get_coef": (_i, [NetPtr, _i, _pd]),
+    "mrc_net_set_d0": (_i, [NetPtr, _i, _d]),
+    "mrc_net_get_d0": (_i, [NetPtr, _i, _pd]),
+    "mrc_net_voltage_mode": (_i, [NetPtr, _i, _pi]),
+    "mrc_net_get_voltage": (_i, [NetPtr, _i, _pd]),
+    "mrc_net_get_voltage_schedule": (_i, [NetPtr, _i, _pd, _pd, _z, _pz]),
+    "mrc_net_get_mra_state": (_i, [NetPtr, _i, _pd]),
     # generic ODE integrators
     "mrc_ode_options_init": (_i, [POINTER(OdeOptions), _z]),
     "mrc_ode_create": (_i, [POINTER(OdePtr), _z, POINTER(OdeOptions), _alloc]),
@@ -226,6 +235,7 @@ PROTOTYPES = {
     "mrc_model_name": (_s, [_i]),
     "mrc_model_build": (_i, [_i, POINTER(ModelOptions), _alloc, POINTER(NetPtr)]),
     "mrc_model_role_id": (_i, [_i, _i, _pi]),
+    "mrc_model_check": (_i, [_i, POINTER(ModelOptions), c_char_p, _z]),
     # weighted product method
     "mrc_wpm": (_i, [_z, _z, _pd, _pd, _pi, _pd, _pd, _pd]),
     "mrc_maximize": (_i, [SCALAR_FN, c_void_p, _d, _d, _d, _d, _pd, _pd]),

@@ -7,21 +7,32 @@ order of creation, as in the C API; an element joins node ``a`` (vehicle side) t
 change. An MRA element's commanded voltage is a constant, a piecewise-linear schedule or a Python
 controller ``fn(t, x, v) -> volts`` called with every node's position and velocity; an exception
 raised by the controller stops the library call and is raised again as ``CallbackError`` chained
-to it. The network holds every controller it installed for as long as the handle lives.
+to it. The network holds every controller it installed for as long as the handle lives. While a
+library call that may run its controllers is in progress (``rhs``, ``run``), the network is busy:
+``close()`` raises instead of freeing the handle under the running call, and the library refuses
+calls that would evaluate or change the network (MRC_ERR_STATE).
 """
 
 import collections
 import ctypes
+import enum
 from ctypes import byref, c_int, c_size_t
 
 from . import _arrays
-from ._core import (CallbackGuard, ElementKind, Handle, NodeKind, RejectStep, StateVar, Status,
-                    check, enum_value, lib)
+from ._core import (CallbackGuard, ElementKind, Handle, MrcrashError, NodeKind, RejectStep,
+                    StateVar, Status, check, enum_value, lib)
 from ._lib import VOLTAGE_FN, NetPtr
 from .mra import MRA, param_key
 
 #: Every node's x, v, a and every element's d, ddot, f at one state (arrays, SI units).
 NetEval = collections.namedtuple("NetEval", "x v a d ddot f")
+
+
+class VoltageMode(enum.IntEnum):
+    """How an MRA element's commanded voltage is given (mrc_voltage_mode)."""
+    CONSTANT = 0
+    SCHEDULE = 1
+    CONTROLLER = 2
 
 
 def _controller_callback(fn, guard):
@@ -53,6 +64,24 @@ class Network(Handle):
         self._guard = CallbackGuard()
         self._callbacks = []  # every controller handed to C, alive as long as the handle
         self._finalized = _finalized
+        self._busy = 0  # library calls in progress that may run this network's callbacks
+
+    def _run_c(self, fn, *args):
+        """``fn(*args)``: a library call that may run this network's Python callbacks, during
+        which ``close()`` is refused."""
+        self._busy += 1
+        try:
+            return fn(*args)
+        finally:
+            self._busy -= 1
+
+    def close(self):
+        """Releases the C handle now (see ``Handle.close``). Raises MrcrashError (ERR_STATE) when
+        called from inside one of this network's own callbacks: the running call still uses it."""
+        if getattr(self, "_busy", 0):
+            raise MrcrashError(Status.ERR_STATE,
+                               "Network.close() called from inside a callback of this network")
+        super().close()
 
     def _call(self, code):
         """Status of a call that may have run Python controllers: their exception first."""
@@ -179,6 +208,59 @@ class Network(Handle):
         keep, ptr, _ = _arrays.doubles(state, "state (y, z, u)", 3)
         self._check(lib.mrc_net_set_mra_state(self._h, elem, ptr))
 
+    # ---- reading back what was set --------------------------------------------------------------
+    def _double_query(self, fn, *args):
+        out = ctypes.c_double()
+        self._check(fn(self._h, *args, byref(out)))
+        return out.value
+
+    def get_mass(self, node):
+        """Mass (kg) of a mass node."""
+        return self._double_query(lib.mrc_net_get_mass, node)
+
+    def get_initial(self, node):
+        """(x0, v0): initial position (m) and velocity (m/s) of a node (fixed, massless: v0 = 0)."""
+        x0, v0 = ctypes.c_double(), ctypes.c_double()
+        self._check(lib.mrc_net_get_initial(self._h, node, byref(x0), byref(v0)))
+        return x0.value, v0.value
+
+    def get_coef(self, elem):
+        """k of a spring (N/m) or c of a dashpot (N s/m)."""
+        return self._double_query(lib.mrc_net_get_coef, elem)
+
+    def get_d0(self, elem):
+        """Zero-force compression d0 (m) of a spring."""
+        return self._double_query(lib.mrc_net_get_d0, elem)
+
+    def set_d0(self, elem, d0):
+        """Zero-force compression d0 (m, finite) of a spring, f = k*(d - d0)."""
+        self._check(lib.mrc_net_set_d0(self._h, elem, d0))
+
+    def get_mra_state(self, elem):
+        """Initial (y, z, u) of an MRA element's devices, as a tuple (m, m, V)."""
+        out, ptr = _arrays.new(3)
+        self._check(lib.mrc_net_get_mra_state(self._h, elem, ptr))
+        return tuple(float(x) for x in out)
+
+    def voltage_mode(self, elem):
+        """VoltageMode of an MRA element: CONSTANT, SCHEDULE or CONTROLLER."""
+        return VoltageMode(self._int_query(lib.mrc_net_voltage_mode, elem))
+
+    def get_voltage(self, elem):
+        """Constant commanded voltage (V) of an MRA element (MrcrashError ERR_STATE when its
+        voltage is a schedule or a controller)."""
+        return self._double_query(lib.mrc_net_get_voltage, elem)
+
+    def get_voltage_schedule(self, elem):
+        """(t, v): the points of an MRA element's voltage schedule (arrays, s and V; MrcrashError
+        ERR_STATE when its voltage is not a schedule)."""
+        n = c_size_t()
+        self._check(lib.mrc_net_get_voltage_schedule(self._h, elem, None, None, 0, byref(n)))
+        t, tp = _arrays.new(n.value)
+        v, vp = _arrays.new(n.value)
+        self._check(lib.mrc_net_get_voltage_schedule(self._h, elem, tp, vp, n.value, byref(n)))
+        return t, v
+
     # ---- voltage -------------------------------------------------------------------------------
     def set_voltage(self, elem, volts):
         """Constant commanded voltage (V, >= 0) of an MRA element."""
@@ -236,7 +318,7 @@ class Network(Handle):
         keep, yp, _ = _arrays.doubles(y, "y", n)
         out, op = _arrays.new(n)
         self._guard.error = None
-        code = lib.mrc_net_rhs(self._h, t, yp, op)
+        code = self._run_c(lib.mrc_net_rhs, self._h, t, yp, op)
         if code == Status.ERR_NULL:
             # Every pointer passed here is valid: the -1 is a controller's failure (a bad voltage)
             # that mrc_net_rhs hands back as the raw -1 of its check.
