@@ -22,6 +22,8 @@ else()
   endif()
 endif()
 
+add_subdirectory(fuzz) # fuzz harnesses' replay drivers (need no cmocka), and with MRC_FUZZ=ON the harnesses
+
 # Without cmocka the library and examples still build (the paper's tables need no test
 # framework); the test command (tests/run_all.sh) sets MRC_REQUIRE_TESTS so that a missing
 # cmocka fails there instead of running a partial suite.
