@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* ---- reading the input ------------------------------------------------------------------------ */
 void fz_in_init(fz_in *in, const uint8_t *data, size_t size) {
@@ -229,6 +230,13 @@ void fz_check_status(int rc, const char *call) {
   default:
     fz_fail("status", "%s returned %d, which is not in MRC_STATUS_MAP", call, rc);
   }
+}
+
+double fz_cpu(void) { return (double)clock() / (double)CLOCKS_PER_SEC; }
+
+void fz_check_time(double start, const char *call) {
+  const double used = fz_cpu() - start;
+  if (used > FZ_SLOW_CALL_S) fz_fail("slow_call", "%s took %.2f s of processor time", call, used);
 }
 
 int fz_finite(double x) { return !isnan(x) && !isinf(x); }

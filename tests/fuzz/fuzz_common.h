@@ -69,6 +69,11 @@ void fz_fail(const char *id, const char *fmt, ...) FZ_PRINTF(2, 3);
 /* rc must be a status of MRC_STATUS_MAP (or a positive value where allowed). */
 void fz_check_status(int rc, const char *call);
 int fz_finite(double x);
+/* Processor time in seconds (clock()); a single library call that takes more than
+ * FZ_SLOW_CALL_S spins: reported as the oracle "slow_call". */
+#define FZ_SLOW_CALL_S 0.5
+double fz_cpu(void);
+void fz_check_time(double start, const char *call);
 /* All n values finite, else fz_fail(id, "<what>[i] = ..."). */
 void fz_check_finite(const double *x, size_t n, const char *id, const char *what);
 /* Two snapshots must be bitwise equal (NaN-safe); reports the first differing double. */

@@ -93,11 +93,11 @@ static void check_eval(const mrc_mra *m, const double *state, double d, double d
   fz_check_status(r2, "mrc_mra_force");
   fz_check_status(r3, "mrc_mra_derivs");
   if (r1 == MRC_OK) {
-    if (!fz_finite(f0) || !fz_finite(c)) fz_fail("finite", "mrc_mra_affine OK with f0 = %s, c = %s", fz_d(f0), fz_d(c));
+    if (!fz_finite(f0) || !fz_finite(c)) fz_fail("eval_finite", "mrc_mra_affine OK with f0 = %s, c = %s", fz_d(f0), fz_d(c));
     if (!(c >= 0.0)) fz_fail("affine_c", "mrc_mra_affine gives c = %s < 0", fz_d(c));
   }
-  if (r2 == MRC_OK && !fz_finite(f)) fz_fail("finite", "mrc_mra_force OK with F = %s", fz_d(f));
-  if (r3 == MRC_OK) fz_check_finite(ds, 3, "finite", "mrc_mra_derivs dstate");
+  if (r2 == MRC_OK && !fz_finite(f)) fz_fail("eval_finite", "mrc_mra_force OK with F = %s", fz_d(f));
+  if (r3 == MRC_OK) fz_check_finite(ds, 3, "eval_finite", "mrc_mra_derivs dstate");
   if (r1 == MRC_OK && r2 == MRC_OK && fz_finite(f)) {
     const double want = f0 + c * ddot, scale = fabs(f0) + fabs(c * ddot);
     if (!(fabs(f - want) <= 1e-12 * scale + 1e-300))
@@ -111,18 +111,21 @@ static void check_eval(const mrc_mra *m, const double *state, double d, double d
 static void do_advance(mrc_mra *m, double dt, double d, double ddot, int want_force) {
   double before[SNAP_SIZE], after[SNAP_SIZE], f = NAN;
   int rc;
+  double cpu0;
   snapshot(m, before);
+  cpu0 = fz_cpu();
   rc = mrc_mra_advance(m, dt, d, ddot, want_force ? &f : NULL);
   fz_call("mrc_mra_advance(m, %s, %s, %s, %s); /* -> %s, F %s */", fz_d(dt), fz_d(d), fz_d(ddot),
           want_force ? "&f" : "NULL", fz_rc(rc), fz_d(f));
   fz_check_status(rc, "mrc_mra_advance");
+  fz_check_time(cpu0, "mrc_mra_advance");
   snapshot(m, after);
   if (rc != MRC_OK) {
     fz_check_same(before, after, SNAP_SIZE, "unchanged_on_failure", "mrc_mra_advance");
     return;
   }
-  if (want_force && !fz_finite(f)) fz_fail("finite", "mrc_mra_advance OK with F = %s", fz_d(f));
-  fz_check_finite(after + MRC_MRA_PARAM_COUNT + 1, 5, "finite", "state, time and energy after mrc_mra_advance");
+  if (want_force && !fz_finite(f)) fz_fail("advance_finite", "mrc_mra_advance OK with F = %s", fz_d(f));
+  fz_check_finite(after + MRC_MRA_PARAM_COUNT + 1, 5, "advance_finite", "state, time and energy after mrc_mra_advance");
   {
     const double t0 = before[MRC_MRA_PARAM_COUNT + 4], t1 = after[MRC_MRA_PARAM_COUNT + 4];
     if (!(fabs(t1 - (t0 + dt)) <= 4e-16 * (fabs(t0) + dt)))

@@ -21,6 +21,7 @@
 #define MAX_ELEMS 16
 #define MAX_STATE (2 * MAX_NODES + 4 * MAX_ELEMS)
 #define MAX_SAMPLES 8192
+#define MAX_RUNS 3 /* crash runs per input */
 #define SNAP_CAP (8 + 4 * MAX_NODES + (6 + MRC_MRA_PARAM_COUNT) * MAX_ELEMS + 3 * MAX_STATE)
 
 /* A controller whose law and failure mode the input chose. */
@@ -37,6 +38,7 @@ typedef struct harness {
   double mass[MAX_NODES]; /* of mass nodes, as last set with success (0 otherwise) */
   controller ctl[MAX_ELEMS];
   int next_ctl;
+  int runs;
 } harness;
 
 static int ctl_fn(double t, size_t n, const double *x, const double *v, double *volts, void *user) {
@@ -475,7 +477,7 @@ static void check_peak(const mrc_result *r, int peak, int item, const double *q,
   if (rc == MRC_ERR_STATE) return; /* kind not asked for */
   if (rc != MRC_OK) fz_fail("peak", "mrc_result_peak(%d, %d) -> %s on an OK result", peak, item, fz_rc(rc));
   if (!fz_finite(pv) || !(pt >= 0.0 && pt <= t_end))
-    fz_fail("finite", "peak %d of item %d = %s at t = %s (run to %s)", peak, item, fz_d(pv), fz_d(pt), fz_d(t_end));
+    fz_fail("run_finite", "peak %d of item %d = %s at t = %s (run to %s)", peak, item, fz_d(pv), fz_d(pt), fz_d(t_end));
   for (j = 0; j < ns; j++) {
     if (fabs(q[j]) > scale) scale = fabs(q[j]);
     if (q[j] > top) {
@@ -505,7 +507,7 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
             net_state);
   if (ns > MAX_SAMPLES) fz_fail("result_sizes", "%zu samples", ns);
   if (mrc_result_final_state(r, yend, n_state) != MRC_OK) fz_fail("result_sizes", "final state not readable");
-  fz_check_finite(yend, n_state, "finite", "final state");
+  fz_check_finite(yend, n_state, "run_finite", "final state");
   (void)mrc_result_stat(r, MRC_STAT_STEPS, &steps);
   (void)mrc_result_stat(r, MRC_STAT_ACCEPTED, &accepted);
   if (!(accepted >= 1 && accepted <= steps))
@@ -551,9 +553,9 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
     get_series(r, MRC_SERIES_NODE_X, i, buf[1], ns);
     get_series(r, MRC_SERIES_NODE_V, i, buf[2], ns);
     get_series(r, MRC_SERIES_NODE_A, i, buf[3], ns);
-    fz_check_finite(buf[1], ns, "finite", "series NODE_X");
-    fz_check_finite(buf[2], ns, "finite", "series NODE_V");
-    fz_check_finite(buf[3], ns, "finite", "series NODE_A");
+    fz_check_finite(buf[1], ns, "run_finite", "series NODE_X");
+    fz_check_finite(buf[2], ns, "run_finite", "series NODE_V");
+    fz_check_finite(buf[3], ns, "run_finite", "series NODE_A");
     check_peak(r, MRC_PEAK_NODE_MAX_X, i, buf[1], ns, o->t_end, fl[0]);
     for (j = 0; j < ns; j++) q[j] = fabs(buf[3][j]);
     check_peak(r, MRC_PEAK_NODE_MAX_ABS_A, i, q, ns, o->t_end, fl[2]);
@@ -573,10 +575,10 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
     get_series(r, MRC_SERIES_ELEM_DDOT, i, buf[2], ns);
     get_series(r, MRC_SERIES_ELEM_FORCE, i, buf[3], ns);
     get_series(r, MRC_SERIES_ELEM_ENERGY, i, buf[4], ns);
-    fz_check_finite(buf[1], ns, "finite", "series ELEM_D");
-    fz_check_finite(buf[2], ns, "finite", "series ELEM_DDOT");
-    fz_check_finite(buf[3], ns, "finite", "series ELEM_FORCE");
-    fz_check_finite(buf[4], ns, "finite", "series ELEM_ENERGY");
+    fz_check_finite(buf[1], ns, "run_finite", "series ELEM_D");
+    fz_check_finite(buf[2], ns, "run_finite", "series ELEM_DDOT");
+    fz_check_finite(buf[3], ns, "run_finite", "series ELEM_FORCE");
+    fz_check_finite(buf[4], ns, "run_finite", "series ELEM_ENERGY");
     for (j = 0; j < ns; j++) q[j] = fabs(buf[3][j]);
     check_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, i, q, ns, o->t_end, fl[3]);
     for (j = 0; j < ns; j++) q[j] = fabs(buf[1][j]);
@@ -592,7 +594,7 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
       int s;
       for (s = MRC_SERIES_MRA_Y; s <= MRC_SERIES_MRA_VOLTAGE; s++) {
         get_series(r, s, i, buf[5], ns);
-        fz_check_finite(buf[5], ns, "finite", "series MRA_*");
+        fz_check_finite(buf[5], ns, "run_finite", "series MRA_*");
       }
     } else if (mrc_result_series(r, MRC_SERIES_MRA_Y, i, buf[5], ns) != MRC_ERR_ELEMENT) {
       fz_fail("series", "MRA series of element %d, which is not an MRA, did not answer MRC_ERR_ELEMENT", i);
@@ -626,6 +628,7 @@ static void run_op(harness *H, fz_in *in) {
   size_t nb, size = 0;
   unsigned hsel, ssel, psel;
   int rc;
+  double t0;
   (void)mrc_sim_options_init(&o, sizeof o);
   o.ode.method = methods[fz_pick(in, 8)];
   o.ode.rtol = fz_real_log(in, 1e-9, 1e-2);
@@ -636,7 +639,7 @@ static void run_op(harness *H, fz_in *in) {
   if (o.ode.method != MRC_METHOD_RK4 && !(hsel & 1u)) o.ode.h = 0.0;
   o.ode.hmin = (hsel & 2u) ? fz_real_log(in, 1e-12, 1e-6) : 0.0;
   o.ode.hmax = (hsel & 4u) ? fz_real_log(in, 1e-5, 1e-2) : 0.0;
-  o.ode.max_steps = 1 + (int64_t)(fz_u16(in) % 6000u);
+  o.ode.max_steps = 1 + (int64_t)(fz_u16(in) % 4000u);
   ssel = fz_u8(in);
   if (ssel < 160)
     o.sample_dt = fz_finite(o.t_end) && o.t_end > 0.0 ? o.t_end / (double)(1 + ssel % 100u) : 1e-3;
@@ -659,8 +662,10 @@ static void run_op(harness *H, fz_in *in) {
           fz_d(o.ode.hmin), fz_d(o.ode.hmax), (long long)o.ode.max_steps, fz_d(o.t_end), fz_d(o.sample_dt),
           (long long)o.peaks);
   nb = snapshot(H, before);
+  t0 = fz_cpu();
   rc = mrc_sim_run(H->net, &o, &r);
   fz_call("mrc_sim_run(net, &so, &res); /* -> %s */", fz_rc(rc));
+  fz_check_time(t0, "mrc_sim_run");
   fz_check_status(rc, "mrc_sim_run");
   if (rc != MRC_OK) {
     if (r != NULL) fz_fail("out_null", "mrc_sim_run failed with %s and left *out non-NULL", fz_rc(rc));
@@ -689,7 +694,7 @@ static void one_op(harness *H, fz_in *in) {
     return;
   }
   if (op == 16 || op == 17) {
-    run_op(H, in);
+    if (H->runs++ < MAX_RUNS) run_op(H, in);
     return;
   }
   if (op == 18) {

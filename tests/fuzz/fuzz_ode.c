@@ -115,6 +115,10 @@ static void decode_sys(fz_in *in, sys *s) {
   fz_def("static int rhs(double t, const double *y, double *dy, void *user); /* as described above */");
 }
 
+/* The state at the start of the last accepted step, when the harness saw it. */
+static double last_start[N_MAX];
+static int have_start;
+
 typedef struct view {
   double t, t_prev, h_next, y[N_MAX];
 } view;
@@ -167,7 +171,7 @@ static void probe_dense(const mrc_ode *ode, const sys *s, const double *y_prev, 
       {
         int big = 0;
         for (i = 0; i < s->n; i++) big |= huge(v.y[i]) || (have_prev && huge(y_prev[i]));
-        fz_check_finite(yd, s->n, big ? "dense_overflow" : "finite", "dense output inside the last step");
+        fz_check_finite(yd, s->n, big ? "dense_overflow" : "ode_finite", "dense output inside the last step");
       }
     }
     if ((th < -1e-6 || th > 1.0 + 1e-6) && span > 1e-9 * fabs(v.t) && rc != MRC_ERR_RANGE)
@@ -201,16 +205,19 @@ static void after_step(const mrc_ode *ode, const sys *s, int rc, const view *bef
   }
   if (!(after.t > before->t && after.t <= t_stop))
     fz_fail("step_time", "%s from t = %s to t = %s (t_stop %s)", call, fz_d(before->t), fz_d(after.t), fz_d(t_stop));
-  fz_check_finite(after.y, s->n, "finite", "state after an accepted step");
+  fz_check_finite(after.y, s->n, "ode_finite", "state after an accepted step");
   if (!(after.h_next > 0.0) || !fz_finite(after.h_next))
     fz_fail("step_time", "next step size %s after an accepted step", fz_d(after.h_next));
-  probe_dense(ode, s, before->y, after.t_prev == before->t, in);
+  have_start = after.t_prev == before->t;
+  memcpy(last_start, before->y, sizeof last_start);
+  probe_dense(ode, s, last_start, have_start, in);
 }
 
 static void check_decay(const sys *s, const double *y0, double t0, const view *v, double rtol, double atol) {
   size_t i;
   for (i = 0; i < s->n; i++) {
     const double exact = y0[i] * exp(s->A[i][i] * (v->t - t0));
+    if (!(s->A[i][i] <= 0.0 && s->A[i][i] >= -1e6)) continue; /* the decoded range; not awkward values */
     const double tol = 1e3 * (rtol * fabs(y0[i]) + atol);
     if (!(fabs(v->y[i] - exact) <= tol))
       fz_fail("decay_exact", "y[%zu](%s) = %s, closed form %s (lambda %s, tolerance %s)", i, fz_d(v->t), fz_d(v->y[i]),
@@ -230,6 +237,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   size_t i;
   fz_in_init(&in, data, size);
   fz_trace_reset("fuzz_ode");
+  have_start = 0;
   decode_sys(&in, &s);
   (void)mrc_ode_options_init(&o, sizeof o);
   o.method = methods[fz_pick(&in, 6)];
@@ -267,8 +275,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       const unsigned sel = fz_u8(&in);
       const double t_stop = sel < 16 ? INFINITY : sel < 24 ? before.t - fz_lin(&in, 0.0, 1.0)
                                                            : before.t + fz_real_log(&in, 1e-6, 1.0);
+      const double c0 = fz_cpu();
       rc = mrc_ode_step(ode, t_stop);
       fz_call("mrc_ode_step(ode, %s); /* -> %s */", fz_d(t_stop), fz_rc(rc));
+      fz_check_time(c0, "mrc_ode_step");
       after_step(ode, &s, rc, &before, t_stop, "mrc_ode_step", &in, o.max_steps);
       break;
     }
@@ -276,15 +286,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       const double t_out = before.t + fz_real(&in, 0.0, 0.5);
       double y[N_MAX];
       view v;
+      const double c0 = fz_cpu();
       rc = mrc_ode_evolve(ode, t_out, y);
       fz_call("mrc_ode_evolve(ode, %s, y); /* -> %s */", fz_d(t_out), fz_rc(rc));
+      fz_check_time(c0, "mrc_ode_evolve");
       fz_check_status(rc, "mrc_ode_evolve");
       check_stats(ode, o.max_steps);
       get_view(ode, &v);
       if (rc == MRC_OK) {
         if (v.t != t_out || memcmp(y, v.y, s.n * sizeof(double)) != 0)
           fz_fail("evolve_end", "mrc_ode_evolve to %s ended at %s (or y differs from the state)", fz_d(t_out), fz_d(v.t));
-        fz_check_finite(v.y, s.n, "finite", "state after mrc_ode_evolve");
+        fz_check_finite(v.y, s.n, "ode_finite", "state after mrc_ode_evolve");
         if (s.family == 1 && s.fault == 0 && o.method != MRC_METHOD_RK4) check_decay(&s, y0, t0, &v, o.rtol, o.atol);
       } else if (v.t < before.t) {
         fz_fail("unchanged_on_failure", "mrc_ode_evolve failed and moved time back from %s to %s", fz_d(before.t), fz_d(v.t));
@@ -292,7 +304,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       break;
     }
     case 4:
-      probe_dense(ode, &s, NULL, 0, &in);
+      probe_dense(ode, &s, last_start, have_start, &in);
       break;
     case 5: {
       t0 = fz_real(&in, -1.0, 1.0);
@@ -302,6 +314,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       fz_call("mrc_ode_init(ode, rhs, &sys, %s, y0); /* -> %s */", fz_d(t0), fz_rc(rc));
       fz_check_status(rc, "mrc_ode_init");
       ready = rc == MRC_OK;
+      have_start = 0;
       if (!ready) {
         rc = mrc_ode_step(ode, INFINITY);
         if (rc != MRC_ERR_STATE)

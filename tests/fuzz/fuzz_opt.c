@@ -4,7 +4,7 @@
  * the interval, a callback that stops the search) with intervals, starting points and tolerances
  * valid and not. Oracles for mrc_wpm: every status is documented; MRC_OK exactly when the inputs
  * are valid (sizes > 0, values finite and > 0, weights finite and >= 0, senses known); then every
- * normalized value is in (0, 1] with a 1 in each criterion, weighted = normalized^weight and
+ * normalized value is in [0, 1] (0 only by underflow) with a 1 in each criterion, weighted = normalized^weight and
  * score = the product of a row's weighted values. Oracles for mrc_maximize: every status is
  * documented; invalid arguments give MRC_ERR_VALUE without a call of g; g is never evaluated
  * outside [a, b] and never again after it asked to stop (MRC_ERR_CALLBACK); MRC_OK means no
@@ -68,7 +68,8 @@ static void wpm_case(fz_in *in) {
     double top = 0.0;
     for (i = 0; i < m; i++) {
       const double rij = r[i * n + j], wij = wt[i * n + j];
-      if (!(rij > 0.0 && rij <= 1.0)) fz_fail("wpm_range", "normalized[%zu][%zu] = %s outside (0, 1]", i, j, fz_d(rij));
+      /* the ratio of two valid values may underflow to 0 (1e-300 / 1e300): [0, 1] */
+      if (!(rij >= 0.0 && rij <= 1.0)) fz_fail("wpm_range", "normalized[%zu][%zu] = %s outside [0, 1]", i, j, fz_d(rij));
       if (rij > top) top = rij;
       if (!(fabs(wij - pow(rij, w[j])) <= 4.0 * DBL_EPSILON * fabs(pow(rij, w[j])) + DBL_MIN))
         fz_fail("wpm_weighted", "weighted[%zu][%zu] = %s, normalized^weight = %s", i, j, fz_d(wij), fz_d(pow(rij, w[j])));
@@ -195,9 +196,11 @@ static void maximize_case(fz_in *in, int id) {
   if (f.stopped && rc != MRC_ERR_CALLBACK) fz_fail("maximize_stop", "g asked to stop; mrc_maximize -> %s", fz_rc(rc));
   if (f.calls > 260) fz_fail("maximize_calls", "%d evaluations of g", f.calls);
   if (rc != MRC_OK) return;
-  if (f.nonfinite)
+  if (f.nonfinite) {
     fz_fail("maximize_nonfinite", "MRC_OK with g_max = %s though %d evaluations of g were not finite", fz_d(g_max),
             f.nonfinite);
+    return; /* what follows presumes a finite g */
+  }
   if (!fz_finite(g_max) || !(t_max >= a && t_max <= b))
     fz_fail("maximize_nonfinite", "MRC_OK with t_max = %s, g_max = %s on [%s, %s]", fz_d(t_max), fz_d(g_max), fz_d(a), fz_d(b));
   if (fn_value(&f, t_max) != g_max)

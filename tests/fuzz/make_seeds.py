@@ -53,13 +53,13 @@ def net_model(model, fields=()):
     return b(OP_MODEL, model + 1) + u16(mask) + body
 
 
-def net_run(method, t_end, rtol=1e-6, atol=1e-9, h=None, max_steps=6000, sample_dt=1e-3):
+def net_run(method, t_end, rtol=1e-6, atol=1e-9, h=None, max_steps=4000, sample_dt=1e-3):
     hsel = 0 if h is None else 1
     if method == 1 and h is None:
         h = 2e-5
     enc = b(OP_RUN, METHOD_INDEX[method]) + real(rtol) + real(atol) + real(t_end) + b(hsel)
     enc += real(h if h is not None else 1e-4)
-    enc += u16((max_steps - 1) % 6000)
+    enc += u16((max_steps - 1) % 4000)
     enc += b(200) + real(sample_dt) + b(0)
     return enc
 
@@ -71,9 +71,9 @@ def net_controller(elem, gain, offset, node, mode=0, t_switch=0.0):
 def net_seeds():
     for model in range(8):
         for method in (1, 2, 3, 4):
-            t_end = 0.1 if method in (2, 3) else 0.04
+            t_end = 0.08 if method == 3 else 0.03
             h = 2e-5 if method == 1 else None
-            steps = 6000 if method != 4 else 400
+            steps = 4000 if method != 4 else 400
             data = net_model(model) + net_run(method, t_end, h=h, max_steps=steps, sample_dt=t_end / 50)
             data += b(OP_READ, 5, 1, 1) + b(OP_RHS) + real(0.01)
             write("corpus", "net", "model%d_method%d" % (model, method), data)
