@@ -360,7 +360,7 @@ static void model_op(harness *H, fz_in *in) {
 static void read_op(harness *H, fz_in *in) {
   mrc_net *net = H->net;
   const int nn = node_count(H), ne = elem_count(H);
-  const unsigned what = fz_pick(in, 7);
+  const unsigned what = fz_pick(in, 8);
   int rc, a = -9, b = -9, k = -9;
   size_t ix = 0, size = 0;
   double v = NAN;
@@ -410,6 +410,16 @@ static void read_op(harness *H, fz_in *in) {
     fz_call("mrc_net_state_index(net, %d, %d, &ix); /* -> %s, %zu */", var, item, fz_rc(rc), ix);
     if (rc == MRC_OK && !(size_rc == MRC_OK && ix < size))
       fz_fail("read_range", "state index %zu of variable %d item %d, state size %zu", ix, var, item, size);
+    break;
+  }
+  case 6: {
+    const int model = (int)fz_pick(in, MRC_MODEL_COUNT + 2) - 1, role = (int)fz_pick(in, 7) - 1;
+    const char *name = mrc_model_name(model);
+    rc = mrc_model_role_id(model, role, &k);
+    fz_call("mrc_model_role_id(%d, %d, &k); /* -> %s, %d; name %s */", model, role, fz_rc(rc), k, name ? name : "NULL");
+    if ((name != NULL) != (model >= 0 && model < MRC_MODEL_COUNT))
+      fz_fail("read_range", "mrc_model_name(%d) = %s", model, name ? name : "NULL");
+    if (rc == MRC_OK && !(k >= 0 && k <= 4)) fz_fail("read_range", "model %d role %d has id %d", model, role, k);
     break;
   }
   default: {

@@ -174,7 +174,9 @@ static void probe_dense(const mrc_ode *ode, const sys *s, const double *y_prev, 
         fz_check_finite(yd, s->n, big ? "dense_overflow" : "ode_finite", "dense output inside the last step");
       }
     }
-    if ((th < -1e-6 || th > 1.0 + 1e-6) && span > 1e-9 * fabs(v.t) && rc != MRC_ERR_RANGE)
+    /* outside by more than the few ulps the header lets the dense output clamp */
+    const double sl = 16.0 * DBL_EPSILON * fmax(fabs(v.t_prev), fabs(v.t));
+    if ((t < v.t_prev - sl || t > v.t + sl) && rc != MRC_ERR_RANGE)
       fz_fail("dense_outside", "dense output at theta %s outside [%s, %s] -> %s, expected MRC_ERR_RANGE", fz_d(th),
               fz_d(v.t_prev), fz_d(v.t), fz_rc(rc));
   }
@@ -290,6 +292,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       rc = mrc_ode_evolve(ode, t_out, y);
       fz_call("mrc_ode_evolve(ode, %s, y); /* -> %s */", fz_d(t_out), fz_rc(rc));
       fz_check_time(c0, "mrc_ode_evolve");
+      have_start = 0; /* evolve may take many steps: the harness has not seen the last one start */
       fz_check_status(rc, "mrc_ode_evolve");
       check_stats(ode, o.max_steps);
       get_view(ode, &v);

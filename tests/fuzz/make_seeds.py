@@ -89,7 +89,7 @@ def net_seeds():
     data += b(OP_MRA, 3, 1, 2, 14) + real(0.0) + real(2.25)
     data += b(OP_SCHED, 4, 3) + real(0.0) + real(0.0) + real(0.01) + real(2.0) + real(0.01) + real(1.0)
     data += b(OP_FINALIZE)
-    data += b(OP_READ, 6, 1) + b(OP_READ, 2, 4) + b(OP_READ, 4, 4, 3)
+    data += b(OP_READ, 7, 1) + b(OP_READ, 6, 3, 4) + b(OP_READ, 2, 4) + b(OP_READ, 4, 4, 3)
     data += net_run(3, 0.06, sample_dt=1e-3)
     data += b(OP_SET_MASS, 1) + real(600.0) + b(OP_COEF, 0) + real(80000.0)
     data += net_controller(4, 0.3, 0.5, 2)
