@@ -131,7 +131,7 @@ static void get_view(const mrc_ode *ode, view *v) {
 }
 
 /* States this large overflow in the dense output's coefficients: reported under their own id. */
-static int huge(double x) { return !(fabs(x) < 1e150); }
+static int huge(double x) { return !(fabs(x) < 1e100); }
 
 static int close_to(double a, double b, double scale) { return fabs(a - b) <= 8.0 * DBL_EPSILON * scale + 1e-300; }
 

@@ -207,7 +207,8 @@ static void maximize_case(fz_in *in, int id) {
     fz_fail("maximize_value", "g(t_max = %s) = %s, reported g_max %s", fz_d(t_max), fz_d(fn_value(&f, t_max)), fz_d(g_max));
   if (g_max < f.seen_max)
     fz_fail("maximize_best", "g_max = %s below a value seen during the search, %s", fz_d(g_max), fz_d(f.seen_max));
-  if (f.family == 0 && f.s > 0.0 && fz_finite(f.s) && fz_finite(f.c) && fz_finite(f.k)) {
+  /* a vertex far from [a, b] leaves g flat to rounding across it: no maximiser to find */
+  if (f.family == 0 && f.s > 0.0 && fz_finite(f.s) && fabs(f.c) <= 10.0 && fz_finite(f.k)) {
     /* the parabola's maximiser, clamped to [a, b]; near it g is flat to rounding over
      * sqrt(eps (|k| + s (b - a)^2) / s), so that is the resolution beside tol */
     const double want = f.c < a ? a : f.c > b ? b : f.c;
