@@ -27,4 +27,5 @@ for h in mra net ode opt; do
   objects+=(-object "$out/cov_$h")
 done
 llvm-profdata merge -o "$out/all.profdata" "$out"/*.profraw
-llvm-cov report "${objects[@]}" -instr-profile="$out/all.profdata" "$root"/src/*.c
+# the first binary is named plainly, the others with -object (llvm-cov's form for several)
+llvm-cov report "$out/cov_mra" "${objects[@]:2}" -instr-profile="$out/all.profdata" "$root"/src/*.c

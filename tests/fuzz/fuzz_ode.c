@@ -300,7 +300,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (v.t != t_out || memcmp(y, v.y, s.n * sizeof(double)) != 0)
           fz_fail("evolve_end", "mrc_ode_evolve to %s ended at %s (or y differs from the state)", fz_d(t_out), fz_d(v.t));
         fz_check_finite(v.y, s.n, "ode_finite", "state after mrc_ode_evolve");
-        if (s.family == 1 && s.fault == 0 && o.method != MRC_METHOD_RK4) check_decay(&s, y0, t0, &v, o.rtol, o.atol);
+        /* within the decoded tolerances only: rtol of 1e4 promises nothing */
+        if (s.family == 1 && s.fault == 0 && o.method != MRC_METHOD_RK4 && o.rtol <= 1e-2 && o.atol <= 1e-3)
+          check_decay(&s, y0, t0, &v, o.rtol, o.atol);
       } else if (v.t < before.t) {
         fz_fail("unchanged_on_failure", "mrc_ode_evolve failed and moved time back from %s to %s", fz_d(before.t), fz_d(v.t));
       }
