@@ -11,15 +11,9 @@ foreach(h ${MRC_FUZZ_HARNESSES})
   add_executable(fuzz_replay_${h} replay.c fuzz_${h}.c fuzz_common.c)
   target_link_libraries(fuzz_replay_${h} PRIVATE mrcrash_static ${MRC_LIBM})
   target_compile_options(fuzz_replay_${h} PRIVATE ${MRC_WARNINGS})
-  set(_dirs "")
-  foreach(d corpus regress)
-    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${d}/${h}")
-      list(APPEND _dirs "${CMAKE_CURRENT_SOURCE_DIR}/${d}/${h}")
-    endif()
-  endforeach()
-  if(_dirs)
-    add_test(NAME fuzz_replay_${h} COMMAND fuzz_replay_${h} ${_dirs})
-  endif()
+  # the folders are read when the test runs: an input added to regress/<h> needs no reconfigure
+  add_test(NAME fuzz_replay_${h} COMMAND fuzz_replay_${h} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${h}"
+                                                   "${CMAKE_CURRENT_SOURCE_DIR}/regress/${h}")
 endforeach()
 
 if(MRC_FUZZ)
