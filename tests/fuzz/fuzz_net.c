@@ -466,11 +466,6 @@ static void rhs_op(harness *H, fz_in *in) {
 }
 
 /* ---- crash runs ----------------------------------------------------------------------------- */
-typedef struct series_set {
-  size_t ns;
-  double t[MAX_SAMPLES];
-} series_set;
-
 static void get_series(const mrc_result *r, int s, int item, double *out, size_t ns) {
   const int rc = mrc_result_series(r, s, item, out, ns);
   if (rc != MRC_OK) fz_fail("series", "mrc_result_series(%d, %d) -> %s on an OK result", s, item, fz_rc(rc));
@@ -500,11 +495,15 @@ static void check_peak(const mrc_result *r, int peak, int item, const double *q,
             fz_d(pv), fz_d(pt), at, fz_d(top));
 }
 
-static void check_run(const harness *H, const mrc_result *r, const mrc_sim_options *o) {
-  static double buf[7][MAX_SAMPLES], q[MAX_SAMPLES], ke[MAX_SAMPLES], eabs[MAX_SAMPLES], escale[MAX_SAMPLES];
-  double yend[MAX_STATE], fl[5]; /* floors: x and d, v, a, f, energies and f*d */
+/* Work space of the run checks: a run's series, and per sample the kinetic energy, the absorbed
+ * energies and the scale of the energy residual's rounding. */
+static double buf[6][MAX_SAMPLES], q[MAX_SAMPLES], ke[MAX_SAMPLES], eabs[MAX_SAMPLES], escale[MAX_SAMPLES];
+
+/* Sizes, final state, statistics and sample times of an OK result; returns the sample count. */
+static size_t check_shape(const harness *H, const mrc_result *r, const mrc_sim_options *o) {
+  double yend[MAX_STATE];
   const int nn = node_count(H), ne = elem_count(H);
-  int rn = -1, re = -1, i, kind;
+  int rn = -1, re = -1;
   size_t ns = 0, n_state = 0, net_state = 0, j;
   int64_t steps = -1, accepted = -1;
   (void)mrc_result_node_count(r, &rn);
@@ -512,7 +511,7 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
   (void)mrc_result_sample_count(r, &ns);
   (void)mrc_result_state_size(r, &n_state);
   (void)mrc_net_state_size(H->net, &net_state);
-  if (rn != nn || re != ne || n_state != net_state)
+  if (rn != nn || re != ne || n_state != net_state || n_state > MAX_STATE)
     fz_fail("result_sizes", "result has %d nodes, %d elements, state %zu; network %d, %d, %zu", rn, re, n_state, nn, ne,
             net_state);
   if (ns > MAX_SAMPLES) fz_fail("result_sizes", "%zu samples", ns);
@@ -530,33 +529,41 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
     for (j = 1; j < ns; j++)
       if (!(buf[0][j] > buf[0][j - 1])) fz_fail("sample_times", "sample %zu at %s after %s", j, fz_d(buf[0][j]), fz_d(buf[0][j - 1]));
   }
-  {
-    /* largest magnitudes of each kind of quantity over the whole network: the rounding floors */
-    double mx = 0.0;
-    memset(fl, 0, sizeof fl);
-    for (i = 0; i < nn; i++) {
-      int s;
-      for (s = 0; s < 3; s++) {
-        get_series(r, MRC_SERIES_NODE_X + s, i, buf[1], ns);
-        for (j = 0; j < ns; j++) fl[s] = fmax(fl[s], fabs(buf[1][j]));
-      }
+  return ns;
+}
+
+/* The largest magnitude of each kind of quantity over the whole network, the rounding floors of
+ * check_peak: fl[0] x and d, fl[1] v, fl[2] a, fl[3] f, fl[4] energies and f*d. */
+static void rounding_floors(const harness *H, const mrc_result *r, size_t ns, double *fl) {
+  const int nn = node_count(H), ne = elem_count(H);
+  double mx = 0.0;
+  int i, s;
+  size_t j;
+  memset(fl, 0, 5 * sizeof *fl);
+  for (i = 0; i < nn; i++)
+    for (s = 0; s < 3; s++) {
+      get_series(r, MRC_SERIES_NODE_X + s, i, buf[1], ns);
+      for (j = 0; j < ns; j++) fl[s] = fmax(fl[s], fabs(buf[1][j]));
     }
-    for (i = 0; i < ne; i++) {
-      get_series(r, MRC_SERIES_ELEM_D, i, buf[1], ns);
-      get_series(r, MRC_SERIES_ELEM_FORCE, i, buf[2], ns);
-      get_series(r, MRC_SERIES_ELEM_ENERGY, i, buf[3], ns);
-      for (j = 0; j < ns; j++) {
-        fl[0] = fmax(fl[0], fabs(buf[1][j]));
-        fl[3] = fmax(fl[3], fabs(buf[2][j]));
-        fl[4] = fmax(fl[4], fabs(buf[3][j]) + fabs(buf[1][j] * buf[2][j]));
-      }
+  for (i = 0; i < ne; i++) {
+    get_series(r, MRC_SERIES_ELEM_D, i, buf[1], ns);
+    get_series(r, MRC_SERIES_ELEM_FORCE, i, buf[2], ns);
+    get_series(r, MRC_SERIES_ELEM_ENERGY, i, buf[3], ns);
+    for (j = 0; j < ns; j++) {
+      fl[0] = fmax(fl[0], fabs(buf[1][j]));
+      fl[3] = fmax(fl[3], fabs(buf[2][j]));
+      fl[4] = fmax(fl[4], fabs(buf[3][j]) + fabs(buf[1][j] * buf[2][j]));
     }
-    for (i = 0; i < nn && i < MAX_NODES; i++) mx += H->mass[i];
-    fl[4] += 0.5 * mx * fl[1] * fl[1];
   }
-  memset(ke, 0, sizeof ke);
-  memset(eabs, 0, sizeof eabs);
-  memset(escale, 0, sizeof escale);
+  for (i = 0; i < nn && i < MAX_NODES; i++) mx += H->mass[i];
+  fl[4] += 0.5 * mx * fl[1] * fl[1];
+}
+
+/* Node series finite, node peaks above their samples; adds the kinetic energies to ke. */
+static void check_nodes(const harness *H, const mrc_result *r, size_t ns, double t_end, const double *fl) {
+  const int nn = node_count(H);
+  int i, kind;
+  size_t j;
   for (i = 0; i < nn; i++) {
     kind = -1;
     (void)mrc_net_node_kind(H->net, i, &kind);
@@ -566,18 +573,25 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
     fz_check_finite(buf[1], ns, "run_finite", "series NODE_X");
     fz_check_finite(buf[2], ns, "run_finite", "series NODE_V");
     fz_check_finite(buf[3], ns, "run_finite", "series NODE_A");
-    check_peak(r, MRC_PEAK_NODE_MAX_X, i, buf[1], ns, o->t_end, fl[0]);
+    check_peak(r, MRC_PEAK_NODE_MAX_X, i, buf[1], ns, t_end, fl[0]);
     for (j = 0; j < ns; j++) q[j] = fabs(buf[3][j]);
-    check_peak(r, MRC_PEAK_NODE_MAX_ABS_A, i, q, ns, o->t_end, fl[2]);
+    check_peak(r, MRC_PEAK_NODE_MAX_ABS_A, i, q, ns, t_end, fl[2]);
     for (j = 0; j < ns; j++) q[j] = fabs(buf[2][j]);
-    check_peak(r, MRC_PEAK_NODE_MAX_ABS_V, i, q, ns, o->t_end, fl[1]);
+    check_peak(r, MRC_PEAK_NODE_MAX_ABS_V, i, q, ns, t_end, fl[1]);
     if (kind == MRC_NODE_MASS && i < MAX_NODES)
       for (j = 0; j < ns; j++) {
-        const double k = 0.5 * H->mass[i] * buf[2][j] * buf[2][j];
-        ke[j] += k;
+        ke[j] += 0.5 * H->mass[i] * buf[2][j] * buf[2][j];
         escale[j] += H->mass[i] * fabs(buf[2][j]);
       }
   }
+}
+
+/* Element series finite (MRA series for MRA elements only), element peaks above their samples;
+ * adds the absorbed energies to eabs. */
+static void check_elements(const harness *H, const mrc_result *r, size_t ns, double t_end, const double *fl) {
+  const int ne = elem_count(H);
+  int i, kind, s;
+  size_t j;
   for (i = 0; i < ne; i++) {
     kind = -1;
     (void)mrc_net_element_kind(H->net, i, &kind);
@@ -590,18 +604,17 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
     fz_check_finite(buf[3], ns, "run_finite", "series ELEM_FORCE");
     fz_check_finite(buf[4], ns, "run_finite", "series ELEM_ENERGY");
     for (j = 0; j < ns; j++) q[j] = fabs(buf[3][j]);
-    check_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, i, q, ns, o->t_end, fl[3]);
+    check_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, i, q, ns, t_end, fl[3]);
     for (j = 0; j < ns; j++) q[j] = fabs(buf[1][j]);
-    check_peak(r, MRC_PEAK_ELEM_MAX_ABS_D, i, q, ns, o->t_end, fl[0]);
-    check_peak(r, MRC_PEAK_ELEM_MAX_ENERGY, i, buf[4], ns, o->t_end, fl[4]);
+    check_peak(r, MRC_PEAK_ELEM_MAX_ABS_D, i, q, ns, t_end, fl[0]);
+    check_peak(r, MRC_PEAK_ELEM_MAX_ENERGY, i, buf[4], ns, t_end, fl[4]);
     for (j = 0; j < ns; j++) q[j] = buf[3][j] * buf[1][j];
-    check_peak(r, MRC_PEAK_ELEM_MAX_FD, i, q, ns, o->t_end, fl[4]);
+    check_peak(r, MRC_PEAK_ELEM_MAX_FD, i, q, ns, t_end, fl[4]);
     for (j = 0; j < ns; j++) {
       eabs[j] += buf[4][j];
       escale[j] += fabs(buf[4][j]) + 1.0;
     }
     if (kind == MRC_ELEMENT_MRA) {
-      int s;
       for (s = MRC_SERIES_MRA_Y; s <= MRC_SERIES_MRA_VOLTAGE; s++) {
         get_series(r, s, i, buf[5], ns);
         fz_check_finite(buf[5], ns, "run_finite", "series MRA_*");
@@ -610,24 +623,40 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
       fz_fail("series", "MRA series of element %d, which is not an MRA, did not answer MRC_ERR_ELEMENT", i);
     }
   }
-  /* Work-energy balance: kinetic energy + absorbed energies is the initial kinetic energy. The
-   * energies are states integrated under the same error control, so the residual is of the order
-   * of the tolerances times the energies and momenta involved; 1e3 leaves room for the global
-   * error growing over the steps. A fixed-step RK4 run has no tolerance to compare with. */
-  if (o->ode.method != MRC_METHOD_RK4 && ns > 0) {
-    const double e0 = ke[0] + eabs[0];
-    for (j = 0; j < ns; j++) {
-      const double resid = ke[j] + eabs[j] - e0;
-      const double tol = 1e3 * (o->ode.rtol * (ke[0] + ke[j] + escale[j]) + o->ode.atol * (escale[0] + escale[j]));
-      if (!fz_finite(e0) || !fz_finite(ke[j] + eabs[j]) || !fz_finite(tol)) continue; /* beyond double's range */
-      if (!(fabs(resid) <= tol))
-        fz_fail("energy_balance",
-                "at sample %zu (t = %s): kinetic %s + absorbed %s differs from the initial %s by %s (tolerance %s, "
-                "rtol %s, atol %s)",
-                j, fz_d(buf[0][j]), fz_d(ke[j]), fz_d(eabs[j]), fz_d(e0), fz_d(resid), fz_d(tol), fz_d(o->ode.rtol),
-                fz_d(o->ode.atol));
-    }
+}
+
+/* Work-energy balance: kinetic energy + absorbed energies is the initial kinetic energy. The
+ * energies are states integrated under the same error control, so the residual is of the order
+ * of the tolerances times the energies and momenta involved; 1e3 leaves room for the global
+ * error growing over the steps. A fixed-step RK4 run has no tolerance to compare with. */
+static void check_energy(const mrc_sim_options *o, size_t ns) {
+  double e0;
+  size_t j;
+  if (o->ode.method == MRC_METHOD_RK4 || ns == 0) return;
+  e0 = ke[0] + eabs[0];
+  for (j = 0; j < ns; j++) {
+    const double resid = ke[j] + eabs[j] - e0;
+    const double tol = 1e3 * (o->ode.rtol * (ke[0] + ke[j] + escale[j]) + o->ode.atol * (escale[0] + escale[j]));
+    if (!fz_finite(e0) || !fz_finite(ke[j] + eabs[j]) || !fz_finite(tol)) continue; /* beyond double's range */
+    if (!(fabs(resid) <= tol))
+      fz_fail("energy_balance",
+              "at sample %zu (t = %s): kinetic %s + absorbed %s differs from the initial %s by %s (tolerance %s, "
+              "rtol %s, atol %s)",
+              j, fz_d(buf[0][j]), fz_d(ke[j]), fz_d(eabs[j]), fz_d(e0), fz_d(resid), fz_d(tol), fz_d(o->ode.rtol),
+              fz_d(o->ode.atol));
   }
+}
+
+static void check_run(const harness *H, const mrc_result *r, const mrc_sim_options *o) {
+  double fl[5];
+  const size_t ns = check_shape(H, r, o);
+  rounding_floors(H, r, ns, fl);
+  memset(ke, 0, sizeof ke);
+  memset(eabs, 0, sizeof eabs);
+  memset(escale, 0, sizeof escale);
+  check_nodes(H, r, ns, o->t_end, fl);
+  check_elements(H, r, ns, o->t_end, fl);
+  check_energy(o, ns);
 }
 
 static void run_op(harness *H, fz_in *in) {
