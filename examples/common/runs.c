@@ -2,7 +2,7 @@
  * comes from the library's exact extrema on the integrator's dense output (mrc_result_peak). Crash
  * runs use the hysteresis-exact method (Dormand-Prince with the Bouc-Wen variable in closed form)
  * at rtol 1e-9, atol 1e-12, far below the 4 digits compared. The one metric the library does not
- * offer as a peak, Table 11's max of F*x, has a section of its own below. */
+ * offer as a peak, Table 11's max of F*x, is a user monitor of the run (section below). */
 #include "runs.h"
 
 #include <math.h>
@@ -80,122 +80,38 @@ int paper_position_at(int model, double kmh, double volts, int setting, double t
 /* ---- Table 11's max of F*x ---------------------------------------------------------------------
  * The paper's "energy absorbed by one MRA" (Table 11, as_published) is the maximum over the
  * horizon of F(t) * x(t): the MRA element's force times the position of the mass it drives (the
- * element's vehicle-side node: M, M1 or M2), per device. No crash-run peak is that product, so
- * this section integrates the plain network once more with Dormand-Prince at the crash runs'
- * tolerances and locates the maximum on the continuous extension: each accepted step whose values
- * at its ends and middle beat the best so far is searched by Brent's method (mrc_maximize). Steps
- * are microseconds long against the milliseconds over which the product varies, so the product is
- * unimodal on a step. The rest of the file reaches this section only through mra_fx_of (the
- * maximum per device and its time), so that locating the product another way, such as by a
- * monitor of the crash run itself, changes this section alone. */
-typedef struct product_probe {
-  mrc_net *net;
+ * element's vehicle-side node: M, M1 or M2), per device. No built-in peak is that product, so the
+ * crash run is given it as a user monitor, whose maximum the run locates on the dense output as it
+ * locates the built-in peaks (same method and tolerances as every other run here). */
+typedef struct product {
   int elem, node;
-  double *y, *x, *f;
-} product_probe;
+} product;
 
-static double product_at(product_probe *p, double t) {
-  (void)mrc_net_eval(p->net, t, p->y, p->x, NULL, NULL, NULL, NULL, p->f);
-  return p->f[p->elem] * p->x[p->node];
-}
-
-static double product_dense(product_probe *p, const mrc_ode *ode, double t) {
-  (void)mrc_ode_dense(ode, t, p->y);
-  return product_at(p, t);
-}
-
-/* The product on one step's dense output, as an mrc_scalar_fn. */
-typedef struct product_step {
-  product_probe *p;
-  const mrc_ode *ode;
-} product_step;
-
-static int product_step_at(double t, double *value, void *user) {
-  const product_step *s = (const product_step *)user;
-  *value = product_dense(s->p, s->ode, t);
+static int product_monitor(double t, const double *y, const double *x, const double *v, const double *a,
+                           const double *d, const double *ddot, const double *f, double *g, void *user) {
+  const product *p = (const product *)user;
+  (void)t, (void)y, (void)v, (void)a, (void)d, (void)ddot;
+  g[0] = f[p->elem] * x[p->node];
   return 0;
-}
-
-/* The probe's work arrays and an integrator of the network started at its initial state. */
-static int probe_open(product_probe *p, mrc_net *net, int elem, int node, mrc_ode **ode) {
-  mrc_ode_options oo;
-  size_t n = 0;
-  int nn = 0, ne = 0, rc;
-  (void)mrc_net_state_size(net, &n);
-  (void)mrc_net_node_count(net, &nn);
-  (void)mrc_net_element_count(net, &ne);
-  p->net = net;
-  p->elem = elem;
-  p->node = node;
-  p->y = malloc(n * sizeof *p->y);
-  p->x = malloc((size_t)nn * sizeof *p->x);
-  p->f = malloc((size_t)ne * sizeof *p->f);
-  (void)mrc_ode_options_init(&oo, sizeof oo);
-  oo.method = MRC_METHOD_RK45;
-  oo.rtol = PAPER_RTOL;
-  oo.atol = PAPER_ATOL;
-  *ode = NULL;
-  rc = (p->y && p->x && p->f) ? mrc_ode_create(ode, n, &oo, NULL) : MRC_ERR_NOMEM;
-  if (rc == MRC_OK)
-    rc = mrc_net_initial_state(net, p->y, n);
-  if (rc == MRC_OK)
-    rc = mrc_ode_init(*ode, mrc_net_rhs_callback, net, 0.0, p->y);
-  return rc;
-}
-
-static void probe_close(product_probe *p, mrc_ode *ode) {
-  mrc_ode_free(ode);
-  free(p->y);
-  free(p->x);
-  free(p->f);
-}
-
-/* Searches the last step [t0, t1] (product g_prev, g_mid, g_end at its start, middle and end)
- * when one of those beats *best, and raises *best and *t_best to the step's maximum. */
-static void search_step(product_probe *p, const mrc_ode *ode, double t0, double t1, double g_prev,
-                        double g_mid, double g_end, double *best, double *t_best) {
-  /* the step's best point starts the library's Brent search over the step */
-  const double tm = 0.5 * (t0 + t1);
-  const double x0 = g_mid >= g_prev && g_mid >= g_end ? tm : (g_prev >= g_end ? t0 : t1);
-  product_step ps;
-  double tx = x0, gx = fmax(g_prev, fmax(g_mid, g_end));
-  if (gx <= *best)
-    return;
-  ps.p = p;
-  ps.ode = ode;
-  (void)mrc_maximize(product_step_at, &ps, t0, t1, x0, 1e-12 * (1.0 + t1), &tx, &gx);
-  (void)mrc_ode_state(ode, p->y); /* the search moved p->y along the step */
-  if (gx > *best) {
-    *best = gx;
-    *t_best = tx;
-  }
 }
 
 /* Maximum over [0, t_end] of f_elem(t) * x_node(t) and its time. */
 static int max_force_times_x(mrc_net *net, int elem, int node, double t_end, double *best, double *t_best) {
-  product_probe p;
-  mrc_ode *ode = NULL;
-  double t = 0.0, g_prev;
-  int rc = probe_open(&p, net, elem, node, &ode);
-  if (rc == MRC_OK) {
-    g_prev = product_at(&p, 0.0);
-    *best = g_prev;
-    *t_best = 0.0;
-    while (rc == MRC_OK && t < t_end) {
-      double t0, t1, h_next, g_mid, g_end;
-      rc = mrc_ode_step(ode, t_end);
-      if (rc != MRC_OK)
-        break;
-      (void)mrc_ode_last_step(ode, &t0, &t1, &h_next);
-      g_mid = product_dense(&p, ode, 0.5 * (t0 + t1));
-      (void)mrc_ode_state(ode, p.y);
-      g_end = product_at(&p, t1);
-      search_step(&p, ode, t0, t1, g_prev, g_mid, g_end, best, t_best);
-      g_prev = g_end;
-      t = t1;
-    }
-  }
-  probe_close(&p, ode);
+  mrc_sim_options so;
+  mrc_result *res = NULL;
+  product p;
+  int rc;
+  p.elem = elem;
+  p.node = node;
+  sim_options(&so, t_end, 0.0);
+  so.peaks = 0; /* only the product is wanted */
+  so.n_monitors = 1;
+  so.monitor = product_monitor;
+  so.monitor_user = &p;
+  rc = mrc_sim_run(net, &so, &res);
+  if (rc == MRC_OK)
+    rc = mrc_result_monitor(res, 0, MRC_MONITOR_MAX, best, t_best);
+  mrc_result_free(res);
   return rc;
 }
 
