@@ -224,14 +224,14 @@ int mrc__form_eval(mrc__form *f, double t, const double *y) {
 }
 
 int mrc__form_rhs(mrc__form *f, double t, const double *y, double *dydt) {
-  const int rc = mrc_net_rhs(f->net, t, y, dydt);
+  const int rc = mrc__net_rhs(f->net, t, y, dydt);
   if (rc != MRC_OK) return rc;
   accelerations(f);
   return MRC_OK;
 }
 
 int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form) {
-  return mrc_net_rhs(((mrc__form *)form)->net, t, y, dydt);
+  return mrc__net_rhs(((mrc__form *)form)->net, t, y, dydt);
 }
 
 /* ---- the hysteresis formulation -------------------------------------------------------------- */

@@ -24,6 +24,7 @@ endif()
 
 # The Octave host (MEX file and tests) needs no cmocka.
 include(${CMAKE_CURRENT_SOURCE_DIR}/hosts/octave.cmake)
+add_subdirectory(fuzz) # fuzz harnesses' replay drivers (need no cmocka), and with MRC_FUZZ=ON the harnesses
 
 # Without cmocka the library and examples still build (the paper's tables need no test
 # framework); the test command (tests/run_all.sh) sets MRC_REQUIRE_TESTS so that a missing

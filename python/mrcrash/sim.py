@@ -120,7 +120,7 @@ def run(net, t_end=None, sample_dt=None, method=None, rtol=None, atol=None, h=No
         raise ValueError("n_monitors = %r without a monitor" % (n_monitors,))
     out = ResultPtr()
     net._guard.error = None
-    code = lib.mrc_sim_run(net._h, byref(o), byref(out))
+    code = net._run_c(lib.mrc_sim_run, net._h, byref(o), byref(out))  # close() refused meanwhile
     del callback  # C no longer calls it: the run is over
     if code < 0:
         if out:  # the contract says NULL on failure; never leak if it is not
