@@ -1,292 +1,19 @@
 /* severity.c -- the standard severity metrics of a vehicle pulse (ASI, THIV and PHD of EN 1317-1,
- * the OLC of Euro NCAP, HIC, delta-v, peak deceleration, dynamic crush, rebound). A pulse set from
- * samples is the piecewise-linear interpolant a(t) of them, and every metric is a property of that
- * one continuous function: its velocity change W(t) = int a (piecewise quadratic) and displacement
- * change S(t) = int W (piecewise cubic) are exact at the samples and in closed form between them,
- * moving averages are differences of W, and extrema and crossings are located on the interpolant
- * itself rather than read off the samples. So the metrics of a sampled signal converge to the
- * signal's own at the interpolation's rate, O(h^2), and a pulse that is piecewise linear (a
- * constant deceleration, a square pulse) gives the closed forms to rounding. The CFC filter of
- * SAE J211-1 that measured pulses need first is in cfc.c. */
+ * the OLC of Euro NCAP, HIC, delta-v, peak deceleration, dynamic crush, rebound). Every metric is a
+ * property of the pulse as one continuous function of time (pulse.c: the piecewise-linear
+ * interpolant of samples, or the quintic Hermite of a crash run's knots), read through its exact
+ * velocity change W(t) = int a and displacement change S(t) = int W: moving averages are
+ * differences of W, and extrema and crossings are located on that function itself rather than
+ * read off the samples. So the metrics of a sampled signal converge to the signal's own at the
+ * interpolation's rate, O(h^2), and a pulse that is piecewise linear (a constant deceleration, a
+ * square pulse) gives the closed forms to rounding. Nothing here depends on where the pulse came
+ * from: a run's pulse is recorded by severity_run.c, the CFC filter of SAE J211-1 that measured
+ * pulses need first is in cfc.c. */
 #include "severity_impl.h"
-
-#include <string.h>
-
-/* ---- the pulse handle ---------------------------------------------------------------------- */
-
-int mrc_pulse_create(mrc_pulse **out, const mrc_allocator *alloc) {
-  mrc_allocator a;
-  mrc_pulse *p;
-  if (out == NULL) return MRC_ERR_NULL;
-  *out = NULL;
-  if (mrc__allocator_init(&a, alloc) != MRC_OK) return MRC_ERR_ARG;
-  p = (mrc_pulse *)mrc__calloc(&a, 1, sizeof *p);
-  if (p == NULL) return MRC_ERR_NOMEM;
-  p->alloc = a;
-  *out = p;
-  return MRC_OK;
-}
-
-void mrc_pulse_free(mrc_pulse *p) {
-  mrc_allocator a;
-  if (p == NULL) return;
-  a = p->alloc;
-  mrc__free(&a, p->block);
-  mrc__free(&a, p);
-}
-
-const char *mrc_pulse_errmsg(const mrc_pulse *p) { return p != NULL ? p->err : "pulse handle is NULL"; }
-
-/* Storage for n samples: t, three channels, their three W, then S, I and a scratch array; the
- * first `keep` values of every array are kept. */
-int mrc__pulse_reserve(mrc_pulse *p, size_t n, size_t keep) {
-  double *block;
-  int c, k;
-  if (n <= p->cap) return MRC_OK;
-  if (n > (size_t)-1 / sizeof(double) / MRC__PULSE_ARRAYS) return MRC_ERR_NOMEM;
-  block = (double *)mrc__alloc(&p->alloc, MRC__PULSE_ARRAYS * n * sizeof(double));
-  if (block == NULL) return MRC_ERR_NOMEM;
-  if (keep > 0)
-    for (k = 0; k < MRC__PULSE_ARRAYS; k++) memcpy(block + (size_t)k * n, p->block + (size_t)k * p->cap, keep * sizeof(double));
-  mrc__free(&p->alloc, p->block);
-  p->block = block;
-  p->cap = n;
-  p->t = block;
-  for (c = 0; c < 3; c++) {
-    p->a[c] = block + (size_t)(1 + c) * n;
-    p->w[c] = block + (size_t)(4 + c) * n;
-  }
-  p->s = block + 7 * n;
-  p->abs_int = block + 8 * n;
-  p->work = block + 9 * n;
-  return MRC_OK;
-}
-
-/* The exact integral over [0, u] of |a| for a linear between a0 (at 0) and a1 (at u). */
-static double abs_linear_integral(double a0, double a1, double u) {
-  if ((a0 >= 0.0 && a1 >= 0.0) || (a0 <= 0.0 && a1 <= 0.0)) return 0.5 * fabs(a0 + a1) * u;
-  {
-    const double uz = u * a0 / (a0 - a1); /* the zero of the linear */
-    return 0.5 * (fabs(a0) * uz + fabs(a1) * (u - uz));
-  }
-}
-
-/* W of one channel at the samples: the trapezoidal rule is exact on the interpolant. */
-static void pulse_integrate_channel(mrc_pulse *p, int c) {
-  const double *t = p->t, *a = p->a[c];
-  double *w = p->w[c];
-  size_t i;
-  w[0] = 0.0;
-  for (i = 1; i < p->n; i++) w[i] = w[i - 1] + 0.5 * (a[i - 1] + a[i]) * (t[i] - t[i - 1]);
-}
-
-/* S and I of the longitudinal channel at the samples, exact on the interpolant. */
-static void pulse_integrate_x(mrc_pulse *p) {
-  const double *t = p->t, *a = p->a[MRC_AXIS_X], *w = p->w[MRC_AXIS_X];
-  size_t i;
-  p->s[0] = 0.0;
-  p->abs_int[0] = 0.0;
-  for (i = 1; i < p->n; i++) {
-    const double h = t[i] - t[i - 1];
-    p->s[i] = p->s[i - 1] + w[i - 1] * h + h * h * (a[i - 1] / 3.0 + a[i] / 6.0);
-    p->abs_int[i] = p->abs_int[i - 1] + abs_linear_integral(a[i - 1], a[i], h);
-  }
-}
-
-/* Finite data can still overflow once integrated (a = 1e308 over a second, a span of 2e308 s, a
- * v0 that covers more than 1e308 m): refused here, so that no metric returns OK with inf. */
-static int check_integrals(mrc_pulse *p, int c) {
-  const size_t last = p->n - 1;
-  size_t i;
-  if (!mrc__finite(p->t[last] - p->t[0]) || !mrc__finite(p->v0 * (p->t[last] - p->t[0])))
-    return mrc__fail(p->err, MRC_ERR_VALUE, "the record's span %g s (times %g to %g, v0 = %g m/s) overflows",
-                     p->t[last] - p->t[0], p->t[0], p->t[last], p->v0);
-  for (i = 0; i <= last; i++)
-    if (!mrc__finite(p->w[c][i]) || (c == MRC_AXIS_X && (!mrc__finite(p->s[i]) || !mrc__finite(p->abs_int[i]))))
-      return mrc__fail(p->err, MRC_ERR_VALUE, "channel %d: the integrated pulse overflows at t[%zu] = %g s", c, i,
-                       p->t[i]);
-  return MRC_OK;
-}
 
 /* A metric's value that overflowed (a finite pulse whose mean acceleration^2.5 exceeds the range). */
 static int check_result(mrc_pulse *p, double value, const char *what) {
   if (!mrc__finite(value)) return mrc__fail(p->err, MRC_ERR_NONFINITE, "%s overflows (%g)", what, value);
-  return MRC_OK;
-}
-
-static int check_channel(mrc_pulse *p, const double *a, size_t n, const char *what) {
-  size_t i;
-  for (i = 0; i < n; i++)
-    if (!mrc__finite(a[i]))
-      return mrc__fail(p->err, MRC_ERR_VALUE, "%s[%zu] = %g is not finite", what, i, a[i]);
-  return MRC_OK;
-}
-
-int mrc_pulse_set(mrc_pulse *p, const double *t, const double *a, size_t n, double v0) {
-  size_t i;
-  int rc;
-  if (p == NULL) return MRC_ERR_NULL;
-  p->n = 0;
-  if (t == NULL || a == NULL) return mrc__fail(p->err, MRC_ERR_NULL, "t and a are required");
-  if (n < 2) return mrc__fail(p->err, MRC_ERR_RANGE, "a pulse needs at least 2 samples, got %zu", n);
-  if (!mrc__finite(v0) || !(v0 > 0.0))
-    return mrc__fail(p->err, MRC_ERR_VALUE, "v0 = %g m/s must be finite and > 0", v0);
-  for (i = 0; i < n; i++) {
-    if (!mrc__finite(t[i])) return mrc__fail(p->err, MRC_ERR_VALUE, "t[%zu] = %g is not finite", i, t[i]);
-    if (i > 0 && !(t[i] > t[i - 1]))
-      return mrc__fail(p->err, MRC_ERR_VALUE, "t[%zu] = %.17g is not after t[%zu] = %.17g (times must increase)",
-                       i, t[i], i - 1, t[i - 1]);
-  }
-  if ((rc = check_channel(p, a, n, "a")) != MRC_OK) return rc;
-  if ((rc = mrc__pulse_reserve(p, n, 0)) != MRC_OK) return mrc__fail(p->err, rc, "%zu samples", n);
-  memcpy(p->t, t, n * sizeof(double));
-  memcpy(p->a[MRC_AXIS_X], a, n * sizeof(double));
-  p->n = n;
-  p->v0 = v0;
-  p->dense = 0;
-  p->has[MRC_AXIS_X] = 1;
-  p->has[MRC_AXIS_Y] = p->has[MRC_AXIS_Z] = 0;
-  pulse_integrate_channel(p, MRC_AXIS_X);
-  pulse_integrate_x(p);
-  if ((rc = check_integrals(p, MRC_AXIS_X)) != MRC_OK) {
-    p->n = 0;
-    return rc;
-  }
-  return mrc__fail(p->err, MRC_OK, NULL);
-}
-
-int mrc__pulse_ready(mrc_pulse *p) {
-  if (p->n < 2) return mrc__fail(p->err, MRC_ERR_STATE, "no pulse set (call mrc_pulse_set first)");
-  return MRC_OK;
-}
-
-int mrc_pulse_set_axis(mrc_pulse *p, int axis, const double *a, size_t n) {
-  int rc;
-  if (p == NULL) return MRC_ERR_NULL;
-  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
-  if (p->dense) return mrc__fail(p->err, MRC_ERR_STATE, "a pulse recorded from a crash run has one channel");
-  if (axis != MRC_AXIS_Y && axis != MRC_AXIS_Z)
-    return mrc__fail(p->err, MRC_ERR_KEY, "axis %d: only MRC_AXIS_Y (1) and MRC_AXIS_Z (2) are set here", axis);
-  if (a == NULL) {
-    p->has[axis] = 0;
-    return mrc__fail(p->err, MRC_OK, NULL);
-  }
-  if (n != p->n) return mrc__fail(p->err, MRC_ERR_RANGE, "%zu values for a pulse of %zu samples", n, p->n);
-  if ((rc = check_channel(p, a, n, axis == MRC_AXIS_Y ? "a_y" : "a_z")) != MRC_OK) return rc;
-  memcpy(p->a[axis], a, n * sizeof(double));
-  pulse_integrate_channel(p, axis);
-  if ((rc = check_integrals(p, axis)) != MRC_OK) return rc; /* the channel stays unset */
-  p->has[axis] = 1;
-  return mrc__fail(p->err, MRC_OK, NULL);
-}
-
-int mrc_pulse_size(const mrc_pulse *p, size_t *n) {
-  if (p == NULL || n == NULL) return MRC_ERR_NULL;
-  *n = p->n;
-  return MRC_OK;
-}
-
-int mrc_pulse_channel(mrc_pulse *p, int axis, double *a, size_t n) {
-  int rc;
-  if (p == NULL) return MRC_ERR_NULL;
-  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
-  if (axis < MRC_AXIS_X || axis > MRC_AXIS_Z) return mrc__fail(p->err, MRC_ERR_KEY, "axis %d is not an mrc_axis", axis);
-  if (!p->has[axis]) return mrc__fail(p->err, MRC_ERR_STATE, "channel %d is not set", axis);
-  if (n != p->n) return mrc__fail(p->err, MRC_ERR_RANGE, "room for %zu values, the pulse has %zu", n, p->n);
-  if (a == NULL) return mrc__fail(p->err, MRC_ERR_NULL, "a is NULL");
-  memcpy(a, p->a[axis], n * sizeof(double));
-  return mrc__fail(p->err, MRC_OK, NULL);
-}
-
-int mrc_pulse_filter(mrc_pulse *p, double cfc) {
-  int rc, c;
-  if (p == NULL) return MRC_ERR_NULL;
-  if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
-  if (p->dense) return mrc__fail(p->err, MRC_ERR_STATE, "a pulse recorded from a crash run is not filtered");
-  if ((rc = mrc__cfc_check(p->t, p->n, cfc, p->err)) != MRC_OK) return rc;
-  for (c = 0; c < 3; c++) {
-    size_t i;
-    for (i = 0; p->has[c] && i < p->n; i++)
-      if (fabs(p->a[c][i]) > MRC__CFC_MAX_VALUE)
-        return mrc__fail(p->err, MRC_ERR_VALUE, "channel %d: |a[%zu]| = %g is too large to filter (limit %g)", c,
-                         i, fabs(p->a[c][i]), MRC__CFC_MAX_VALUE);
-  }
-  for (c = 0; c < 3; c++) {
-    if (!p->has[c]) continue;
-    mrc__cfc_apply(p->t, p->a[c], p->n, cfc, p->a[c]);
-    pulse_integrate_channel(p, c);
-  }
-  pulse_integrate_x(p);
-  return mrc__fail(p->err, MRC_OK, NULL);
-}
-
-/* ---- evaluation of the interpolant --------------------------------------------------------- */
-
-size_t mrc__pulse_segment(const mrc_pulse *p, double t) {
-  size_t lo = 0, hi = p->n - 1; /* t[lo] <= t < t[hi] after the search, clamped at the ends */
-  if (t <= p->t[0]) return 0;
-  if (t >= p->t[p->n - 1]) return p->n - 2;
-  while (hi - lo > 1) {
-    const size_t mid = lo + (hi - lo) / 2;
-    if (p->t[mid] <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return lo;
-}
-
-void mrc__pulse_eval(const mrc_pulse *p, int c, double t, double *a, double *w, double *s) {
-  const size_t k = mrc__pulse_segment(p, t);
-  if (p->dense) {
-    mrc__dense_eval(p, k, t, a, w, s);
-    return;
-  }
-  {
-  const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
-  const double a0 = p->a[c][k], da = p->a[c][k + 1] - a0, w0 = p->w[c][k];
-  if (a != NULL) *a = a0 + da * (u / h);
-  if (w != NULL) *w = w0 + u * (a0 + 0.5 * da * (u / h));
-  if (s != NULL) *s = p->s[k] + u * (w0 + u * (0.5 * a0 + da * (u / h) / 6.0));
-  }
-}
-
-double mrc__pulse_abs_integral(const mrc_pulse *p, double t) {
-  const size_t k = mrc__pulse_segment(p, t);
-  if (p->dense) return p->abs_int[k] + mrc__dense_abs_integral(p, k, p->t[k], t);
-  {
-  const double h = p->t[k + 1] - p->t[k], u = t - p->t[k];
-  const double a0 = p->a[MRC_AXIS_X][k], au = a0 + (p->a[MRC_AXIS_X][k + 1] - a0) * (u / h);
-  return p->abs_int[k] + abs_linear_integral(a0, au, u);
-  }
-}
-
-/* ---- roots --------------------------------------------------------------------------------- */
-
-int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pulse *p, const void *ctx,
-              double lo, double hi, double flo, double *root) {
-  /* Illinois regula falsi, bracketed: f(lo) < 0 <= f(hi) (flo given); converges superlinearly
-   * on the smooth pieces it is used on and never leaves the bracket. */
-  double fhi = f(p, hi, ctx);
-  int side = 0, it;
-  for (it = 0; it < 200 && hi - lo > 4.0 * DBL_EPSILON * fabs(hi); it++) {
-    double m = (flo * hi - fhi * lo) / (flo - fhi), fm;
-    if (!(m > lo && m < hi)) m = 0.5 * (lo + hi);
-    fm = f(p, m, ctx);
-    if (fm >= 0.0) {
-      hi = m;
-      fhi = fm;
-      if (side == -1) flo *= 0.5;
-      side = -1;
-    } else {
-      lo = m;
-      flo = fm;
-      if (side == 1) fhi *= 0.5;
-      side = 1;
-    }
-    if (fm == 0.0) break;
-  }
-  *root = hi;
   return MRC_OK;
 }
 
@@ -322,6 +49,11 @@ static int first_travel(mrc_pulse *p, double target, const char *what, double *t
 #define MRC__THIV_TRAVEL 0.6  /* m, EN 1317-1 (longitudinal head box) */
 #define MRC__OLC_FREE 0.065   /* m, Euro NCAP OLC free flight */
 #define MRC__OLC_TOTAL 0.300  /* m, Euro NCAP OLC end of the restrained phase */
+#define MRC__ASI_WINDOW 0.050 /* s, EN 1317-1 */
+#define MRC__PHD_WINDOW 0.010 /* s, EN 1317-1 */
+
+/* The largest moving average of a window (below with ASI; PHD uses it too). */
+static void window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest);
 
 int mrc_pulse_thiv(mrc_pulse *p, double *thiv_kmh, double *time) {
   double ts, w;
@@ -344,7 +76,7 @@ int mrc_pulse_phd(mrc_pulse *p, double *phd_g, double *time) {
   if (p->t[p->n - 1] - ts < MRC__PHD_WINDOW)
     return mrc__fail(p->err, MRC_ERR_RANGE, "PHD: the record ends %.6g s after the head impact at %.6g s, the 10 ms "
                      "window does not fit", p->t[p->n - 1] - ts, ts);
-  mrc__window_max(p, MRC__PHD_WINDOW, ts, 0, &best, &tbest);
+  window_max(p, MRC__PHD_WINDOW, ts, 0, &best, &tbest);
   if ((rc = check_result(p, best, "PHD")) != MRC_OK) return rc;
   if (phd_g != NULL) *phd_g = sqrt(best) / MRC_G;
   if (time != NULL) *time = tbest;
@@ -430,7 +162,9 @@ static double window_next(const mrc_pulse *p, double T, double s, double hi) {
   return nx < hi ? nx : hi;
 }
 
-void mrc__window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest) {
+/* Max over s in [lo, t_end - T] of the squared T-window mean of a_x (asi = 0), or of the ASI's
+ * weighted sum of squares over the channels set (asi = 1); *tbest = the window's start. */
+static void window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest) {
   window_ctx c;
   const double hi = p->t[p->n - 1] - T;
   double s = lo, f, df;
@@ -473,7 +207,7 @@ int mrc_pulse_asi(mrc_pulse *p, double *asi, double *time) {
   if (p->t[p->n - 1] - p->t[0] < MRC__ASI_WINDOW)
     return mrc__fail(p->err, MRC_ERR_RANGE, "ASI: the record is %.6g s long, shorter than the 50 ms window",
                      p->t[p->n - 1] - p->t[0]);
-  mrc__window_max(p, MRC__ASI_WINDOW, p->t[0], 1, &best, &tbest);
+  window_max(p, MRC__ASI_WINDOW, p->t[0], 1, &best, &tbest);
   if ((rc = check_result(p, best, "ASI")) != MRC_OK) return rc;
   if (asi != NULL) *asi = sqrt(best);
   if (time != NULL) *time = tbest;
@@ -569,34 +303,11 @@ int mrc_pulse_hic(mrc_pulse *p, double window, double *hic, double *t1, double *
 
 /* ---- velocity metrics: delta-v, peak deceleration, crush, rebound ---------------------------- */
 
-/* The minimum of v = v0 + W over the record: at a sample, or inside a segment where a changes
- * sign from negative to positive (W is quadratic there, its vertex in closed form). */
+/* The minimum of v = v0 + W over the record, located on the pulse (pulse.c). */
 static void velocity_min(const mrc_pulse *p, double *vmin, double *tmin) {
-  const double *t = p->t, *a = p->a[MRC_AXIS_X], *w = p->w[MRC_AXIS_X];
-  size_t k;
-  double best = w[0], tb = t[0];
-  if (p->dense) {
-    mrc__dense_w_min(p, &best, &tb);
-    *vmin = p->v0 + best;
-    *tmin = tb;
-    return;
-  }
-  for (k = 0; k + 1 < p->n; k++) {
-    if (w[k + 1] < best) {
-      best = w[k + 1];
-      tb = t[k + 1];
-    }
-    if (a[k] < 0.0 && a[k + 1] > 0.0) {
-      const double h = t[k + 1] - t[k], u = h * a[k] / (a[k] - a[k + 1]);
-      const double wv = w[k] + 0.5 * a[k] * u;
-      if (wv < best) {
-        best = wv;
-        tb = t[k] + u;
-      }
-    }
-  }
-  *vmin = p->v0 + best;
-  *tmin = tb;
+  double wmin;
+  mrc__pulse_w_min(p, &wmin, tmin);
+  *vmin = p->v0 + wmin;
 }
 
 int mrc_pulse_delta_v(mrc_pulse *p, double *delta_v, double *time) {
@@ -622,23 +333,13 @@ int mrc_pulse_rebound(mrc_pulse *p, double *rebound, double *time) {
 }
 
 int mrc_pulse_max_decel(mrc_pulse *p, double *decel_g, double *time) {
-  const double *a;
-  size_t k, kb = 0;
+  double amin, tmin;
   int rc;
   if (p == NULL) return MRC_ERR_NULL;
   if ((rc = mrc__pulse_ready(p)) != MRC_OK) return rc;
-  a = p->a[MRC_AXIS_X];
-  if (p->dense) {
-    double amin, tmin;
-    mrc__dense_a_min(p, &amin, &tmin);
-    if (decel_g != NULL) *decel_g = -amin / MRC_G;
-    if (time != NULL) *time = tmin;
-    return mrc__fail(p->err, MRC_OK, NULL);
-  }
-  for (k = 1; k < p->n; k++)
-    if (a[k] < a[kb]) kb = k; /* the interpolant's extrema are at samples */
-  if (decel_g != NULL) *decel_g = -a[kb] / MRC_G;
-  if (time != NULL) *time = p->t[kb];
+  mrc__pulse_a_min(p, &amin, &tmin);
+  if (decel_g != NULL) *decel_g = -amin / MRC_G;
+  if (time != NULL) *time = tmin;
   return mrc__fail(p->err, MRC_OK, NULL);
 }
 

@@ -1,7 +1,10 @@
-/* severity_impl.h -- private layout of a pulse (the sampled acceleration channels and the exact
- * integrals of their piecewise-linear interpolant at the samples), the evaluation of that
- * interpolant, and the SAE J211-1 filter's checks and passes, shared by severity.c (the metrics)
- * and cfc.c (the filter). Nothing here is part of the public interface. */
+/* severity_impl.h -- private layout of a pulse (the acceleration channels and the exact integrals
+ * of the pulse at its samples or knots) and the operations on it that pulse.c owns: storage,
+ * evaluation, int |a|, extrema and bracketed roots, for both representations (the piecewise-linear
+ * interpolant of samples, the quintic Hermite of a crash run's knots). severity.c (the metrics) and
+ * severity_run.c (recording a run's pulse) build on these and never on each other; the SAE J211-1
+ * filter's checks and passes (cfc.c) are below pulse.c. Nothing here is part of the public
+ * interface. */
 #ifndef MRC_SEVERITY_IMPL_H
 #define MRC_SEVERITY_IMPL_H
 
@@ -10,8 +13,6 @@
 #include <float.h>
 
 #define MRC__PULSE_ARRAYS 10   /* t, a[3], w[3], s, abs_int, work */
-#define MRC__ASI_WINDOW 0.050  /* s, EN 1317-1 */
-#define MRC__PHD_WINDOW 0.010  /* s, EN 1317-1 */
 
 struct mrc_pulse {
   mrc_allocator alloc;
@@ -29,39 +30,36 @@ struct mrc_pulse {
   char err[MRC_ERRMSG_CAP];
 };
 
-/* Sub-pieces per step of a dense pulse on which sign changes and extrema of a are looked for. */
-#define MRC__DENSE_SUB 8
+/* ---- pulse.c ---- */
 
-/* Storage for n samples, keeping the first `keep` of every array (pulse_run grows it). */
+/* Storage for n samples, keeping the first `keep` of every array (severity_run.c grows it). */
 int mrc__pulse_reserve(mrc_pulse *p, size_t n, size_t keep);
-/* Dense pulses (severity_run.c): S, W, a on the quintic Hermite of segment k at t; the exact
- * int |a| over [ta, tb] inside one segment; the minimum of W and the minimum of a (located). */
-void mrc__dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s);
-double mrc__dense_abs_integral(const mrc_pulse *p, size_t k, double ta, double tb);
-void mrc__dense_w_min(const mrc_pulse *p, double *wmin, double *tmin);
-void mrc__dense_a_min(const mrc_pulse *p, double *amin, double *tmin);
-
+/* The n knots written into t, a_x, w_x and s (and v0) become the pulse, recorded from a run:
+ * int |a| is integrated over them. MRC_ERR_RANGE (no pulse) when n < 2. */
+int mrc__pulse_set_recorded(mrc_pulse *p, size_t n);
 /* MRC_OK when a pulse is set, MRC_ERR_STATE with a message otherwise. */
 int mrc__pulse_ready(mrc_pulse *p);
 /* Segment k (t[k] <= t <= t[k+1]) of time t, clamped to the record. */
 size_t mrc__pulse_segment(const mrc_pulse *p, double t);
-/* Channel c of the interpolant at t: a, W and (longitudinal only) S; each output may be NULL. */
+/* Channel c of the pulse at t: a, W and (longitudinal only) S; each output may be NULL. */
 void mrc__pulse_eval(const mrc_pulse *p, int c, double t, double *a, double *w, double *s);
-/* int_t0^t |a_x| on the interpolant. */
+/* int_t0^t |a_x| on the pulse. */
 double mrc__pulse_abs_integral(const mrc_pulse *p, double t);
+/* The minimum over the record of W_x, and of a_x, and where each is, located on the pulse. */
+void mrc__pulse_w_min(const mrc_pulse *p, double *wmin, double *tmin);
+void mrc__pulse_a_min(const mrc_pulse *p, double *amin, double *tmin);
 /* The root of a function rising through 0 on [lo, hi] (f(lo) = flo < 0 <= f(hi)), to rounding. */
 int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pulse *p, const void *ctx,
               double lo, double hi, double flo, double *root);
-/* Max over s in [lo, t_end - T] of the squared T-window mean of a_x (asi = 0), or of the ASI's
- * weighted sum of squares over the channels set (asi = 1); *tbest = the window's start. */
-void mrc__window_max(const mrc_pulse *p, double T, double lo, int asi, double *best, double *tbest);
+
+/* ---- cfc.c ---- */
 
 /* Largest |value| the filter takes: the passes' partial sums stay within a few times the largest
  * input (|b1| < 2, |b2| < 1), so this leaves room before overflow. */
 #define MRC__CFC_MAX_VALUE 1e300
 
-/* SAE J211-1 filter (cfc.c): checks t[n] and cfc (message into err, may be NULL), and filters
- * x into y (y may be x) once checked. */
+/* SAE J211-1 filter: checks t[n] and cfc (message into err, may be NULL), and filters x into y
+ * (y may be x) once checked. */
 int mrc__cfc_check(const double *t, size_t n, double cfc, char *err);
 void mrc__cfc_apply(const double *t, const double *x, size_t n, double cfc, double *y);
 
