@@ -746,6 +746,98 @@ typedef enum mrc_wpm_sense { MRC_WPM_MINIMIZE = 0, MRC_WPM_MAXIMIZE = 1 } mrc_wp
 MRC_API int mrc_wpm(size_t m, size_t n, const double *x, const double *weights, const int *sense,
                     double *normalized, double *weighted, double *scores);
 
+/* ------------------------------------------------------------------------------------------------
+ * Batch runs: many crashes of one finalised network, one per row of a table of parameter values.
+ * A batch is created over a network and run options; input columns say what each value of a row
+ * sets (a pinned target with an item and a key), output columns what each value of an output row
+ * holds. mrc_batch_run then, for every row: sets the row's values in column order, runs the crash
+ * exactly as mrc_sim_run would with the batch's options (the outputs are those of mrc_sim_run on
+ * the network so set, bit for bit), writes the output row and its status, and undoes the row's
+ * settings in reverse order. So every row is the original network with that row's values, rows are
+ * independent of each other and of their order, and the network is left as it was. The integrator,
+ * the formulation, the working set and the result are allocated once per mrc_batch_run call and
+ * reused by every row: nothing is allocated per row (except the store of user monitors' zero
+ * crossings, which grows only past the most any earlier row needed). A failing row (a value its
+ * setter refuses, a run that fails) gets its status and NaN outputs; the other rows are computed.
+ * The library creates no threads: for parallel studies give each thread its own network and batch.
+ * ----------------------------------------------------------------------------------------------*/
+typedef struct mrc_batch mrc_batch;
+
+/* What an input column sets (pinned). item is a node or element id; key as stated. */
+typedef enum mrc_batch_input {
+  MRC_BATCH_IN_MASS = 0,      /* kg (> 0), mass node item (mrc_net_set_mass); key unused */
+  MRC_BATCH_IN_X0 = 1,        /* m, initial position of node item, v0 kept (mrc_net_set_initial) */
+  MRC_BATCH_IN_V0 = 2,        /* m/s, initial velocity of mass node item, x0 kept */
+  MRC_BATCH_IN_SPEED = 3,     /* m/s, initial velocity of every mass node (item unused): the impact
+                                 speed of the paper's models */
+  MRC_BATCH_IN_COEF = 4,      /* k (N/m) of spring item or c (N s/m) of dashpot item, >= 0 */
+  MRC_BATCH_IN_D0 = 5,        /* m, zero-force compression of spring item (mrc_net_set_d0) */
+  MRC_BATCH_IN_MRA_PARAM = 6, /* parameter key (mrc_mra_param) of MRA element item */
+  MRC_BATCH_IN_VOLTAGE = 7,   /* V (>= 0), constant commanded voltage of MRA element item (whose
+                                 voltage must be constant when the batch runs) */
+  MRC_BATCH_IN_MRA_STATE = 8  /* initial state component key (mrc_mra_state) of MRA element item */
+} mrc_batch_input;
+
+/* What an output column holds (pinned). */
+typedef enum mrc_batch_output {
+  MRC_BATCH_OUT_PEAK = 0,         /* value of extremum key (mrc_peak) of node or element item, as
+                                     mrc_result_peak (the kind must be in the options' peaks) */
+  MRC_BATCH_OUT_PEAK_TIME = 1,    /* its time, s */
+  MRC_BATCH_OUT_MONITOR = 2,      /* extremum key (mrc_monitor_extremum) of user monitor value
+                                     item (0 <= item < n_monitors), as mrc_result_monitor */
+  MRC_BATCH_OUT_MONITOR_TIME = 3, /* its time, s */
+  MRC_BATCH_OUT_WORK_ENERGY = 4,  /* key mrc_batch_energy, J (mrc_result_work_energy); item unused */
+  MRC_BATCH_OUT_STAT = 5,         /* integrator statistic key (mrc_stat) as a double; item unused */
+  MRC_BATCH_OUT_FINAL_STATE = 6   /* component item of the flat state at t_end; key unused */
+} mrc_batch_output;
+
+/* The work-energy numbers of MRC_BATCH_OUT_WORK_ENERGY (pinned). */
+typedef enum mrc_batch_energy {
+  MRC_BATCH_KE0 = 0,          /* initial kinetic energy KE(0) */
+  MRC_BATCH_RESIDUAL_MAX = 1, /* max |R| over the step ends */
+  MRC_BATCH_RESIDUAL_END = 2  /* R(t_end) */
+} mrc_batch_energy;
+
+/*! mrc_batch_create() : a batch over the finalised network net (which must outlive it) with run
+ *  options o (copied; read by the one options helper, so an older, smaller struct works), with no
+ *  columns yet. Allocates with the network's allocator. Errors: MRC_ERR_NULL, MRC_ERR_STATE (net
+ *  not finalised), MRC_ERR_SIZE, MRC_ERR_VALUE (t_end or sample_dt), MRC_ERR_NOMEM; the network's
+ *  errmsg says why. *out is NULL on failure. */
+MRC_API int mrc_batch_create(mrc_net *net, const mrc_sim_options *o, mrc_batch **out);
+/*! mrc_batch_free() : releases the batch (not its network); NULL is a no-op. */
+MRC_API void mrc_batch_free(mrc_batch *b);
+/*! mrc_batch_errmsg() : detailed text of the last failure ("" if none): of a call on the batch, or
+ *  after mrc_batch_run the first failing row's, naming the row and column ("row 3, input column 1
+ *  (c0a of MRA element 4): ..."), or the row and the run's own message. */
+MRC_API const char *mrc_batch_errmsg(const mrc_batch *b);
+/*! mrc_batch_add_input() : appends an input column setting target (mrc_batch_input) of item, key;
+ *  *column (may be NULL) gets its index. Checked against the network now. Errors (the errmsg names
+ *  the column): MRC_ERR_NULL, MRC_ERR_KEY (unknown target, MRA parameter or state key),
+ *  MRC_ERR_NODE / MRC_ERR_ELEMENT (no such item, or one of the wrong kind), MRC_ERR_NOMEM. */
+MRC_API int mrc_batch_add_input(mrc_batch *b, int target, int item, int key, size_t *column);
+/*! mrc_batch_add_output() : appends an output column (mrc_batch_output) of item, key; *column (may
+ *  be NULL) gets its index. Errors: MRC_ERR_NULL, MRC_ERR_KEY (unknown output, peak, extremum,
+ *  statistic or energy key), MRC_ERR_NODE / MRC_ERR_ELEMENT (item of the wrong kind for the peak),
+ *  MRC_ERR_RANGE (monitor value or state component out of range), MRC_ERR_STATE (a peak kind the
+ *  options' peaks do not locate), MRC_ERR_NOMEM. */
+MRC_API int mrc_batch_add_output(mrc_batch *b, int output, int item, int key, size_t *column);
+/*! mrc_batch_input_count(), mrc_batch_output_count() : numbers of columns. Errors: MRC_ERR_NULL. */
+MRC_API int mrc_batch_input_count(const mrc_batch *b, size_t *n);
+MRC_API int mrc_batch_output_count(const mrc_batch *b, size_t *n);
+/*! mrc_batch_run() : runs `rows` cases. in is rows x in_width row-major (in_width = the number of
+ *  input columns; in may be NULL when it is 0), out rows x out_width (out_width = the number of
+ *  output columns), status[rows] gets each row's status (MRC_OK, or the setter's or the run's
+ *  failure, that row's outputs then NaN). A non-finite input value fails its row with
+ *  MRC_ERR_VALUE. *failed (may be NULL) gets the number of failed rows; the errmsg tells the first
+ *  one's row, column and reason. Returns MRC_OK when every row was attempted, whatever their
+ *  statuses. Errors of the call itself (no row run, outputs untouched): MRC_ERR_NULL,
+ *  MRC_ERR_RANGE (in_width or out_width not the column count), MRC_ERR_STATE (called from inside a
+ *  callback of the network; a voltage column on an element whose voltage is not constant), those
+ *  of mrc_sim_run's set-up (options, MRC_ERR_NOMEM). Uses the network's work arrays: one
+ *  network (and its batches) runs in one thread at a time. */
+MRC_API int mrc_batch_run(mrc_batch *b, size_t rows, const double *in, size_t in_width, double *out,
+                          size_t out_width, int *status, size_t *failed);
+
 #ifdef __cplusplus
 }
 #endif

@@ -261,7 +261,10 @@ static double rel_rate(const mrc_net *net, int i, const double *y) {
 int mrc__form_start(mrc__form *f, double t, const double *y) {
   mrc_net *net = f->net;
   size_t j;
-  int rc;
+  int rc, node;
+  /* masses may have been set since the formulation was opened (a batch reruns one) */
+  for (node = 0; node < net->nn; node++)
+    f->mass[node] = net->nodes[node].kind == MRC_NODE_MASS ? net->nodes[node].m : 0.0;
   if (f->nsw == 0) return MRC_OK;
   rc = hyst_check(f, y);
   if (rc != MRC_OK) return rc;

@@ -57,6 +57,11 @@ static int sim_check_options(mrc_net *net, mrc_sim_options *o) {
   return MRC_OK;
 }
 
+int mrc__sim_options_read(mrc_net *net, const mrc_sim_options *o, mrc_sim_options *dst) {
+  const int rc = sim_options_read(net, o, dst);
+  return rc != MRC_OK ? rc : sim_check_options(net, dst);
+}
+
 static int sample_count(double t_end, double dt, size_t *ns) {
   double k;
   if (dt == 0.0) {
@@ -100,8 +105,8 @@ static int run_alloc(mrc__run *R) {
   return MRC_OK;
 }
 
-/* Stage 1: options, formulation, integrator, working set and result. */
-static int run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o) {
+/* Stage 1: options, formulation, integrator, working set and result (everything a run allocates). */
+int mrc__run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o) {
   char *err = mrc__net_errbuf(net);
   mrc_ode_options oo;
   int rc;
@@ -139,18 +144,16 @@ static int run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o) {
   return MRC_OK;
 }
 
-/* Last stage: releases the working set; hands the result over on success. */
-static int run_close(mrc__run *R, int rc, mrc_result **out) {
+/* Last stage: releases the working set and the result, unless it was handed over (res = NULL). */
+void mrc__run_close(mrc__run *R) {
   mrc_ode_free(R->ode);
   mrc__form_close(R->form);
   mrc__free(mrc__net_allocator(R->net), R->work);
-  if (rc != MRC_OK) {
-    mrc_result_free(R->res);
-    return rc;
-  }
-  mrc__net_errbuf(R->net)[0] = '\0';
-  *out = R->res;
-  return MRC_OK;
+  mrc_result_free(R->res);
+  R->ode = NULL;
+  R->form = NULL;
+  R->work = NULL;
+  R->res = NULL;
 }
 
 /* An integrator failure: it says what and when; a failing controller or solve has said why in the
@@ -384,16 +387,40 @@ static int run_finish(mrc__run *R) {
   return MRC_OK;
 }
 
+/* The per-run bookkeeping back to its state before a start: a run object runs again from here. */
+static void run_reset(mrc__run *R) {
+  R->next = 0;
+  R->cur = 0;
+  R->nsteps = 0;
+  R->t0 = R->t1 = 0.0;
+  memset(R->stats, 0, sizeof R->stats);
+  R->ke0 = R->res_max = R->res_end = 0.0;
+  R->res->n_cross = 0;
+}
+
+int mrc__run_exec(mrc__run *R) {
+  int rc, done = 0;
+  run_reset(R);
+  rc = run_start(R);
+  while (rc == MRC_OK && !done) rc = run_step(R, &done);
+  if (rc == MRC_OK) rc = run_finish(R);
+  return rc;
+}
+
 int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   mrc__run R;
-  int rc, done = 0;
+  int rc;
   if (out == NULL) return MRC_ERR_NULL;
   *out = NULL;
   if (net == NULL) return MRC_ERR_NULL;
   memset(&R, 0, sizeof R);
-  rc = run_open(&R, net, o);
-  if (rc == MRC_OK) rc = run_start(&R);
-  while (rc == MRC_OK && !done) rc = run_step(&R, &done);
-  if (rc == MRC_OK) rc = run_finish(&R);
-  return run_close(&R, rc, out);
+  rc = mrc__run_open(&R, net, o);
+  if (rc == MRC_OK) rc = mrc__run_exec(&R);
+  if (rc == MRC_OK) {
+    mrc__net_errbuf(net)[0] = '\0';
+    *out = R.res;
+    R.res = NULL;
+  }
+  mrc__run_close(&R);
+  return rc;
 }

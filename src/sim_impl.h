@@ -74,6 +74,22 @@ typedef struct mrc__run {
   double ke0, res_max, res_end;
 } mrc__run;
 
+/* ---- sim.c: a run object that runs again (batch.c) ------------------------------------------ */
+/* The caller's options (any size from the first version's up) over the defaults into *dst,
+ * checked as a run checks them (message in the network). */
+int mrc__sim_options_read(mrc_net *net, const mrc_sim_options *o, mrc_sim_options *dst);
+/* Stage 1 of a run of net with options o: everything a run allocates (integrator, formulation,
+ * working set, result) is allocated here, once. R must be zeroed. The hysteresis formulation
+ * stays open on the network until mrc__run_close. */
+int mrc__run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o);
+/* One run from the network's current initial state and parameters into R->res (overwritten),
+ * allocating nothing (the store of monitor crossings grows only past the most any earlier run of
+ * R needed). After a failure R may run again. */
+int mrc__run_exec(mrc__run *R);
+/* Releases what mrc__run_open took, the result too unless it was handed over (R->res = NULL);
+ * safe after a failed open. */
+void mrc__run_close(mrc__run *R);
+
 /* ---- peaks.c ---------------------------------------------------------------------------------- */
 /* The dense output at time t (from whichever saved step covers it) into y, with the formulation's
  * data of that step selected for the evaluations that follow. */

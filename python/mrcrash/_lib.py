@@ -42,10 +42,16 @@ class ResultStruct(Structure):
     _fields_ = []
 
 
+class BatchStruct(Structure):
+    """struct mrc_batch (opaque)."""
+    _fields_ = []
+
+
 MraPtr = POINTER(MraStruct)
 NetPtr = POINTER(NetStruct)
 OdePtr = POINTER(OdeStruct)
 ResultPtr = POINTER(ResultStruct)
+BatchPtr = POINTER(BatchStruct)
 
 
 # ---- the size-versioned options structs, field for field as in the header ----------------------
@@ -239,6 +245,15 @@ PROTOTYPES = {
     # weighted product method
     "mrc_wpm": (_i, [_z, _z, _pd, _pd, _pi, _pd, _pd, _pd]),
     "mrc_maximize": (_i, [SCALAR_FN, c_void_p, _d, _d, _d, _d, _pd, _pd]),
+    # batch runs
+    "mrc_batch_create": (_i, [NetPtr, POINTER(SimOptions), POINTER(BatchPtr)]),
+    "mrc_batch_free": (None, [BatchPtr]),
+    "mrc_batch_errmsg": (_s, [BatchPtr]),
+    "mrc_batch_add_input": (_i, [BatchPtr, _i, _i, _i, _pz]),
+    "mrc_batch_add_output": (_i, [BatchPtr, _i, _i, _i, _pz]),
+    "mrc_batch_input_count": (_i, [BatchPtr, _pz]),
+    "mrc_batch_output_count": (_i, [BatchPtr, _pz]),
+    "mrc_batch_run": (_i, [BatchPtr, _z, _pd, _z, _pd, _z, _pi, _pz]),
 }
 
 

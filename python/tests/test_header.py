@@ -41,7 +41,7 @@ CTYPE_OF = {
     "const mrc_model_options *": POINTER(_lib.ModelOptions),
 }
 for _c, _py in (("mrc_mra", _lib.MraPtr), ("mrc_net", _lib.NetPtr), ("mrc_ode", _lib.OdePtr),
-                ("mrc_result", _lib.ResultPtr)):
+                ("mrc_result", _lib.ResultPtr), ("mrc_batch", _lib.BatchPtr)):
     CTYPE_OF[_c + " *"] = _py
     CTYPE_OF["const " + _c + " *"] = _py
     CTYPE_OF[_c + " **"] = POINTER(_py)
