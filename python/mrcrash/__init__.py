@@ -11,6 +11,7 @@ Units are SI throughout. The main entry points:
 - ``build_model(name, speed=..., voltage=...)``: the paper's eight models.
 - ``Ode``: the library's integrators over a Python right-hand side.
 - ``wpm(x, weights)``: the weighted product method.
+- ``sweep(model, grid=...)``: studies of many crashes (batch runs on every core or a Dask cluster).
 
 Library failures raise ``MrcrashError`` (``.code``, ``.name``, ``.message``).
 """
@@ -28,6 +29,7 @@ from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
 from .sim import Crossings, PeakValue, Result, WorkEnergy, run
+from .sweep import sweep
 from .wpm import WpmResult, wpm
 
 #: Version of the library actually loaded, "MAJOR.MINOR.PATCH".
@@ -45,6 +47,6 @@ __all__ = [
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "check_model", "kmh", "library_path",
     "maximize", "model_defaults", "model_id", "model_name", "param_bounds", "param_default",
-    "role_id", "run",
+    "role_id", "run", "sweep",
     "status_name", "strerror", "version_info", "VoltageMode", "wpm",
 ]
