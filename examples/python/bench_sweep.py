@@ -26,6 +26,22 @@ def grid(cases):
     }
 
 
+def gil_check(g):
+    """Loop iterations of the main thread while another thread is inside one long mrc_batch_run
+    (a single chunk): with the GIL held through the call there would be next to none."""
+    import threading
+    small = dict(g, size=g["size"][:2])
+    done = []
+    worker = threading.Thread(target=lambda: done.append(
+        mrcrash.sweep("2dof_integrated_m1", grid=small, workers=1, chunk=10 ** 9, table="dicts")))
+    count = 0
+    t0 = time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        count += 1
+    return count, time.perf_counter() - t0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", type=int, default=20000)
@@ -44,6 +60,9 @@ def main():
         print("%d thread(s): %d crashes in %.2f s wall (%.2f s CPU, CPU/wall %.2f), %.1f us per crash"
               % (workers, n, times[workers], cpu, cpu / times[workers], 1e6 * times[workers] / n))
     same = tables[1] == tables[args.threads]
+    count, wall = gil_check(g)
+    print("GIL: the main thread looped %d times during a %.2f s single-call batch in another thread"
+          " (released: ctypes drops it for the call)" % (count, wall))
     failed = sum(1 for r in tables[1] if r["status"] != 0)
     best = min(times.values()) / n
     print("machine load average: %.2f over %d cores" % (os.getloadavg()[0], os.cpu_count() or 1))
