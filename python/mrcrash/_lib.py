@@ -44,6 +44,8 @@ class ResultStruct(Structure):
 
 class PulseStruct(Structure):
     """struct mrc_pulse (opaque)."""
+class BatchStruct(Structure):
+    """struct mrc_batch (opaque)."""
     _fields_ = []
 
 
@@ -52,6 +54,7 @@ NetPtr = POINTER(NetStruct)
 OdePtr = POINTER(OdeStruct)
 ResultPtr = POINTER(ResultStruct)
 PulsePtr = POINTER(PulseStruct)
+BatchPtr = POINTER(BatchStruct)
 
 
 # ---- the size-versioned options structs, field for field as in the header ----------------------
@@ -265,6 +268,15 @@ PROTOTYPES = {
     "mrc_pulse_crush": (_i, [PulsePtr, _pd, _pd]),
     "mrc_pulse_rebound": (_i, [PulsePtr, _pd, _pd]),
     "mrc_cfc_filter": (_i, [_pd, _pd, _z, _d, _pd]),
+    # batch runs
+    "mrc_batch_create": (_i, [NetPtr, POINTER(SimOptions), POINTER(BatchPtr)]),
+    "mrc_batch_free": (None, [BatchPtr]),
+    "mrc_batch_errmsg": (_s, [BatchPtr]),
+    "mrc_batch_add_input": (_i, [BatchPtr, _i, _i, _i, _pz]),
+    "mrc_batch_add_output": (_i, [BatchPtr, _i, _i, _i, _pz]),
+    "mrc_batch_input_count": (_i, [BatchPtr, _pz]),
+    "mrc_batch_output_count": (_i, [BatchPtr, _pz]),
+    "mrc_batch_run": (_i, [BatchPtr, _z, _pd, _z, _pd, _z, _pi, _pz]),
 }
 
 
