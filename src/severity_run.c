@@ -9,6 +9,7 @@
  * pulse's storage; the Hermite, its int |a| and its extrema are pulse.c's, and everything downstream
  * (THIV, OLC, ASI, ...) is the same code in severity.c as for measured pulses. */
 #include "severity_impl.h"
+#include "sim_impl.h"
 
 #include <string.h>
 
@@ -65,13 +66,9 @@ int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node
     return mrc__fail(p->err, MRC_ERR_NODE, "node %d is not a mass node (its acceleration is not defined)", node);
   (void)mrc_sim_options_init(&so, sizeof so);
   if (o != NULL) {
-    /* the caller's struct as it compiled it, over this version's defaults (as mrc_sim_run reads it) */
-    size_t size;
-    memcpy(&size, o, sizeof size);
-    if (size < offsetof(mrc_sim_options, peaks) + sizeof(int64_t))
-      return mrc__fail(p->err, MRC_ERR_SIZE, "mrc_sim_options.size = %zu (set it with mrc_sim_options_init)", size);
-    memcpy(&so, o, size < sizeof so ? size : sizeof so);
-    so.size = sizeof so;
+    /* the caller's struct as it compiled it, over this version's defaults: read as mrc_sim_run reads it */
+    rc = mrc__sim_options_read(net, o, &so);
+    if (rc != MRC_OK) return mrc__fail(p->err, rc, "%s", mrc_net_errmsg(net));
   }
   memset(&r, 0, sizeof r);
   r.p = p;
