@@ -254,7 +254,9 @@ typedef enum mrc_node_kind { MRC_NODE_FIXED = 0, MRC_NODE_MASS = 1, MRC_NODE_MAS
 typedef enum mrc_element_kind {
   MRC_ELEMENT_SPRING = 0,
   MRC_ELEMENT_DASHPOT = 1,
-  MRC_ELEMENT_MRA = 2
+  MRC_ELEMENT_MRA = 2,
+  MRC_ELEMENT_CONTACT = 3, /* unilateral contact (mrc_net_add_contact) */
+  MRC_ELEMENT_CRUSH = 4    /* plastic crush element (mrc_net_add_crush) */
 } mrc_element_kind;
 
 MRC_API int mrc_net_create(mrc_net **out, const mrc_allocator *alloc);
@@ -279,6 +281,37 @@ MRC_API int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id);
  *  commanded voltage and current state (y, z, u) of `device` (copied; the device is not retained).
  *  The element's force and energy are the totals over its devices. */
 MRC_API int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id);
+
+/*! mrc_net_add_contact() : unilateral contact (Modelica's ElastoGap; Hunt-Crossley). With the
+ *  penetration delta = d - gap, while closed
+ *      exponent == 1:  f = k*delta + c*ddot                     (spring and dashpot in parallel)
+ *      exponent != 1:  f = k*delta^p + c*delta^p*ddot,  p = exponent   (Hunt-Crossley)
+ *  and 0 while open. The contact is closed exactly while delta > 0 and that force is > 0: it
+ *  closes when delta becomes positive (or, delta > 0, the force would become positive) and opens
+ *  when the force would become negative (no tension, no sticking), both events of a crash run
+ *  located on the dense output with a restart (mrc_result_element_events). Outside a run
+ *  (mrc_net_rhs, mrc_net_eval) the contact is taken closed while delta > 0.
+ *  k in N/m (linear) or N/m^p (> 0), c in N s/m or N s/m^(p+1) (>= 0), gap in m (finite; any sign,
+ *  a negative gap is an initial preload), exponent in [1, 4]. A contact gives a massless node no
+ *  damping path (it may open). Errors naming the element: MRC_ERR_COEF (k, c), MRC_ERR_VALUE (gap,
+ *  exponent), MRC_ERR_NODE, MRC_ERR_SELF_LOOP. */
+MRC_API int mrc_net_add_contact(mrc_net *net, int a, int b, double k, double c, double gap, double exponent,
+                                int *id);
+/*! mrc_net_add_crush() : plastic crush element with memory (LS-DYNA's inelastic discrete spring).
+ *  Loading curve F(d) piecewise linear through the n >= 1 points (d[i], F[i]): d[0] = 0, d
+ *  strictly increasing, F >= 0, all finite; F is held at F[n-1] beyond the last point. With h the
+ *  largest compression reached (a state, MRC_VAR_CRUSH_MAX, 0 at the start):
+ *      loading   (d = h, ddot > 0):  f = F(d)
+ *      unloading/reloading (d < h):  f = F(h) - k_u*(h - d), while f > 0 and d > 0
+ *      free      otherwise:          f = 0   (permanent set h - F(h)/k_u; no tension)
+ *  Every switch (loading to unloading at ddot = 0, reloading onto the curve at d = h, the force
+ *  reaching 0, the contact again, each point of the curve passed while loading) is an event of a
+ *  crash run. The absorbed energy splits into dissipated and stored (recoverable along k_u) states,
+ *  MRC_VAR_CRUSH_DISSIPATED / _STORED. k_u in N/m must be finite and at least every segment's
+ *  slope. Copied. Errors naming the element: MRC_ERR_VALUE (curve points), MRC_ERR_COEF (k_u),
+ *  MRC_ERR_RANGE (n = 0), MRC_ERR_NULL, MRC_ERR_NODE, MRC_ERR_SELF_LOOP. */
+MRC_API int mrc_net_add_crush(mrc_net *net, int a, int b, const double *d, const double *F, size_t n,
+                              double k_unload, int *id);
 
 /*! mrc_net_finalize() : validates the whole network and sizes every work array. Errors naming the
  *  offender: MRC_ERR_NO_MASS, MRC_ERR_FLOATING (massless node without a path of elements with
@@ -330,7 +363,10 @@ typedef enum mrc_state_var {
   MRC_VAR_MRA_Y = 2,     /* item = MRA element */
   MRC_VAR_MRA_Z = 3,
   MRC_VAR_MRA_U = 4,
-  MRC_VAR_ENERGY = 5     /* item = element */
+  MRC_VAR_ENERGY = 5,    /* item = element */
+  MRC_VAR_CRUSH_MAX = 6,          /* item = crush element: largest compression reached (m) */
+  MRC_VAR_CRUSH_DISSIPATED = 7,   /* item = crush element: plastic energy dissipated (J) */
+  MRC_VAR_CRUSH_STORED = 8        /* item = crush element: recoverable energy stored (J) */
 } mrc_state_var;
 /*! mrc_net_state_index() : position of a variable in the flat state vector. */
 MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index);
@@ -593,8 +629,11 @@ typedef enum mrc_series {
   MRC_SERIES_MRA_Z = 9,       /* MRA hysteretic variable, m */
   MRC_SERIES_MRA_U = 10,      /* MRA filtered voltage, V */
   MRC_SERIES_MRA_VOLTAGE = 11, /* MRA commanded voltage, V */
-  MRC_SERIES_KINETIC_ENERGY = 12 /* total kinetic energy of the network, sum of m v^2 / 2, J (item
+  MRC_SERIES_KINETIC_ENERGY = 12, /* total kinetic energy of the network, sum of m v^2 / 2, J (item
                                     ignored, as for TIME) */
+  MRC_SERIES_CRUSH_MAX = 13,        /* crush element: largest compression reached, m */
+  MRC_SERIES_CRUSH_DISSIPATED = 14, /* crush element: dissipated energy, J */
+  MRC_SERIES_CRUSH_STORED = 15      /* crush element: stored (recoverable) energy, J */
 } mrc_series;
 /*! mrc_result_series() : copies the n stored samples of a series into out[n]; n must equal the
  *  sample count (out may be NULL when n is 0). MRA series need an MRA element.
@@ -644,6 +683,25 @@ MRC_API int mrc_result_monitor_crossings(const mrc_result *r, size_t k, double *
  *  *residual_end = R(t_end) (J); each may be NULL. A residual of the order of the run's
  *  tolerance times KE(0) says the integration kept the balance. Errors: MRC_ERR_NULL. */
 MRC_API int mrc_result_work_energy(const mrc_result *r, double *ke0, double *residual_max, double *residual_end);
+/* The mode switches of contact and crush elements recorded by a run (pinned values). */
+typedef enum mrc_element_event {
+  MRC_EVENT_CONTACT_CLOSE = 0, /* contact starts */
+  MRC_EVENT_CONTACT_OPEN = 1,  /* contact ends (separation) */
+  MRC_EVENT_CRUSH_UNLOAD = 2,  /* crush element leaves its loading curve (ddot = 0) */
+  MRC_EVENT_CRUSH_RELOAD = 3,  /* crush element back on its loading curve (d = largest compression) */
+  MRC_EVENT_CRUSH_FREE = 4,    /* crush element's force reaches 0 (separation at the permanent set) */
+  MRC_EVENT_CRUSH_TOUCH = 5,   /* crush element carries force again after being free */
+  MRC_EVENT_CRUSH_POINT = 6    /* a point of the loading curve passed while loading */
+} mrc_element_event;
+/*! mrc_result_element_events() : the mode switches of element `elem` in time order, each located
+ *  on the dense output to about 1e-14 of the time (the integration restarts there). *count gets
+ *  their number; the first min(count, cap) are written to times[] (s), kinds[]
+ *  (mrc_element_event) and rates[] (the compression rate ddot at the event, m/s: at
+ *  MRC_EVENT_CONTACT_OPEN or MRC_EVENT_CRUSH_FREE, minus the separation velocity). Any output
+ *  array may be NULL. Elements without modes have no events. Errors: MRC_ERR_NULL,
+ *  MRC_ERR_ELEMENT. */
+MRC_API int mrc_result_element_events(const mrc_result *r, int elem, double *times, int *kinds, double *rates,
+                                      size_t cap, size_t *count);
 
 /*! Scalar function for mrc_maximize: writes g(t) into *value. Returns 0, or nonzero to stop the
  *  search (mrc_maximize then returns MRC_ERR_CALLBACK). */

@@ -35,15 +35,24 @@ struct mrc__form {
   double *vloc;            /* per node: velocities of the massless nodes solved locally */
   double *cC, *cr;         /* a cluster's system */
   /* hysteresis formulation */
-  size_t nsw;           /* switching functions: one per MRA element */
+  size_t nsw;           /* switching functions: one per MRA element (hysteresis formulation),
+                           then one per element with modes (every formulation) */
+  size_t nhyst;         /* of which the MRA elements' */
   int *sw_elem;         /* element of switching function j */
   int *sw_of;           /* per element: its switching function, -1 for none */
   mrc__bw *bw;          /* per switching function: the closed form */
-  double *data;         /* the current per-step data, REF per switching function */
+  double *data;         /* the current per-step data: REF per MRA switching function, then
+                           MRC__MODE_DATA per element with modes */
   const double *active; /* the data evaluations use: data, or a saved copy */
 };
 
 static void build_clusters(mrc__form *f);
+
+/* Selects the per-step data evaluations use; the network reads its elements' modes from it. */
+static void set_active(mrc__form *f, const double *buf) {
+  f->active = buf;
+  f->net->mdata = f->nsw > f->nhyst ? buf + REF * f->nhyst : NULL;
+}
 
 /* ---- the network as a run sees it ------------------------------------------------------------ */
 
@@ -116,6 +125,12 @@ static void fill_layout(mrc__form *f) {
       f->sw_elem[f->nsw++] = k;
     }
   }
+  f->nhyst = f->nsw;
+  for (k = 0; k < net->ne; k++) {
+    if (!mrc__has_modes(net->els[k].kind)) continue;
+    f->sw_of[k] = (int)f->nsw;
+    f->sw_elem[f->nsw++] = k;
+  }
   f->view.nn = net->nn;
   f->view.ne = net->ne;
   f->view.n_state = net->n_state;
@@ -135,7 +150,7 @@ static void fill_layout(mrc__form *f) {
 
 int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
   const size_t nn = (size_t)net->nn, ne = (size_t)net->ne;
-  size_t nmra = 0, bytes, off = 0;
+  size_t nmra = 0, nmodal = 0, bytes, off = 0;
   int i;
   mrc__form *f;
   char *mem;
@@ -144,11 +159,12 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
     return mrc__fail(net->err, MRC_ERR_VALUE, "formulation %d is not an mrc_formulation (0 plain, 1 hysteresis)",
                      formulation);
   for (i = 0; i < net->ne; i++) nmra += net->els[i].kind == MRC_ELEMENT_MRA;
+  for (i = 0; i < net->ne; i++) nmodal += (size_t)mrc__has_modes(net->els[i].kind);
   /* the regions carved below, each rounded as CARVE rounds it */
-  bytes = region(1, sizeof *f) + 2 * region(nn, sizeof(double)) + region(REF * nmra, sizeof(double)) +
+  bytes = region(1, sizeof *f) + 2 * region(nn, sizeof(double)) + region(REF * nmra + MRC__MODE_DATA * nmodal, sizeof(double)) +
           region(nmra, sizeof(mrc__bw)) + 2 * region(ne, sizeof(size_t)) + region(nn, sizeof(int)) +
           region(ne, sizeof(int)) + region(nn + 1, sizeof(int)) + region(2 * ne, sizeof(int)) +
-          region(ne, sizeof(int)) + region(nmra, sizeof(int));
+          region(ne, sizeof(int)) + region(nmra + nmodal, sizeof(int));
   /* stencil scratch: a node's acceleration reads at most 7 components per incident element and
    * per element incident to the clusters it needs (each element is incident to at most two) */
   bytes += region(21 * ne + 8, sizeof(size_t));
@@ -167,7 +183,7 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
   f->kind = formulation;
   CARVE(f->a, double, nn);
   CARVE(f->mass, double, nn);
-  CARVE(f->data, double, REF * nmra);
+  CARVE(f->data, double, REF * nmra + MRC__MODE_DATA * nmodal);
   CARVE(f->bw, mrc__bw, nmra);
   CARVE(f->is, size_t, ne);
   CARVE(f->ie, size_t, ne);
@@ -176,7 +192,7 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
   CARVE(f->adj_start, int, nn + 1);
   CARVE(f->adj, int, 2 * ne);
   CARVE(f->sw_of, int, ne);
-  CARVE(f->sw_elem, int, nmra);
+  CARVE(f->sw_elem, int, nmra + nmodal);
   CARVE(f->sten, size_t, 21 * ne + 8);
   CARVE(f->cl_of, int, nn);
   CARVE(f->cl_pos, int, nn);
@@ -191,8 +207,8 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
 #undef CARVE
   fill_layout(f);
   build_clusters(f);
-  f->active = f->data;
-  if (f->nsw > 0) net->form = f;
+  set_active(f, f->data);
+  if (f->nhyst > 0) net->form = f;
   *out = f;
   return MRC_OK;
 }
@@ -202,6 +218,7 @@ void mrc__form_close(mrc__form *f) {
   if (f == NULL) return;
   net = f->net;
   net->form = NULL;
+  net->mdata = NULL;
   mrc__free(&net->alloc, f);
 }
 
@@ -258,17 +275,47 @@ static double rel_rate(const mrc_net *net, int i, const double *y) {
   return net->wdd[i] - ds[MRC_MRA_STATE_Y];
 }
 
+/* The modes at the start: as the state gives them, then each contact closed exactly where it
+ * carries a positive force (which needs the rates, so one evaluation in the first modes). */
+static int modes_start(mrc__form *f, double t, const double *y) {
+  mrc_net *net = f->net;
+  size_t j;
+  int rc;
+  for (j = f->nhyst; j < f->nsw; j++) {
+    const mrc__element *e = &net->els[f->sw_elem[j]];
+    const double d = mrc__node_x(net, y, e->a) - mrc__node_x(net, y, e->b);
+    mrc__elem_mode_from_state(e, y, d, f->data + REF * f->nhyst + MRC__MODE_DATA * (j - f->nhyst));
+  }
+  rc = mrc__form_eval(f, t, y);
+  if (rc != MRC_OK) return rc;
+  for (j = f->nhyst; j < f->nsw; j++) {
+    const int i = f->sw_elem[j];
+    const mrc__element *e = &net->els[i];
+    double *md = f->data + REF * f->nhyst + MRC__MODE_DATA * (j - f->nhyst);
+    if (e->kind != MRC_ELEMENT_CONTACT) continue;
+    md[0] = MRC__CONTACT_CLOSED;
+    md[0] = mrc__elem_switch_value(e, y, net->wd[i], net->wdd[i], net->wf[i], md) > 0.0 ? MRC__CONTACT_CLOSED
+                                                                                        : MRC__CONTACT_OPEN;
+  }
+  return MRC_OK;
+}
+
 int mrc__form_start(mrc__form *f, double t, const double *y) {
   mrc_net *net = f->net;
   size_t j;
   int rc;
   if (f->nsw == 0) return MRC_OK;
+  set_active(f, f->data);
+  if (f->nsw > f->nhyst) {
+    rc = modes_start(f, t, y);
+    if (rc != MRC_OK) return rc;
+  }
+  if (f->nhyst == 0) return MRC_OK;
   rc = hyst_check(f, y);
   if (rc != MRC_OK) return rc;
-  f->active = f->data;
   /* each stretch starts at the current w and z in the positive direction; one evaluation then
    * gives every wdot, since z at the reference point does not depend on the direction chosen */
-  for (j = 0; j < f->nsw; j++) {
+  for (j = 0; j < f->nhyst; j++) {
     const mrc__element *e = &net->els[f->sw_elem[j]];
     double *r = f->data + REF * j;
     r[0] = 1.0;
@@ -277,7 +324,7 @@ int mrc__form_start(mrc__form *f, double t, const double *y) {
   }
   rc = mrc__form_eval(f, t, y);
   if (rc != MRC_OK) return rc;
-  for (j = 0; j < f->nsw; j++) {
+  for (j = 0; j < f->nhyst; j++) {
     const int i = f->sw_elem[j];
     double *r = f->data + REF * j;
     if (rel_rate(net, i, y) < 0.0) {
@@ -291,16 +338,40 @@ int mrc__form_start(mrc__form *f, double t, const double *y) {
 size_t mrc__form_switch_count(const mrc__form *f) { return f->nsw; }
 
 void mrc__form_switches(const mrc__form *f, const double *y, double *g) {
+  const mrc_net *net = f->net;
   size_t j;
-  for (j = 0; j < f->nsw; j++) g[j] = f->active[REF * j] * rel_rate(f->net, f->sw_elem[j], y);
+  for (j = 0; j < f->nhyst; j++) g[j] = f->active[REF * j] * rel_rate(net, f->sw_elem[j], y);
+  for (; j < f->nsw; j++) {
+    const int i = f->sw_elem[j];
+    g[j] = mrc__elem_switch_value(&net->els[i], y, net->wd[i], net->wdd[i], net->wf[i],
+                                  net->mdata + MRC__MODE_DATA * (j - f->nhyst));
+  }
 }
 
-void mrc__form_switch(mrc__form *f, size_t j, double *y) {
+/* The switch of an element with modes: its new mode from the kinematics at y. */
+static int mode_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate) {
+  mrc_net *net = f->net;
+  const int i = f->sw_elem[j];
+  int rc = mrc__net_kinematics(net, y);
+  *elem = i;
+  *rate = net->wdd[i];
+  if (rc != MRC_OK) return -1;
+  return mrc__elem_switch(&net->els[i], y, net->wd[i], net->wdd[i], net->wf[i],
+                          f->data + REF * f->nhyst + MRC__MODE_DATA * (j - f->nhyst));
+}
+
+int mrc__form_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate) {
   const mrc_net *net = f->net;
   size_t k;
-  f->active = f->data;
+  set_active(f, f->data);
+  *elem = -1;
+  *rate = 0.0;
+  if (j >= f->nhyst) {
+    /* the MRAs' z (carried along as output in the hysteresis formulation) continue as they are */
+    return mode_switch(f, j, y, elem, rate);
+  }
   /* every z continues from its closed form; the reversing element turns */
-  for (k = 0; k < f->nsw; k++) {
+  for (k = 0; k < f->nhyst; k++) {
     const int i = f->sw_elem[k];
     const mrc__element *e = &net->els[i];
     y[e->is + MRC_MRA_STATE_Z] = mrc__form_mra_z(f, i, rel_stroke(net, e, y));
@@ -313,17 +384,20 @@ void mrc__form_switch(mrc__form *f, size_t j, double *y) {
     r[1] = w;
     r[2] = mrc__bw_phase(&f->bw[j], r[0] * z);
   }
+  return -1;
 }
 
-size_t mrc__form_data_size(const mrc__form *f) { return REF * f->nsw; }
+size_t mrc__form_data_size(const mrc__form *f) { return REF * f->nhyst + MRC__MODE_DATA * (f->nsw - f->nhyst); }
 void mrc__form_save(const mrc__form *f, double *buf) {
-  if (f->nsw > 0) memcpy(buf, f->data, REF * f->nsw * sizeof(double));
+  const size_t n = mrc__form_data_size(f);
+  if (n > 0) memcpy(buf, f->data, n * sizeof(double));
 }
 void mrc__form_load(mrc__form *f, const double *buf) {
-  if (f->nsw > 0) memcpy(f->data, buf, REF * f->nsw * sizeof(double));
-  f->active = f->data;
+  const size_t n = mrc__form_data_size(f);
+  if (n > 0) memcpy(f->data, buf, n * sizeof(double));
+  set_active(f, f->data);
 }
-void mrc__form_use(mrc__form *f, const double *buf) { f->active = buf != NULL ? buf : f->data; }
+void mrc__form_use(mrc__form *f, const double *buf) { set_active(f, buf != NULL ? buf : f->data); }
 
 /* ---- single quantities from their stencils ----------------------------------------------------- */
 
@@ -345,6 +419,12 @@ static void element_affine(const mrc__form *f, int i, const double *y, double d,
     *f0 = 0.0;
     *c = e->c;
     return;
+  case MRC_ELEMENT_CONTACT:
+  case MRC_ELEMENT_CRUSH: {
+    double md[MRC__MODE_DATA];
+    mrc__elem_affine(e, y, d, mrc__net_modes(f->net, e, y, d, md), f0, c);
+    return;
+  }
   default:
     if (f->net->form != NULL) {
       double s3[MRC_MRA_STATE_COUNT];
@@ -370,11 +450,7 @@ static size_t element_stencil(const mrc_net *net, int i, size_t *s, size_t n) {
     if (nd->ix != MRC__NONE) s[n++] = nd->ix;
     if (nd->iv != MRC__NONE) s[n++] = nd->iv;
   }
-  if (e->is != MRC__NONE) {
-    s[n++] = e->is + MRC_MRA_STATE_Y;
-    s[n++] = e->is + MRC_MRA_STATE_Z;
-    s[n++] = e->is + MRC_MRA_STATE_U;
-  }
+  for (k = 0; k < e->nis; k++) s[n++] = e->is + (size_t)k;
   return n;
 }
 

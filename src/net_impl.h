@@ -35,6 +35,12 @@ typedef struct mrc__element {
   size_t sched_n;
   mrc_voltage_fn ctrl;
   void *ctrl_user;
+  double gap, expo;               /* contact: gap (m), exponent (1 = linear, else Hunt-Crossley) */
+  double ku;                      /* crush: unloading stiffness (N/m) */
+  double *curve_d, *curve_f;      /* crush: loading curve (one allocation, curve_d owns it) */
+  size_t curve_n;
+  int nis;   /* number of internal states (MRA 3, crush 3, else 0) */
+  size_t im; /* index among the elements with modes (contact, crush), MRC__NONE for none */
   size_t is; /* first internal state index, MRC__NONE if none */
   size_t ie; /* absorbed-energy state index */
 } mrc__element;
@@ -48,6 +54,10 @@ struct mrc_net {
   int n_mass, n_ml, has_ctrl;
   struct mrc__form *form;       /* the hysteresis formulation of a run in progress (MRA z from
                                    the closed form, net_form.c), NULL for the plain one */
+  const double *mdata;          /* modes of the elements with modes in the run in progress
+                                   (MRC__MODE_DATA per element, the formulation's active data);
+                                   NULL outside a run, where modes follow from the state */
+  int n_modal;                  /* elements with modes */
   int busy;                     /* 1 while a callback of this network runs (a voltage controller,
                                    a run's monitor): calls on the network then return
                                    MRC_ERR_STATE instead of changing what the caller is using */
@@ -65,6 +75,41 @@ struct mrc_net {
 /* z of MRA element `elem` in the hysteresis formulation f at relative stroke w = d - y, from the
  * turning reference of the step being evaluated (net_form.c). */
 double mrc__form_mra_z(const struct mrc__form *f, int elem, double w);
+
+/* ---- elements with modes (elements.c) -------------------------------------------------------- */
+/* Doubles of per-step data per element with modes: the mode, and the crush element's loading
+ * segment (loading) or force at its largest compression (unloading, free). */
+enum { MRC__MODE_DATA = 2 };
+/* Contact modes and crush modes. */
+enum { MRC__CONTACT_OPEN = 0, MRC__CONTACT_CLOSED = 1 };
+enum { MRC__CRUSH_FREE = 0, MRC__CRUSH_ELASTIC = 1, MRC__CRUSH_LOADING = 2 };
+/* Crush internal states, from e->is. */
+enum { MRC__CRUSH_HMAX = 0, MRC__CRUSH_DISS = 1, MRC__CRUSH_STORED = 2 };
+
+/* Whether element kind k has modes. */
+static inline int mrc__has_modes(int k) { return k == MRC_ELEMENT_CONTACT || k == MRC_ELEMENT_CRUSH; }
+/* The mode an element is in at state y with compression d when no run sets it (md[MRC__MODE_DATA]). */
+void mrc__elem_mode_from_state(const mrc__element *e, const double *y, double d, double *md);
+/* f0 and c of the element in mode md at compression d (state y). */
+void mrc__elem_affine(const mrc__element *e, const double *y, double d, const double *md, double *f0, double *c);
+/* Its switching function (>= 0 while in mode md) after an evaluation: d, ddot, force f. */
+double mrc__elem_switch_value(const mrc__element *e, const double *y, double d, double ddot, double f,
+                              const double *md);
+/* Applies the switch out of mode md at state y (restart data in md, restart state in y); returns
+ * the event (mrc_element_event). */
+int mrc__elem_switch(const mrc__element *e, double *y, double d, double ddot, double f, double *md);
+/* Derivatives of the internal states into ds (crush: largest compression, dissipated, stored). */
+void mrc__elem_derivs(const mrc__element *e, const double *y, double d, double ddot, double f, const double *md,
+                      double *ds);
+
+/* The modes of element e (with modes) for an evaluation at state y, compression d: the run's, or
+ * those the state gives (into md). */
+static inline const double *mrc__net_modes(const mrc_net *net, const mrc__element *e, const double *y, double d,
+                                           double *md) {
+  if (net->mdata != NULL) return net->mdata + MRC__MODE_DATA * e->im;
+  mrc__elem_mode_from_state(e, y, d, md);
+  return md;
+}
 
 /* Position of node i at state y. */
 static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {

@@ -86,8 +86,10 @@ size_t mrc__form_switch_count(const mrc__form *f);
 /* Values g[j] of every switching function after an evaluation (mrc__form_eval or _rhs) at y. */
 void mrc__form_switches(const mrc__form *f, const double *y, double *g);
 /* Applies the switch of function j at state y (the time where g_j has just become negative):
- * writes the restart state into y and updates the per-step data. */
-void mrc__form_switch(mrc__form *f, size_t j, double *y);
+ * writes the restart state into y and updates the per-step data. Returns the element event
+ * (mrc_element_event) with its element in *elem and its compression rate in *rate, or -1 (an MRA's
+ * reversal, *elem = -1). */
+int mrc__form_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate);
 /* Doubles of per-step data; copies it out, in, or selects a saved copy (NULL = the formulation's
  * own, current data) for the evaluations that follow, without copying. */
 size_t mrc__form_data_size(const mrc__form *f);

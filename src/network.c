@@ -15,7 +15,7 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *const kind_name[] = {"spring", "dashpot", "MRA"};
+static const char *const kind_name[] = {"spring", "dashpot", "MRA", "contact", "crush"};
 
 /* While one of the network's own callbacks runs (a voltage controller inside voltages(), or a
  * run's monitor), net->busy is set: the caller up the stack is in the middle of an evaluation that
@@ -52,6 +52,7 @@ void mrc_net_free(mrc_net *net) {
   a = net->alloc;
   for (i = 0; i < net->ne; i++) {
     mrc__free(&a, net->els[i].sched_t);
+    mrc__free(&a, net->els[i].curve_d);
   }
   mrc__free(&a, net->nodes);
   mrc__free(&a, net->els);
@@ -193,6 +194,90 @@ int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count
   return add_element(net, &e, id);
 }
 
+int mrc_net_add_contact(mrc_net *net, int a, int b, double k, double c, double gap, double exponent, int *id) {
+  mrc__element e;
+  NET_USABLE(net, "mrc_net_add_contact");
+  if (!(mrc__finite(k) && k > 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new contact element %d: stiffness k = %g must be finite and > 0", net->ne,
+                     k);
+  if (!(mrc__finite(c) && c >= 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new contact element %d: damping c = %g must be finite and >= 0", net->ne,
+                     c);
+  if (!mrc__finite(gap))
+    return mrc__fail(net->err, MRC_ERR_VALUE, "new contact element %d: gap %g m is not finite", net->ne, gap);
+  if (!(exponent >= 1.0 && exponent <= 4.0))
+    return mrc__fail(net->err, MRC_ERR_VALUE, "new contact element %d: exponent %g must lie in [1, 4]", net->ne,
+                     exponent);
+  memset(&e, 0, sizeof e);
+  e.kind = MRC_ELEMENT_CONTACT;
+  e.a = a;
+  e.b = b;
+  e.k = k;
+  e.c = c;
+  e.gap = gap;
+  e.expo = exponent;
+  return add_element(net, &e, id);
+}
+
+/* The crush element's loading curve and unloading stiffness, checked point by point. */
+static int check_crush(mrc_net *net, const double *d, const double *F, size_t n, double ku) {
+  const int el = net->ne;
+  size_t i;
+  if (n == 0) return mrc__fail(net->err, MRC_ERR_RANGE, "new crush element %d: the loading curve has no points", el);
+  for (i = 0; i < n; i++) {
+    if (!mrc__finite(d[i]) || !mrc__finite(F[i]) || d[i] < 0.0 || F[i] < 0.0)
+      return mrc__fail(net->err, MRC_ERR_VALUE,
+                       "new crush element %d: curve point %zu (d = %g m, F = %g N) must be finite and >= 0", el, i,
+                       d[i], F[i]);
+    if (i > 0 && !(d[i] > d[i - 1]))
+      return mrc__fail(net->err, MRC_ERR_VALUE,
+                       "new crush element %d: curve compressions must increase (d[%zu] = %g m after %g m)", el, i,
+                       d[i], d[i - 1]);
+  }
+  if (d[0] != 0.0)
+    return mrc__fail(net->err, MRC_ERR_VALUE, "new crush element %d: the curve must start at d = 0 (d[0] = %g m)", el,
+                     d[0]);
+  if (!(mrc__finite(ku) && ku > 0.0))
+    return mrc__fail(net->err, MRC_ERR_COEF, "new crush element %d: unloading stiffness k_u = %g N/m", el, ku);
+  for (i = 0; i + 1 < n; i++) {
+    const double slope = (F[i + 1] - F[i]) / (d[i + 1] - d[i]);
+    if (slope > ku)
+      return mrc__fail(net->err, MRC_ERR_COEF,
+                       "new crush element %d: unloading stiffness k_u = %g N/m is below the slope %g N/m of curve "
+                       "segment %zu",
+                       el, ku, slope, i);
+  }
+  return MRC_OK;
+}
+
+int mrc_net_add_crush(mrc_net *net, int a, int b, const double *d, const double *F, size_t n, double k_unload,
+                      int *id) {
+  mrc__element e;
+  double *buf;
+  int rc;
+  NET_USABLE(net, "mrc_net_add_crush");
+  if (d == NULL || F == NULL) return mrc__fail(net->err, MRC_ERR_NULL, "new crush element %d: curve arrays", net->ne);
+  rc = check_crush(net, d, F, n, k_unload);
+  if (rc != MRC_OK) return rc;
+  memset(&e, 0, sizeof e);
+  e.kind = MRC_ELEMENT_CRUSH;
+  e.a = a;
+  e.b = b;
+  e.ku = k_unload;
+  rc = check_nodes(net, a, b, e.kind);
+  if (rc != MRC_OK) return rc;
+  buf = (double *)mrc__calloc(&net->alloc, 2 * n, sizeof(double));
+  if (buf == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "crush curve of %zu points", n);
+  memcpy(buf, d, n * sizeof(double));
+  memcpy(buf + n, F, n * sizeof(double));
+  e.curve_d = buf;
+  e.curve_f = buf + n;
+  e.curve_n = n;
+  rc = add_element(net, &e, id);
+  if (rc != MRC_OK) mrc__free(&net->alloc, buf);
+  return rc;
+}
+
 /* ---- finalisation -------------------------------------------------------------------------- */
 
 /* Whether an element can carry a velocity-proportional force (c > 0) at every voltage u >= 0. */
@@ -218,6 +303,9 @@ static int element_reason(const mrc_net *net, int i, int node, char *buf, size_t
     return snprintf(buf, cap, "spring %d does not damp", i);
   case MRC_ELEMENT_DASHPOT:
     return snprintf(buf, cap, "dashpot %d has c = 0", i);
+  case MRC_ELEMENT_CONTACT:
+  case MRC_ELEMENT_CRUSH:
+    return snprintf(buf, cap, "%s %d may open", kind_name[e->kind], i);
   default:
     return snprintf(buf, cap, "MRA %d has %s = 0 (needs c0a, c1a > 0)", i,
                     e->p[MRC_MRA_C0A] > 0.0 ? "c1a" : "c0a");
@@ -332,13 +420,16 @@ int mrc_net_finalize(mrc_net *net) {
       nd->ml = net->n_ml++;
     }
   }
+  net->n_modal = 0;
   for (i = 0; i < net->ne; i++) {
     mrc__element *e = &net->els[i];
-    e->is = MRC__NONE;
-    if (e->kind == MRC_ELEMENT_MRA) {
+    e->is = e->im = MRC__NONE;
+    e->nis = e->kind == MRC_ELEMENT_MRA ? MRC_MRA_STATE_COUNT : e->kind == MRC_ELEMENT_CRUSH ? 3 : 0;
+    if (e->nis > 0) {
       e->is = idx;
-      idx += MRC_MRA_STATE_COUNT;
+      idx += (size_t)e->nis;
     }
+    if (mrc__has_modes(e->kind)) e->im = (size_t)net->n_modal++;
     if (e->vmode == MRC__VOLT_CTRL) net->has_ctrl = 1;
   }
   for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
@@ -489,6 +580,9 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
   e = &net->els[elem];
   if (e->kind == MRC_ELEMENT_MRA)
     return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is an MRA: use mrc_net_set_mra_param", elem);
+  if (mrc__has_modes(e->kind))
+    return mrc__fail(net->err, MRC_ERR_ELEMENT, "element %d is a %s: its coefficients are set when it is added", elem,
+                     kind_name[e->kind]);
   if (!(mrc__finite(value) && value >= 0.0))
     return mrc__fail(net->err, MRC_ERR_COEF, "%s element %d: coefficient %g", kind_name[e->kind], elem, value);
   if (e->kind == MRC_ELEMENT_SPRING) {
@@ -772,6 +866,12 @@ int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index) {
     if (bad_elem(net, item)) return MRC_ERR_ELEMENT;
     ix = net->els[item].ie;
     break;
+  case MRC_VAR_CRUSH_MAX:
+  case MRC_VAR_CRUSH_DISSIPATED:
+  case MRC_VAR_CRUSH_STORED:
+    if (bad_elem(net, item) || net->els[item].kind != MRC_ELEMENT_CRUSH) return MRC_ERR_ELEMENT;
+    ix = net->els[item].is + (size_t)(var - MRC_VAR_CRUSH_MAX);
+    break;
   default:
     return MRC_ERR_KEY;
   }
@@ -792,7 +892,8 @@ int mrc_net_initial_state(const mrc_net *net, double *y, size_t n) {
   }
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
-    if (e->is != MRC__NONE) memcpy(y + e->is, e->s0, sizeof e->s0);
+    if (e->kind == MRC_ELEMENT_MRA) memcpy(y + e->is, e->s0, sizeof e->s0);
+    if (e->kind == MRC_ELEMENT_CRUSH) y[e->is] = y[e->is + 1] = y[e->is + 2] = 0.0;
     y[e->ie] = 0.0;
   }
   return MRC_OK;
@@ -830,7 +931,7 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
   for (i = 0; i < ne; i++) {
     const mrc__element *e = &net->els[i];
     const double d = x[e->a] - x[e->b];
-    double f0, c;
+    double f0, c, md[MRC__MODE_DATA];
     switch (e->kind) {
     case MRC_ELEMENT_SPRING:
       f0 = e->k * (d - e->d0);
@@ -839,6 +940,10 @@ int mrc__net_kinematics(mrc_net *net, const double *y) {
     case MRC_ELEMENT_DASHPOT:
       f0 = 0.0;
       c = e->c;
+      break;
+    case MRC_ELEMENT_CONTACT:
+    case MRC_ELEMENT_CRUSH:
+      mrc__elem_affine(e, y, d, mrc__net_modes(net, e, y, d, md), &f0, &c);
       break;
     default:
       if (net->form != NULL) {
@@ -969,7 +1074,11 @@ int mrc__net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
   }
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
-    if (e->is != MRC__NONE) {
+    if (e->kind == MRC_ELEMENT_CRUSH) {
+      double md[MRC__MODE_DATA];
+      mrc__elem_derivs(e, y, net->wd[i], net->wdd[i], net->wf[i], mrc__net_modes(net, e, y, net->wd[i], md),
+                       dydt + e->is);
+    } else if (e->is != MRC__NONE) {
       if (net->form != NULL) {
         /* z from the closed form; its derivative (eq 3 there) only carries z along as output */
         double s3[MRC_MRA_STATE_COUNT];
@@ -995,8 +1104,11 @@ static void describe_index(const mrc_net *net, size_t idx, char *buf, size_t cap
   }
   for (i = 0; i < net->ne; i++) {
     const mrc__element *e = &net->els[i];
-    if (e->is != MRC__NONE && idx >= e->is && idx < e->is + MRC_MRA_STATE_COUNT)
+    if (e->kind == MRC_ELEMENT_MRA && idx >= e->is && idx < e->is + MRC_MRA_STATE_COUNT)
       snprintf(buf, cap, "%c of MRA element %d", "yzu"[idx - e->is], i);
+    if (e->kind == MRC_ELEMENT_CRUSH && idx >= e->is && idx < e->is + 3)
+      snprintf(buf, cap, "%s of crush element %d",
+               idx == e->is ? "largest compression" : idx == e->is + 1 ? "dissipated energy" : "stored energy", i);
     if (e->ie == idx) snprintf(buf, cap, "absorbed energy of element %d", i);
   }
 }

@@ -24,6 +24,7 @@ void mrc_result_free(mrc_result *r) {
   mrc__free(&a, r->y_end);
   mrc__free(&a, r->mra);
   mrc__free(&a, r->cross);
+  mrc__free(&a, r->ev);
   mrc__free(&a, r);
 }
 
@@ -51,7 +52,9 @@ mrc_result *mrc__result_new(mrc_net *net, const mrc__net_view *view, size_t ns, 
     mrc_result_free(r);
     return NULL;
   }
-  for (i = 0; i < ne; i++) r->mra[i] = view->elem_kind[i] == MRC_ELEMENT_MRA;
+  /* 1 for an MRA, 2 for a crush element: whose internal series are stored */
+  for (i = 0; i < ne; i++)
+    r->mra[i] = view->elem_kind[i] == MRC_ELEMENT_MRA ? 1 : view->elem_kind[i] == MRC_ELEMENT_CRUSH ? 2 : 0;
   r->ke = r->t + s1;
   r->peak_t = r->peak_v + nb;
   r->mon_v = r->peak_t + nb;
@@ -107,7 +110,44 @@ int mrc__result_add_crossing(mrc_result *r, size_t k, double t, int dir) {
   return MRC_OK;
 }
 
+int mrc__result_add_event(mrc_result *r, int elem, int kind, double t, double rate) {
+  if (r->n_ev == r->cap_ev) {
+    const size_t cap = r->cap_ev ? 2 * r->cap_ev : 16;
+    mrc__elem_event *p = (mrc__elem_event *)mrc__calloc(&r->alloc, cap, sizeof *p);
+    if (p == NULL) return MRC_ERR_NOMEM;
+    if (r->n_ev > 0) memcpy(p, r->ev, r->n_ev * sizeof *p);
+    mrc__free(&r->alloc, r->ev);
+    r->ev = p;
+    r->cap_ev = cap;
+  }
+  r->ev[r->n_ev].t = t;
+  r->ev[r->n_ev].rate = rate;
+  r->ev[r->n_ev].elem = elem;
+  r->ev[r->n_ev].kind = kind;
+  r->n_ev++;
+  return MRC_OK;
+}
+
 /* ---- accessors ----------------------------------------------------------------------------- */
+
+int mrc_result_element_events(const mrc_result *r, int elem, double *times, int *kinds, double *rates, size_t cap,
+                              size_t *count) {
+  size_t i, n = 0;
+  if (r == NULL || count == NULL) return MRC_ERR_NULL;
+  if (elem < 0 || elem >= r->ne) return MRC_ERR_ELEMENT;
+  for (i = 0; i < r->n_ev; i++) {
+    const mrc__elem_event *e = &r->ev[i];
+    if (e->elem != elem) continue;
+    if (n < cap) {
+      if (times != NULL) times[n] = e->t;
+      if (kinds != NULL) kinds[n] = e->kind;
+      if (rates != NULL) rates[n] = e->rate;
+    }
+    n++;
+  }
+  *count = n;
+  return MRC_OK;
+}
 
 int mrc_result_sample_count(const mrc_result *r, size_t *n) {
   if (r == NULL || n == NULL) return MRC_ERR_NULL;
@@ -153,8 +193,13 @@ int mrc_result_series(const mrc_result *r, int series, int item, double *out, si
     src = node_series(r, series - MRC_SERIES_NODE_X, item);
   } else if (series >= MRC_SERIES_ELEM_D && series <= MRC_SERIES_MRA_VOLTAGE) {
     if (item < 0 || item >= r->ne) return MRC_ERR_ELEMENT;
-    if (series >= MRC_SERIES_MRA_Y && !r->mra[item]) return MRC_ERR_ELEMENT;
+    if (series >= MRC_SERIES_MRA_Y && r->mra[item] != 1) return MRC_ERR_ELEMENT;
     src = elem_series(r, series - MRC_SERIES_ELEM_D, item);
+  } else if (series >= MRC_SERIES_CRUSH_MAX && series <= MRC_SERIES_CRUSH_STORED) {
+    /* a crush element's three states are stored where an MRA's (y, z, u) are */
+    if (item < 0 || item >= r->ne) return MRC_ERR_ELEMENT;
+    if (r->mra[item] != 2) return MRC_ERR_ELEMENT;
+    src = elem_series(r, series - MRC_SERIES_CRUSH_MAX + (MRC_SERIES_MRA_Y - MRC_SERIES_ELEM_D), item);
   } else {
     return MRC_ERR_KEY;
   }

@@ -328,8 +328,11 @@ static void add_stats(mrc__run *R) {
 
 /* After an event: the switch applied to the state, the integrator restarted there. */
 static int step_restart(mrc__run *R, size_t which) {
-  int rc;
-  mrc__form_switch(R->form, which, R->y);
+  int rc, elem;
+  double rate;
+  const int kind = mrc__form_switch(R->form, which, R->y, &elem, &rate);
+  if (kind >= 0 && mrc__result_add_event(R->res, elem, kind, R->t1, rate) != MRC_OK)
+    return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_NOMEM, "run result (element events)");
   add_stats(R);
   if (R->stats[MRC_STAT_STEPS] >= R->o.ode.max_steps)
     return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_MAX_STEPS, "run stopped at t = %.9g s after %lld steps",

@@ -19,6 +19,12 @@ typedef struct mrc__crossing {
   int dir;
 } mrc__crossing;
 
+/* One mode switch of a contact or crush element. */
+typedef struct mrc__elem_event {
+  double t, rate;
+  int elem, kind;
+} mrc__elem_event;
+
 struct mrc_result {
   mrc_allocator alloc;
   int nn, ne;
@@ -38,6 +44,8 @@ struct mrc_result {
   mrc__crossing *cross;    /* in time order; grows by doubling (never per step) */
   size_t n_cross, cap_cross;
   double ke0, res_max, res_end; /* work-energy balance */
+  mrc__elem_event *ev;     /* element mode switches, in time order; grows by doubling */
+  size_t n_ev, cap_ev;
 };
 
 /* The run's working set. Watched quantities: nb built-in ones (MRC__MON_NODE per node, then
@@ -103,6 +111,8 @@ mrc_result *mrc__result_new(mrc_net *net, const mrc__net_view *view, size_t ns, 
 void mrc__result_store(mrc_result *r, const mrc__net_view *view, size_t j, double t, const double *y);
 /* Appends a crossing; MRC_ERR_NOMEM if its storage cannot grow. */
 int mrc__result_add_crossing(mrc_result *r, size_t k, double t, int dir);
+/* Appends an element event; MRC_ERR_NOMEM if its storage cannot grow. */
+int mrc__result_add_event(mrc_result *r, int elem, int kind, double t, double rate);
 /* Kinetic energy of the network from a view. */
 double mrc__view_kinetic_energy(const mrc__net_view *view);
 

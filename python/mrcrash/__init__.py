@@ -16,7 +16,7 @@ Library failures raise ``MrcrashError`` (``.code``, ``.name``, ``.message``).
 """
 
 from ._arrays import np as _np
-from ._core import (CallbackError, ClosedError, ElementKind, Formulation, Interp, Method,
+from ._core import (CallbackError, ClosedError, ElementEvent, ElementKind, Formulation, Interp, Method,
                     MonitorExtremum, MrcrashError, NodeKind, Peak, RejectStep, Role, Sense,
                     Series, Stat, StateVar, Status,
                     lib as _clib, status_name, strerror, text as _text)
@@ -39,7 +39,7 @@ version_info = tuple(int(p) for p in __version__.split("."))
 HAVE_NUMPY = _np is not None
 
 __all__ = [
-    "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementKind", "Formulation", "G",
+    "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementEvent", "ElementKind", "Formulation", "G",
     "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",

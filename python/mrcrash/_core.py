@@ -211,6 +211,19 @@ class ElementKind(enum.IntEnum):
     SPRING = 0
     DASHPOT = 1
     MRA = 2
+    CONTACT = 3
+    CRUSH = 4
+
+
+class ElementEvent(enum.IntEnum):
+    """Mode switches of contact and crush elements (mrc_element_event)."""
+    CONTACT_CLOSE = 0
+    CONTACT_OPEN = 1
+    CRUSH_UNLOAD = 2
+    CRUSH_RELOAD = 3
+    CRUSH_FREE = 4
+    CRUSH_TOUCH = 5
+    CRUSH_POINT = 6
 
 
 class StateVar(enum.IntEnum):
@@ -221,6 +234,9 @@ class StateVar(enum.IntEnum):
     MRA_Z = 3
     MRA_U = 4
     ENERGY = 5
+    CRUSH_MAX = 6
+    CRUSH_DISSIPATED = 7
+    CRUSH_STORED = 8
 
 
 class Stat(enum.IntEnum):
@@ -248,6 +264,9 @@ class Series(enum.IntEnum):
     MRA_U = 10
     MRA_VOLTAGE = 11
     KINETIC_ENERGY = 12  # the network's total kinetic energy (J); no item
+    CRUSH_MAX = 13
+    CRUSH_DISSIPATED = 14
+    CRUSH_STORED = 15
 
 
 class Formulation(enum.IntEnum):

@@ -169,6 +169,8 @@ PROTOTYPES = {
     "mrc_net_add_spring": (_i, [NetPtr, _i, _i, _d, _d, _pi]),
     "mrc_net_add_dashpot": (_i, [NetPtr, _i, _i, _d, _pi]),
     "mrc_net_add_mra": (_i, [NetPtr, _i, _i, MraPtr, _i, _pi]),
+    "mrc_net_add_contact": (_i, [NetPtr, _i, _i, _d, _d, _d, _d, _pi]),
+    "mrc_net_add_crush": (_i, [NetPtr, _i, _i, _pd, _pd, _z, _d, _pi]),
     "mrc_net_finalize": (_i, [NetPtr]),
     "mrc_net_node_count": (_i, [NetPtr, _pi]),
     "mrc_net_element_count": (_i, [NetPtr, _pi]),
@@ -230,6 +232,7 @@ PROTOTYPES = {
     "mrc_result_monitor": (_i, [ResultPtr, _z, _i, _pd, _pd]),
     "mrc_result_monitor_crossings": (_i, [ResultPtr, _z, _pd, _pi, _z, _pz]),
     "mrc_result_work_energy": (_i, [ResultPtr, _pd, _pd, _pd]),
+    "mrc_result_element_events": (_i, [ResultPtr, _i, _pd, _pi, _pd, _z, _pz]),
     # the paper's models
     "mrc_model_options_init": (_i, [POINTER(ModelOptions), _z]),
     "mrc_model_name": (_s, [_i]),
