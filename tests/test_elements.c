@@ -317,6 +317,161 @@ static void contact_bad_input(void **state) {
   mrc_net_free(net);
 }
 
+
+/* ---- crush element ------------------------------------------------------------------------- */
+
+/* Mass m at x = -x_free moving at v onto a crush element against a fixed barrier. */
+static mrc_net *crush_single(double m, double v, double x_free, const double *d, const double *F, size_t n,
+                             double ku, int *mass, int *elem) {
+  mrc_net *net = NULL;
+  int wall;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, m, -x_free, v, mass));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+  assert_ok(mrc_net_add_crush(net, *mass, wall, d, F, n, ku, elem));
+  assert_ok(mrc_net_finalize(net));
+  return net;
+}
+
+static double final_state(const mrc_result *r, const mrc_net *net, int var, int item) {
+  size_t n, ix;
+  double y[32];
+  assert_ok(mrc_result_state_size(r, &n));
+  assert_le((double)n, 32.0);
+  assert_ok(mrc_result_final_state(r, y, n));
+  assert_ok(mrc_net_state_index(net, var, item, &ix));
+  return y[ix];
+}
+
+/* A flat curve F0: constant deceleration F0/m, so the crush m v^2 / (2 F0) after m v / F0 exactly;
+ * then the unloading line k_u: half an oscillation of amplitude F0/k_u, leaving at F0/sqrt(m k_u)
+ * with the permanent set d_max - F0/k_u. Everything else of the impact energy is dissipated. */
+static void flat_crush_in_every_method(void **state) {
+  const double m = 1000.0, v = 10.0, F0 = 2e5, ku = 5e6, xf = 0.01, t0 = xf / v;
+  const double d[2] = {0.0, 1.0}, F[2] = {F0, F0};
+  const double dmax = m * v * v / (2.0 * F0), ts = m * v / F0, vr = F0 / sqrt(m * ku);
+  const double tu = M_PI / 2.0 * sqrt(m / ku);
+  const int methods[4][2] = {{MRC_METHOD_RK45, MRC_FORMULATION_PLAIN},
+                             {MRC_METHOD_RODAS, MRC_FORMULATION_PLAIN},
+                             {MRC_METHOD_RK4, MRC_FORMULATION_PLAIN},
+                             {MRC_METHOD_RK45, MRC_FORMULATION_HYSTERESIS}};
+  const double rtol[4] = {1e-11, 1e-9, 0.0, 1e-11}, tol[4] = {1e-8, 1e-6, 1e-7, 1e-8};
+  int mass, elem, i;
+  mrc_net *net = crush_single(m, v, xf, d, F, 2, ku, &mass, &elem);
+  (void)state;
+  for (i = 0; i < 4; i++) {
+    events ev;
+    mrc_result *r = run(net, methods[i][0], methods[i][1], rtol[i], 1e-5, 0.3);
+    const double ke0 = 0.5 * m * v * v, ke1 = 0.5 * m * vr * vr;
+    get_events(r, elem, &ev);
+    assert_int_equal(ev.n, 3);
+    assert_int_equal(ev.kind[0], MRC_EVENT_CRUSH_TOUCH);
+    assert_int_equal(ev.kind[1], MRC_EVENT_CRUSH_UNLOAD);
+    assert_int_equal(ev.kind[2], MRC_EVENT_CRUSH_FREE);
+    assert_close(ev.t[0], t0, tol[i], 0.0);
+    assert_close(ev.t[1] - t0, ts, tol[i], 0.0);
+    assert_close(ev.t[2] - ev.t[1], tu, tol[i], 0.0);
+    assert_close(-ev.rate[2], vr, tol[i], 0.0);
+    assert_close(final_state(r, net, MRC_VAR_CRUSH_MAX, elem), dmax, tol[i], 0.0);
+    assert_close(-final_velocity(r, net, mass), vr, tol[i], 0.0);
+    /* the permanent set: where the force reached 0, the mass at x = d then */
+    assert_close(final_state(r, net, MRC_VAR_NODE_X, mass) + vr * (0.3 - ev.t[2]), dmax - F0 / ku, tol[i], 0.0);
+    assert_close(final_state(r, net, MRC_VAR_CRUSH_DISSIPATED, elem), ke0 - ke1, tol[i], 0.0);
+    assert_close(final_state(r, net, MRC_VAR_CRUSH_STORED, elem), 0.0, 0.0, tol[i] * ke0);
+    assert_balance(r, 10.0 * tol[i]);
+    mrc_result_free(r);
+  }
+  mrc_net_free(net);
+}
+
+/* The issue's curve 0:0, 0.1:2e5, 0.4:2.6e5 with k_u = 5e6: each point passed is an event; the
+ * rebound leaves at F_max/sqrt(m k_u) with F_max = F(d_max); the energy balance holds, and the
+ * stored energy follows F^2/(2 k_u) while loading (its value at the unloading event). */
+static void curve_crush(void **state) {
+  const double m = 1000.0, v = 10.0, ku = 5e6, xf = 0.01;
+  const double d[3] = {0.0, 0.1, 0.4}, F[3] = {0.0, 2e5, 2.6e5};
+  int mass, elem;
+  events ev;
+  mrc_net *net = crush_single(m, v, xf, d, F, 3, ku, &mass, &elem);
+  mrc_result *r = run(net, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, 1e-11, 0.0, 0.5);
+  double dmax, fmax;
+  (void)state;
+  get_events(r, elem, &ev);
+  assert_int_equal(ev.n, 4);
+  assert_int_equal(ev.kind[1], MRC_EVENT_CRUSH_POINT);
+  assert_int_equal(ev.kind[2], MRC_EVENT_CRUSH_UNLOAD);
+  assert_int_equal(ev.kind[3], MRC_EVENT_CRUSH_FREE);
+  dmax = final_state(r, net, MRC_VAR_CRUSH_MAX, elem);
+  assert_gt(dmax, 0.1);
+  fmax = 2e5 + (dmax - 0.1) * 6e4 / 0.3;
+  /* the energy to d_max: 0.1*2e5/2 + (2e5 + F_max)/2 (d_max - 0.1) = m v^2 / 2 */
+  assert_close(0.1 * 1e5 + 0.5 * (2e5 + fmax) * (dmax - 0.1), 0.5 * m * v * v, 1e-8, 0.0);
+  assert_close(-final_velocity(r, net, mass), fmax / sqrt(m * ku), 1e-8, 0.0);
+  assert_balance(r, 1e-8);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* Reloading: a mass pushed back onto its crush element by a spring behind it comes back along the
+ * unloading line and continues on the curve only beyond the largest compression. The split of
+ * absorbed energy stays exact (dissipated + stored = absorbed) and the balance holds. */
+static void crush_reloads_and_splits_energy(void **state) {
+  const double d[2] = {0.0, 1.0}, F[2] = {1e5, 1.4e5};
+  mrc_net *net = NULL;
+  int mass, wall, back, elem;
+  events ev;
+  mrc_result *r;
+  double e_abs, e_d, e_s;
+  size_t i, reload = 0;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1000.0, -0.01, 10.0, &mass));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+  assert_ok(mrc_net_add_fixed(net, -1.0, &back));
+  assert_ok(mrc_net_add_crush(net, mass, wall, d, F, 2, 2e6, &elem));
+  assert_ok(mrc_net_add_spring(net, back, mass, 1e5, -2.0, NULL)); /* pushes the mass on (f < 0) */
+  assert_ok(mrc_net_finalize(net));
+  r = run(net, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, 1e-10, 0.0, 1.0);
+  get_events(r, elem, &ev);
+  for (i = 0; i < ev.n; i++) reload += ev.kind[i] == MRC_EVENT_CRUSH_RELOAD || ev.kind[i] == MRC_EVENT_CRUSH_TOUCH;
+  assert_ge((double)reload, 2.0);
+  e_abs = final_state(r, net, MRC_VAR_ENERGY, elem);
+  e_d = final_state(r, net, MRC_VAR_CRUSH_DISSIPATED, elem);
+  e_s = final_state(r, net, MRC_VAR_CRUSH_STORED, elem);
+  assert_close(e_d + e_s, e_abs, 1e-8, 0.0);
+  assert_ge(e_s, 0.0);
+  assert_balance(r, 1e-8);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+static void crush_bad_input(void **state) {
+  const double d_ok[3] = {0.0, 0.1, 0.4}, f_ok[3] = {0.0, 2e5, 2.6e5};
+  const double d_uns[3] = {0.0, 0.4, 0.1}, f_neg[3] = {0.0, -1.0, 2e5}, d_neg[3] = {-0.1, 0.1, 0.4};
+  const double d_nan[3] = {0.0, NAN, 0.4};
+  mrc_net *net = NULL;
+  int a, b;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 0.0, &a));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &b));
+  assert_status(mrc_net_add_crush(net, a, b, d_uns, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
+  assert_msg(net, "new crush element 0: curve compressions must increase");
+  assert_status(mrc_net_add_crush(net, a, b, d_ok, f_neg, 3, 5e6, NULL), MRC_ERR_VALUE);
+  assert_msg(net, "curve point 1");
+  assert_status(mrc_net_add_crush(net, a, b, d_neg, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
+  assert_msg(net, "curve point 0");
+  assert_status(mrc_net_add_crush(net, a, b, d_nan, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
+  assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 3, 1e6, NULL), MRC_ERR_COEF);
+  assert_msg(net, "below the slope 2e+06 N/m of curve segment 0");
+  assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 3, INFINITY, NULL), MRC_ERR_COEF);
+  assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 0, 5e6, NULL), MRC_ERR_RANGE);
+  assert_status(mrc_net_add_crush(net, a, b, NULL, f_ok, 3, 5e6, NULL), MRC_ERR_NULL);
+  assert_status(mrc_net_add_crush(net, a, 7, d_ok, f_ok, 3, 5e6, NULL), MRC_ERR_NODE);
+  assert_ok(mrc_net_add_crush(net, a, b, d_ok, f_ok, 3, 5e6, NULL));
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(undamped_contact_in_every_method),
@@ -326,6 +481,10 @@ int main(void) {
       cmocka_unit_test(bouncing_between_two_contacts),
       cmocka_unit_test(contact_through_a_massless_node),
       cmocka_unit_test(contact_bad_input),
+      cmocka_unit_test(flat_crush_in_every_method),
+      cmocka_unit_test(curve_crush),
+      cmocka_unit_test(crush_reloads_and_splits_energy),
+      cmocka_unit_test(crush_bad_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
