@@ -27,7 +27,7 @@ from .models import (G, MODEL_NAMES, Model, build_model, check_model, kmh, model
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
-from .sim import Crossings, PeakValue, Result, WorkEnergy, run
+from .sim import Crossings, ElementEvents, PeakValue, Result, WorkEnergy, run
 from .wpm import WpmResult, wpm
 
 #: Version of the library actually loaded, "MAJOR.MINOR.PATCH".
@@ -40,7 +40,7 @@ HAVE_NUMPY = _np is not None
 
 __all__ = [
     "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementEvent", "ElementKind", "Formulation", "G",
-    "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
+    "ElementEvents", "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "check_model", "kmh", "library_path",

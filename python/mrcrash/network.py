@@ -135,6 +135,26 @@ class Network(Handle):
             if own:
                 device.close()
 
+    def add_contact(self, a, b, k, c=0.0, gap=0.0, exponent=1.0):
+        """Unilateral contact from node a to node b (mrc_net_add_contact): with the penetration
+        delta = d - gap, while closed f = k*delta + c*ddot (exponent 1) or the Hunt-Crossley
+        f = k*delta^p + c*delta^p*ddot (p = exponent), kept >= 0: no tension, no sticking. Closing
+        and opening are events of a run (``Result.element_events``). Returns its id."""
+        ident = c_int()
+        return self._added(lib.mrc_net_add_contact(self._h, a, b, k, c, gap, exponent, byref(ident)),
+                           ident)
+
+    def add_crush(self, a, b, d, F, k_unload):
+        """Plastic crush element from node a to node b (mrc_net_add_crush): loading curve F(d)
+        piecewise linear through the points (d[i], F[i]) (m, N; d[0] = 0, d increasing, F >= 0),
+        unloading and reloading along k_unload (N/m) from the largest compression reached, down to
+        zero force (permanent set, no tension). Returns its id."""
+        dk, dp, n = _arrays.doubles(d, "d")
+        fk, fp, _ = _arrays.doubles(F, "F", n)
+        ident = c_int()
+        return self._added(lib.mrc_net_add_crush(self._h, a, b, dp, fp, n, k_unload, byref(ident)),
+                           ident)
+
     def finalize(self):
         """Validates the network and sizes its work arrays; the topology is frozen after it."""
         self._check(lib.mrc_net_finalize(self._h))

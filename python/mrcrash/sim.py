@@ -13,7 +13,7 @@ import collections
 from ctypes import byref, c_double, c_int, c_int64, c_size_t, sizeof
 
 from . import _arrays
-from ._core import (Formulation, Handle, Method, MonitorExtremum, Peak, Series, Stat, check,
+from ._core import (ElementEvent, Formulation, Handle, Method, MonitorExtremum, Peak, Series, Stat, check,
                     enum_value, lib)
 from ._lib import MONITOR_FN, ResultPtr, SimOptions
 
@@ -21,6 +21,9 @@ from ._lib import MONITOR_FN, ResultPtr, SimOptions
 PeakValue = collections.namedtuple("PeakValue", "value time")
 #: The zero crossings of a monitor value: times (s) and directions (+1 rising, -1 falling).
 Crossings = collections.namedtuple("Crossings", "times directions")
+#: The mode switches of a contact or crush element: times (s), kinds (ElementEvent) and the
+#: compression rate at each (m/s; minus the separation velocity at an opening).
+ElementEvents = collections.namedtuple("ElementEvents", "times kinds rates")
 #: The work-energy balance of a run (J): KE(0), max |residual| over the step ends, residual at the end.
 WorkEnergy = collections.namedtuple("WorkEnergy", "ke0 residual_max residual_end")
 
@@ -290,6 +293,22 @@ class Result(Handle):
         times, dirs = (c_double * max(n, 1))(), (c_int * max(n, 1))()
         self._check(lib.mrc_result_monitor_crossings(self._h, k, times, dirs, n, byref(count)))
         return Crossings(list(times[:n]), list(dirs[:n]))
+
+    def element_events(self, elem):
+        """The mode switches of element elem (contact or crush) as ElementEvents(times, kinds,
+        rates), lists in time order; kinds are ElementEvent values."""
+        count = c_size_t()
+        self._check(lib.mrc_result_element_events(self._h, elem, None, None, None, 0, byref(count)))
+        n = count.value
+        times, kinds, rates = (c_double * max(n, 1))(), (c_int * max(n, 1))(), (c_double * max(n, 1))()
+        self._check(lib.mrc_result_element_events(self._h, elem, times, kinds, rates, n, byref(count)))
+        return ElementEvents(list(times[:n]), [ElementEvent(k) for k in kinds[:n]], list(rates[:n]))
+
+    def crush_state(self, elem):
+        """(largest compression (m), dissipated energy (J), stored energy (J)) series of a crush
+        element."""
+        return (self.series(Series.CRUSH_MAX, elem), self.series(Series.CRUSH_DISSIPATED, elem),
+                self.series(Series.CRUSH_STORED, elem))
 
     # ---- energies ---------------------------------------------------------------------------------
     @property
