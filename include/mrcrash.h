@@ -747,6 +747,15 @@ typedef struct mrc_model_options {
   double m1, m2;      /* 2-DoF front and cabin masses, kg, default 582 and 291 */
   double k3, c3;      /* barrier-M1 structure, default 74681 N/m and 18176 N s/m */
   double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
+  /* Appended in 1.1 (a caller with the 1.0 struct gets the defaults: both options off, so the
+   * models are exactly the paper's). */
+  int occupant;          /* 1: an occupant mass belted to the cabin (M or M2) by a contact element
+                            (a = occupant, b = cabin) with the belt's slack as its gap; default 0 */
+  double occupant_mass;  /* kg (> 0), default 75 */
+  double belt_slack;     /* m (>= 0), default 0.02 */
+  double belt_k, belt_c; /* belt stiffness N/m (> 0) and damping N s/m (>= 0), default 1e5 and 2e3 */
+  int barrier_contact;   /* 1: the barrier-side structure (k2|c2, k3|c3) acts through a contact with
+                            the barrier (no tension: the vehicle separates and flies off); default 0 */
 } mrc_model_options;
 
 /*! mrc_model_options_init() : the defaults above into *o; size = sizeof *o as the caller compiled
@@ -762,7 +771,13 @@ MRC_API const char *mrc_model_name(int model);
  *    1-DoF nodes   0 barrier, 1 M, 2 s (extended);        elements 0 k2, 1 c2, 2 MRA;
  *    2-DoF nodes   0 barrier, 1 M1, 2 M2, 3 s1 or s2;     elements 0 k3, 1 c3, 2 k4, 3 c4, 4 MRA;
  *  where the series node s (s1, s2) replaces the vehicle-side end of the structure it is in series
- *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
+ *  with. With o->occupant, one more mass node (the belted occupant, at x = 0 with v = speed) and one
+ *  more element (the belt: contact from the occupant to the cabin, gap belt_slack, stiffness belt_k,
+ *  damping belt_c, exponent 1) come last. With o->barrier_contact the barrier-side structure's
+ *  spring is a contact (same k, gap 0, exponent 1) that also carries the structure's c, and its
+ *  dashpot carries 0; when the structure ends at a massless series node (extended M1 models) the
+ *  dashpot keeps c (the node's damping path) and the contact carries k alone. Both off: exactly
+ *  the networks above. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
  *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
  *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size below the first version's),
  *  MRC_ERR_VALUE (a bad option), MRC_ERR_FLOATING (a series node without damping), MRC_ERR_NOMEM.
@@ -775,7 +790,9 @@ typedef enum mrc_model_role {
   MRC_ROLE_FRONT = 1,    /* node: M (1-DoF) or M1, the front mass */
   MRC_ROLE_BARRIER = 2,  /* node: the fixed barrier */
   MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
-  MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
+  MRC_ROLE_SERIES = 4,   /* node: the massless series node of extended models */
+  MRC_ROLE_BELTED = 5,   /* node: the belted occupant (with mrc_model_options.occupant; the last node) */
+  MRC_ROLE_BELT = 6      /* element: the belt, a contact (with mrc_model_options.occupant; the last element) */
 } mrc_model_role;
 /*! mrc_model_role_id() : the node or element id that plays a role in a model (see
  *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the

@@ -70,6 +70,12 @@ static void model_defaults(mrc_model_options *o) {
   o->c3 = 18176.0;
   o->k4 = 45821.0;
   o->c4 = 11196.0;
+  o->occupant = 0;
+  o->occupant_mass = 75.0;
+  o->belt_slack = 0.02;
+  o->belt_k = 1e5;
+  o->belt_c = 2e3;
+  o->barrier_contact = 0;
 }
 
 int mrc_model_options_init(mrc_model_options *o, size_t size) {
@@ -106,6 +112,12 @@ int mrc_model_role_id(int model, int role, int *id) {
       return MRC_ERR_MODEL;
     *id = dof == 1 ? 2 : 4;
     return MRC_OK;
+  case MRC_ROLE_BELTED:
+    *id = (dof == 1 ? 2 : 3) + (place == MODEL_PLACE_SERIES_FRONT || place == MODEL_PLACE_SERIES_CABIN);
+    return MRC_OK;
+  case MRC_ROLE_BELT:
+    *id = (dof == 1 ? 2 : 4) + (place != MODEL_PLACE_NONE);
+    return MRC_OK;
   case MRC_ROLE_SERIES:
     if (place != MODEL_PLACE_SERIES_FRONT && place != MODEL_PLACE_SERIES_CABIN)
       return MRC_ERR_MODEL;
@@ -130,6 +142,10 @@ static const model_field model_fields[] = {
     {"k2", "N/m", offsetof(mrc_model_options, k2), 1},         {"c2", "N s/m", offsetof(mrc_model_options, c2), 1},
     {"k3", "N/m", offsetof(mrc_model_options, k3), 1},         {"c3", "N s/m", offsetof(mrc_model_options, c3), 1},
     {"k4", "N/m", offsetof(mrc_model_options, k4), 1},         {"c4", "N s/m", offsetof(mrc_model_options, c4), 1},
+    {"occupant_mass", "kg", offsetof(mrc_model_options, occupant_mass), 0},
+    {"belt_slack", "m", offsetof(mrc_model_options, belt_slack), 1},
+    {"belt_k", "N/m", offsetof(mrc_model_options, belt_k), 0},
+    {"belt_c", "N s/m", offsetof(mrc_model_options, belt_c), 1},
 };
 
 /* Every field is checked, whichever model is built, so one options struct is valid for all. The
@@ -183,6 +199,31 @@ static int model_add_structure(mrc_net *net, int a, int b, double k, double c) {
   return rc;
 }
 
+/* The barrier-side structure: bonded, or (barrier_contact) through a contact with the barrier
+ * that carries k and c, the dashpot keeping c only where node a is massless (its damping path). */
+static int model_add_barrier_structure(mrc_net *net, const mrc_model_options *o, int a, int b, double k, double c) {
+  int kind = MRC_NODE_MASS, rc;
+  if (!o->barrier_contact)
+    return model_add_structure(net, a, b, k, c);
+  (void)mrc_net_node_kind(net, a, &kind);
+  rc = mrc_net_add_contact(net, a, b, k, kind == MRC_NODE_MASSLESS ? 0.0 : c, 0.0, 1.0, NULL);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_dashpot(net, a, b, kind == MRC_NODE_MASSLESS ? c : 0.0, NULL);
+  return rc;
+}
+
+/* The belted occupant: a mass moving with the vehicle, held by the belt (a contact) to the cabin. */
+static int model_add_occupant(mrc_net *net, const mrc_model_options *o, int cabin) {
+  int occ = -1;
+  int rc;
+  if (!o->occupant)
+    return MRC_OK;
+  rc = mrc_net_add_mass(net, o->occupant_mass, 0.0, o->speed, &occ);
+  if (rc == MRC_OK)
+    rc = mrc_net_add_contact(net, occ, cabin, o->belt_k, o->belt_c, o->belt_slack, 1.0, NULL);
+  return rc;
+}
+
 /* Node ids 0 barrier, 1 M; 2 the series node s (extended). Elements 0 k2, 1 c2, 2 the MRA. */
 static int model_build_1dof(mrc_net *net, const mrc_model_options *o, model_mra_place place,
                             const mrc_mra *dev) {
@@ -194,10 +235,12 @@ static int model_build_1dof(mrc_net *net, const mrc_model_options *o, model_mra_
   if (rc == MRC_OK && place == MODEL_PLACE_SERIES_FRONT)
     rc = mrc_net_add_massless(net, 0.0, &series);
   if (rc == MRC_OK)
-    rc = model_add_structure(net, series, barrier, o->k2, o->c2);
+    rc = model_add_barrier_structure(net, o, series, barrier, o->k2, o->c2);
   if (rc == MRC_OK && place != MODEL_PLACE_NONE)
     rc = mrc_net_add_mra(net, mass, place == MODEL_PLACE_SERIES_FRONT ? series : barrier, dev, o->mra_count,
                          NULL);
+  if (rc == MRC_OK)
+    rc = model_add_occupant(net, o, mass);
   return rc;
 }
 
@@ -215,11 +258,13 @@ static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_
     rc = mrc_net_add_massless(net, 0.0, &series);
   if (rc != MRC_OK)
     return rc;
-  rc = model_add_structure(net, place == MODEL_PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
+  rc = model_add_barrier_structure(net, o, place == MODEL_PLACE_SERIES_FRONT ? series : front, barrier, o->k3, o->c3);
   if (rc == MRC_OK)
     rc = model_add_structure(net, place == MODEL_PLACE_SERIES_CABIN ? series : cabin, front, o->k4, o->c4);
-  if (rc != MRC_OK || place == MODEL_PLACE_NONE)
+  if (rc != MRC_OK)
     return rc;
+  if (place == MODEL_PLACE_NONE)
+    return model_add_occupant(net, o, cabin);
   switch (place) {
   case MODEL_PLACE_PARALLEL_FRONT:
     mra_a = front;
@@ -238,7 +283,8 @@ static int model_build_2dof(mrc_net *net, const mrc_model_options *o, model_mra_
     mra_b = series;
     break;
   }
-  return mrc_net_add_mra(net, mra_a, mra_b, dev, o->mra_count, NULL);
+  rc = mrc_net_add_mra(net, mra_a, mra_b, dev, o->mra_count, NULL);
+  return rc == MRC_OK ? model_add_occupant(net, o, cabin) : rc;
 }
 
 /* mrc_model_build, with the reason of a failure in err (MRC_ERRMSG_CAP bytes): the options

@@ -7,6 +7,7 @@
  * sanitizers) run fewer and shorter crashes with the same tolerances. */
 #include "mrc_test.h"
 
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +17,11 @@
 #define FULL_RUNS 0
 #endif
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+/* The size of the first version of mrc_model_options (it ends with c4). */
+#define V1_SIZE (offsetof(mrc_model_options, c4) + sizeof(double))
 #define KMH(v) ((v) / 3.6)
 #define G 9.81
 
@@ -94,7 +100,13 @@ static void test_options_defaults(void **state) {
   mrc_model_options o;
   (void)state;
   assert_status(mrc_model_options_init(NULL, sizeof o), MRC_ERR_NULL);
-  assert_status(mrc_model_options_init(&o, sizeof o - 1), MRC_ERR_SIZE);
+  assert_status(mrc_model_options_init(&o, V1_SIZE - 1), MRC_ERR_SIZE);
+  /* the first version's struct (up to c4) is accepted; the options appended later are off */
+  assert_ok(mrc_model_options_init(&o, sizeof o));
+  o.occupant = 1;
+  o.barrier_contact = 1;
+  assert_ok(mrc_model_options_init(&o, V1_SIZE));
+  assert_int_equal(o.occupant, 1); /* beyond the caller's size: untouched */
   assert_status(mrc_model_options_init(&o, 0), MRC_ERR_SIZE);
   /* A caller compiled against a later, larger struct: the tail is cleared, the rest filled. */
   {
@@ -170,7 +182,7 @@ static void test_build_validation(void **state) {
   expect_build_error(d, -1, MRC_ERR_MODEL);
   expect_build_error(d, MRC_MODEL_COUNT, MRC_ERR_MODEL);
   o = d;
-  o.size = sizeof o - 1;
+  o.size = V1_SIZE - 1;
   expect_build_error(o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE);
   o.size = 0;
   expect_build_error(o, MRC_MODEL_1DOF_BASE, MRC_ERR_SIZE);
@@ -845,6 +857,112 @@ static void test_energy_balance(void **state) {
   }
 }
 
+
+/* ---- occupant and barrier-contact options ------------------------------------------------- */
+
+static mrc_result *run_tight(mrc_net *net, double t_end) {
+  mrc_sim_options so;
+  mrc_result *r = NULL;
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.ode.rtol = 1e-11;
+  so.ode.atol = 1e-14;
+  so.t_end = t_end;
+  so.sample_dt = 1e-3;
+  assert_ok(mrc_sim_run(net, &so, &r));
+  return r;
+}
+
+/* The 1-DoF base model joined to the barrier by contact is the damped ElastoGap: closed from the
+ * impact, delta = (v/wd) e^(-zeta w t) sin(wd t) until k delta + c ddot = 0 at
+ * wd t = pi - atan2(2 zeta sqrt(1 - zeta^2), 1 - 2 zeta^2); the vehicle leaves at -ddot there. */
+static void test_barrier_contact_1dof(void **state) {
+  mrc_model_options o;
+  mrc_net *net = NULL;
+  mrc_result *r;
+  double t[8], rate[8];
+  int kind[8], elem_kind;
+  size_t n;
+  (void)state;
+  assert_ok(mrc_model_options_init(&o, sizeof o));
+  o.barrier_contact = 1;
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_BASE, &o, NULL, &net));
+  assert_ok(mrc_net_element_kind(net, 0, &elem_kind));
+  assert_int_equal(elem_kind, MRC_ELEMENT_CONTACT);
+  r = run_tight(net, 0.5);
+  assert_ok(mrc_result_element_events(r, 0, t, kind, rate, 8, &n));
+  assert_int_equal(n, 2);
+  assert_int_equal(kind[1], MRC_EVENT_CONTACT_OPEN);
+  {
+    const double w = sqrt(o.k2 / o.m), zeta = o.c2 / (2.0 * sqrt(o.k2 * o.m)), wd = w * sqrt(1.0 - zeta * zeta);
+    const double ts = (M_PI - atan2(2.0 * zeta * sqrt(1.0 - zeta * zeta), 1.0 - 2.0 * zeta * zeta)) / wd;
+    const double dd = o.speed * exp(-zeta * w * ts) * (cos(wd * ts) - zeta * w / wd * sin(wd * ts));
+    assert_close(t[1], ts, 1e-8, 1e-12);
+    assert_close(rate[1], dd, 1e-8, 0.0);
+  }
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
+/* An occupant whose belt never tightens (slack beyond the crush) leaves the vehicle's run as it
+ * was and keeps its speed; with the default belt, the belt closes and opens and the whole
+ * network keeps its work-energy balance in every model. Role ids name the new node and element. */
+static void test_occupant_option(void **state) {
+  mrc_model_options o;
+  int model;
+  (void)state;
+  assert_ok(mrc_model_options_init(&o, sizeof o));
+  assert_int_equal(o.occupant, 0);
+  assert_int_equal(o.barrier_contact, 0);
+  o.occupant = 1;
+  o.belt_slack = 10.0;
+  {
+    mrc_net *net = NULL;
+    mrc_result *r;
+    double x, v;
+    int occ;
+    size_t n;
+    assert_ok(mrc_model_build(MRC_MODEL_1DOF_BASE, &o, NULL, &net));
+    assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_BASE, MRC_ROLE_BELTED, &occ));
+    r = run_tight(net, 0.2);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, 1, &x, NULL));
+    assert_close(x, 0.440714229, 1e-8, 0.0);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_V, occ, &v, NULL));
+    assert_close(v, o.speed, 1e-12, 0.0);
+    assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_BASE, MRC_ROLE_BELT, &occ));
+    assert_ok(mrc_result_element_events(r, occ, NULL, NULL, NULL, 0, &n));
+    assert_int_equal(n, 0);
+    mrc_result_free(r);
+    mrc_net_free(net);
+  }
+  o.belt_slack = 0.02;
+  o.barrier_contact = 1;
+  for (model = 0; model < MRC_MODEL_COUNT; model++) {
+    mrc_net *net = NULL;
+    mrc_result *r;
+    int occ, belt, kind, nn, ne;
+    size_t n;
+    double ke0, res;
+    assert_ok(mrc_model_build(model, &o, NULL, &net));
+    assert_ok(mrc_model_role_id(model, MRC_ROLE_BELTED, &occ));
+    assert_ok(mrc_model_role_id(model, MRC_ROLE_BELT, &belt));
+    assert_ok(mrc_net_node_count(net, &nn));
+    assert_ok(mrc_net_element_count(net, &ne));
+    assert_int_equal(occ, nn - 1);
+    assert_int_equal(belt, ne - 1);
+    assert_ok(mrc_net_node_kind(net, occ, &kind));
+    assert_int_equal(kind, MRC_NODE_MASS);
+    assert_ok(mrc_net_element_kind(net, belt, &kind));
+    assert_int_equal(kind, MRC_ELEMENT_CONTACT);
+    r = run_tight(net, 0.3);
+    assert_ok(mrc_result_element_events(r, belt, NULL, NULL, NULL, 0, &n));
+    assert_ge((double)n, 1.0); /* the belt tightens */
+    assert_ok(mrc_result_work_energy(r, &ke0, &res, NULL));
+    assert_le(res, 1e-8 * ke0);
+    mrc_result_free(r);
+    mrc_net_free(net);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_options_defaults),
@@ -858,6 +976,8 @@ int main(void) {
       cmocka_unit_test(test_mra_models_match_reference),
       cmocka_unit_test(test_trends),
       cmocka_unit_test(test_energy_balance),
+      cmocka_unit_test(test_barrier_contact_1dof),
+      cmocka_unit_test(test_occupant_option),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

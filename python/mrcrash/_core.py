@@ -299,6 +299,8 @@ class Role(enum.IntEnum):
     BARRIER = 2
     MRA = 3
     SERIES = 4
+    BELTED = 5
+    BELT = 6
 
 
 class Sense(enum.IntEnum):

@@ -105,6 +105,12 @@ class ModelOptions(Structure):
         ("c3", c_double),
         ("k4", c_double),
         ("c4", c_double),
+        ("occupant", c_int),
+        ("occupant_mass", c_double),
+        ("belt_slack", c_double),
+        ("belt_k", c_double),
+        ("belt_c", c_double),
+        ("barrier_contact", c_int),
     ]
 
 

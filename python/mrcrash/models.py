@@ -116,6 +116,10 @@ class Model(Network):
         self.barrier = role_id(model, Role.BARRIER)
         self.mra = role_id(model, Role.MRA)
         self.series = role_id(model, Role.SERIES)
+        # with the occupant option: the belted occupant (node) and its belt (contact element)
+        belted = bool(options.get("occupant"))
+        self.belted = role_id(model, Role.BELTED) if belted else None
+        self.belt = role_id(model, Role.BELT) if belted else None
 
     def __repr__(self):
         if self.closed:
@@ -149,7 +153,9 @@ def build_model(model, *, speed=None, voltage=None, mra_count=None, u0=None, x0=
     ``voltage`` the commanded MRA voltage (V), ``mra_count`` the devices per MRA element, ``u0`` the
     filtered voltage at impact (V), ``x0`` the accumulator offset of eq 1 (m), ``mra`` an MRA whose
     other parameters are used, and the remaining keywords (m, k2, c2, m1, m2, k3, c3, k4, c4) the
-    structure. A bad option raises MrcrashError (MRC_ERR_VALUE) whose message names the field, a
+    structure; ``occupant=1`` (with occupant_mass, belt_slack, belt_k, belt_c) adds a belted
+    occupant (``Model.belted``, its belt ``Model.belt``) and ``barrier_contact=1`` joins the
+    barrier by contact instead of a bond. A bad option raises MrcrashError (MRC_ERR_VALUE) whose message names the field, a
     bad model MRC_ERR_MODEL; see ``check_model``.
     """
     ident = model_id(model)

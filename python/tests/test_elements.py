@@ -88,5 +88,19 @@ class Crush(Case):
             self.assertEqual(cm.exception.status, Status.ERR_COEF)
 
 
+class ModelOptions(Case):
+    def test_barrier_contact_and_belted_occupant(self):
+        with mrcrash.build_model("2dof_integrated_m1", occupant=1, barrier_contact=1) as model:
+            self.assertEqual(model.belted, 3)
+            self.assertEqual(model.belt, 5)
+            self.assertEqual(model.element_kind(0), mrcrash.ElementKind.CONTACT)
+            with mrcrash.run(model, t_end=0.3, rtol=1e-10, atol=1e-13) as r:
+                self.assertEqual(r.element_events(0).kinds[0], ElementEvent.CONTACT_CLOSE)
+                self.assertGreater(len(r.element_events(model.belt).times), 0)
+                self.assertLess(r.work_energy.residual_max, 1e-8 * r.work_energy.ke0)
+        with mrcrash.build_model("2dof_integrated_m1") as model:
+            self.assertIsNone(model.belted)
+
+
 if __name__ == "__main__":
     unittest.main()
