@@ -74,7 +74,7 @@ static size_t region(size_t count, size_t size) {
 static int hyst_check(mrc__form *f, const double *y) {
   mrc_net *net = f->net;
   size_t j;
-  for (j = 0; j < f->nsw; j++) {
+  for (j = 0; j < f->nhyst; j++) {
     const int i = f->sw_elem[j];
     const mrc__element *e = &net->els[i];
     double z;

@@ -472,6 +472,43 @@ static void crush_bad_input(void **state) {
   mrc_net_free(net);
 }
 
+
+/* MRAs and elements with modes in one network: the 2-DoF integrated-M1 model with a belted
+ * occupant and the barrier joined by contact. The hysteresis formulation (MRA reversals and mode
+ * switches interleaved as events) agrees with the plain one at tight tolerance: the same belt and
+ * barrier events, the same peaks. */
+static void modes_and_hysteresis_together(void **state) {
+  mrc_model_options o;
+  mrc_net *net = NULL;
+  events ev[2][2];
+  double peak[2];
+  int belt, occ, i;
+  size_t j;
+  (void)state;
+  assert_ok(mrc_model_options_init(&o, sizeof o));
+  o.occupant = 1;
+  o.barrier_contact = 1;
+  assert_ok(mrc_model_build(MRC_MODEL_2DOF_INTEGRATED_M1, &o, NULL, &net));
+  assert_ok(mrc_model_role_id(MRC_MODEL_2DOF_INTEGRATED_M1, MRC_ROLE_BELT, &belt));
+  assert_ok(mrc_model_role_id(MRC_MODEL_2DOF_INTEGRATED_M1, MRC_ROLE_BELTED, &occ));
+  for (i = 0; i < 2; i++) {
+    mrc_result *r = run(net, MRC_METHOD_RK45, i ? MRC_FORMULATION_HYSTERESIS : MRC_FORMULATION_PLAIN, 1e-11, 0.0,
+                        0.3);
+    get_events(r, belt, &ev[i][0]);
+    get_events(r, 0, &ev[i][1]);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, occ, &peak[i], NULL));
+    assert_balance(r, 1e-8);
+    mrc_result_free(r);
+  }
+  assert_int_equal(ev[0][0].n, ev[1][0].n);
+  assert_int_equal(ev[0][1].n, ev[1][1].n);
+  assert_ge((double)ev[0][0].n, 1.0);
+  for (j = 0; j < ev[0][0].n; j++) assert_close(ev[1][0].t[j], ev[0][0].t[j], 1e-7, 0.0);
+  for (j = 0; j < ev[0][1].n; j++) assert_close(ev[1][1].t[j], ev[0][1].t[j], 1e-7, 1e-12);
+  assert_close(peak[1], peak[0], 1e-7, 0.0);
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(undamped_contact_in_every_method),
@@ -485,6 +522,7 @@ int main(void) {
       cmocka_unit_test(curve_crush),
       cmocka_unit_test(crush_reloads_and_splits_energy),
       cmocka_unit_test(crush_bad_input),
+      cmocka_unit_test(modes_and_hysteresis_together),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
