@@ -672,6 +672,10 @@ int mrc_net_get_coef(const mrc_net *net, int elem, double *value) {
   switch (net->els[elem].kind) {
   case MRC_ELEMENT_SPRING: *value = net->els[elem].k; return MRC_OK;
   case MRC_ELEMENT_DASHPOT: *value = net->els[elem].c; return MRC_OK;
+  case MRC_ELEMENT_CONTACT:
+  case MRC_ELEMENT_CRUSH:
+    return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is a %s: it has no single coefficient",
+                     elem, kind_name[net->els[elem].kind]);
   default:
     return mrc__fail(net_for_error(net)->err, MRC_ERR_ELEMENT, "element %d is an MRA: use mrc_net_get_mra_param",
                      elem);

@@ -314,6 +314,13 @@ static void contact_bad_input(void **state) {
   assert_msg(net, "exponent");
   assert_status(mrc_net_add_contact(net, a, a, 1.0, 0.0, 0.0, 1.0, NULL), MRC_ERR_SELF_LOOP);
   assert_ok(mrc_net_add_contact(net, a, b, 1.0, 0.0, 0.0, 1.0, NULL));
+  {
+    double k;
+    assert_status(mrc_net_set_coef(net, 0, 2.0), MRC_ERR_ELEMENT);
+    assert_msg(net, "element 0 is a contact");
+    assert_status(mrc_net_get_coef(net, 0, &k), MRC_ERR_ELEMENT);
+    assert_msg(net, "element 0 is a contact");
+  }
   mrc_net_free(net);
 }
 
