@@ -256,7 +256,9 @@ typedef enum mrc_node_kind { MRC_NODE_FIXED = 0, MRC_NODE_MASS = 1, MRC_NODE_MAS
 typedef enum mrc_element_kind {
   MRC_ELEMENT_SPRING = 0,
   MRC_ELEMENT_DASHPOT = 1,
-  MRC_ELEMENT_MRA = 2
+  MRC_ELEMENT_MRA = 2,
+  MRC_ELEMENT_CONTACT = 3, /* unilateral contact (mrc_net_add_contact) */
+  MRC_ELEMENT_CRUSH = 4    /* plastic crush element (mrc_net_add_crush) */
 } mrc_element_kind;
 
 MRC_API int mrc_net_create(mrc_net **out, const mrc_allocator *alloc);
@@ -281,6 +283,37 @@ MRC_API int mrc_net_add_dashpot(mrc_net *net, int a, int b, double c, int *id);
  *  commanded voltage and current state (y, z, u) of `device` (copied; the device is not retained).
  *  The element's force and energy are the totals over its devices. */
 MRC_API int mrc_net_add_mra(mrc_net *net, int a, int b, const mrc_mra *device, int count, int *id);
+
+/*! mrc_net_add_contact() : unilateral contact (Modelica's ElastoGap; Hunt-Crossley). With the
+ *  penetration delta = d - gap, while closed
+ *      exponent == 1:  f = k*delta + c*ddot                     (spring and dashpot in parallel)
+ *      exponent != 1:  f = k*delta^p + c*delta^p*ddot,  p = exponent   (Hunt-Crossley)
+ *  and 0 while open. The contact is closed exactly while delta > 0 and that force is > 0: it
+ *  closes when delta becomes positive (or, delta > 0, the force would become positive) and opens
+ *  when the force would become negative (no tension, no sticking), both events of a crash run
+ *  located on the dense output with a restart (mrc_result_element_events). Outside a run
+ *  (mrc_net_rhs, mrc_net_eval) the contact is taken closed while delta > 0.
+ *  k in N/m (linear) or N/m^p (> 0), c in N s/m or N s/m^(p+1) (>= 0), gap in m (finite; any sign,
+ *  a negative gap is an initial preload), exponent in [1, 4]. A contact gives a massless node no
+ *  damping path (it may open). Errors naming the element: MRC_ERR_COEF (k, c), MRC_ERR_VALUE (gap,
+ *  exponent), MRC_ERR_NODE, MRC_ERR_SELF_LOOP. */
+MRC_API int mrc_net_add_contact(mrc_net *net, int a, int b, double k, double c, double gap, double exponent,
+                                int *id);
+/*! mrc_net_add_crush() : plastic crush element with memory (LS-DYNA's inelastic discrete spring).
+ *  Loading curve F(d) piecewise linear through the n >= 1 points (d[i], F[i]): d[0] = 0, d
+ *  strictly increasing, F >= 0, all finite; F is held at F[n-1] beyond the last point. With h the
+ *  largest compression reached (a state, MRC_VAR_CRUSH_MAX, 0 at the start):
+ *      loading   (d = h, ddot > 0):  f = F(d)
+ *      unloading/reloading (d < h):  f = F(h) - k_u*(h - d), while f > 0 and d > 0
+ *      free      otherwise:          f = 0   (permanent set h - F(h)/k_u; no tension)
+ *  Every switch (loading to unloading at ddot = 0, reloading onto the curve at d = h, the force
+ *  reaching 0, the contact again, each point of the curve passed while loading) is an event of a
+ *  crash run. The absorbed energy splits into dissipated and stored (recoverable along k_u) states,
+ *  MRC_VAR_CRUSH_DISSIPATED / _STORED. k_u in N/m must be finite and at least every segment's
+ *  slope. Copied. Errors naming the element: MRC_ERR_VALUE (curve points), MRC_ERR_COEF (k_u),
+ *  MRC_ERR_RANGE (n = 0), MRC_ERR_NULL, MRC_ERR_NODE, MRC_ERR_SELF_LOOP. */
+MRC_API int mrc_net_add_crush(mrc_net *net, int a, int b, const double *d, const double *F, size_t n,
+                              double k_unload, int *id);
 
 /*! mrc_net_finalize() : validates the whole network and sizes every work array. Errors naming the
  *  offender: MRC_ERR_NO_MASS, MRC_ERR_FLOATING (massless node without a path of elements with
@@ -332,7 +365,10 @@ typedef enum mrc_state_var {
   MRC_VAR_MRA_Y = 2,     /* item = MRA element */
   MRC_VAR_MRA_Z = 3,
   MRC_VAR_MRA_U = 4,
-  MRC_VAR_ENERGY = 5     /* item = element */
+  MRC_VAR_ENERGY = 5,    /* item = element */
+  MRC_VAR_CRUSH_MAX = 6,          /* item = crush element: largest compression reached (m) */
+  MRC_VAR_CRUSH_DISSIPATED = 7,   /* item = crush element: plastic energy dissipated (J) */
+  MRC_VAR_CRUSH_STORED = 8        /* item = crush element: recoverable energy stored (J) */
 } mrc_state_var;
 /*! mrc_net_state_index() : position of a variable in the flat state vector. */
 MRC_API int mrc_net_state_index(const mrc_net *net, int var, int item, size_t *index);
@@ -595,8 +631,11 @@ typedef enum mrc_series {
   MRC_SERIES_MRA_Z = 9,       /* MRA hysteretic variable, m */
   MRC_SERIES_MRA_U = 10,      /* MRA filtered voltage, V */
   MRC_SERIES_MRA_VOLTAGE = 11, /* MRA commanded voltage, V */
-  MRC_SERIES_KINETIC_ENERGY = 12 /* total kinetic energy of the network, sum of m v^2 / 2, J (item
+  MRC_SERIES_KINETIC_ENERGY = 12, /* total kinetic energy of the network, sum of m v^2 / 2, J (item
                                     ignored, as for TIME) */
+  MRC_SERIES_CRUSH_MAX = 13,        /* crush element: largest compression reached, m */
+  MRC_SERIES_CRUSH_DISSIPATED = 14, /* crush element: dissipated energy, J */
+  MRC_SERIES_CRUSH_STORED = 15      /* crush element: stored (recoverable) energy, J */
 } mrc_series;
 /*! mrc_result_series() : copies the n stored samples of a series into out[n]; n must equal the
  *  sample count (out may be NULL when n is 0). MRA series need an MRA element.
@@ -646,6 +685,25 @@ MRC_API int mrc_result_monitor_crossings(const mrc_result *r, size_t k, double *
  *  *residual_end = R(t_end) (J); each may be NULL. A residual of the order of the run's
  *  tolerance times KE(0) says the integration kept the balance. Errors: MRC_ERR_NULL. */
 MRC_API int mrc_result_work_energy(const mrc_result *r, double *ke0, double *residual_max, double *residual_end);
+/* The mode switches of contact and crush elements recorded by a run (pinned values). */
+typedef enum mrc_element_event {
+  MRC_EVENT_CONTACT_CLOSE = 0, /* contact starts */
+  MRC_EVENT_CONTACT_OPEN = 1,  /* contact ends (separation) */
+  MRC_EVENT_CRUSH_UNLOAD = 2,  /* crush element leaves its loading curve (ddot = 0) */
+  MRC_EVENT_CRUSH_RELOAD = 3,  /* crush element back on its loading curve (d = largest compression) */
+  MRC_EVENT_CRUSH_FREE = 4,    /* crush element's force reaches 0 (separation at the permanent set) */
+  MRC_EVENT_CRUSH_TOUCH = 5,   /* crush element carries force again after being free */
+  MRC_EVENT_CRUSH_POINT = 6    /* a point of the loading curve passed while loading */
+} mrc_element_event;
+/*! mrc_result_element_events() : the mode switches of element `elem` in time order, each located
+ *  on the dense output to about 1e-14 of the time (the integration restarts there). *count gets
+ *  their number; the first min(count, cap) are written to times[] (s), kinds[]
+ *  (mrc_element_event) and rates[] (the compression rate ddot at the event, m/s: at
+ *  MRC_EVENT_CONTACT_OPEN or MRC_EVENT_CRUSH_FREE, minus the separation velocity). Any output
+ *  array may be NULL. Elements without modes have no events. Errors: MRC_ERR_NULL,
+ *  MRC_ERR_ELEMENT. */
+MRC_API int mrc_result_element_events(const mrc_result *r, int elem, double *times, int *kinds, double *rates,
+                                      size_t cap, size_t *count);
 
 /*! Scalar function for mrc_maximize: writes g(t) into *value. Returns 0, or nonzero to stop the
  *  search (mrc_maximize then returns MRC_ERR_CALLBACK). */
@@ -691,6 +749,15 @@ typedef struct mrc_model_options {
   double m1, m2;      /* 2-DoF front and cabin masses, kg, default 582 and 291 */
   double k3, c3;      /* barrier-M1 structure, default 74681 N/m and 18176 N s/m */
   double k4, c4;      /* M1-M2 structure, default 45821 N/m and 11196 N s/m */
+  /* Appended in 1.1 (a caller with the 1.0 struct gets the defaults: both options off, so the
+   * models are exactly the paper's). */
+  int occupant;          /* 1: an occupant mass belted to the cabin (M or M2) by a contact element
+                            (a = occupant, b = cabin) with the belt's slack as its gap; default 0 */
+  double occupant_mass;  /* kg (> 0), default 75 */
+  double belt_slack;     /* m (>= 0), default 0.02 */
+  double belt_k, belt_c; /* belt stiffness N/m (> 0) and damping N s/m (>= 0), default 1e5 and 2e3 */
+  int barrier_contact;   /* 1: the barrier-side structure (k2|c2, k3|c3) acts through a contact with
+                            the barrier (no tension: the vehicle separates and flies off); default 0 */
 } mrc_model_options;
 
 /*! mrc_model_options_init() : the defaults above into *o; size = sizeof *o as the caller compiled
@@ -706,7 +773,13 @@ MRC_API const char *mrc_model_name(int model);
  *    1-DoF nodes   0 barrier, 1 M, 2 s (extended);        elements 0 k2, 1 c2, 2 MRA;
  *    2-DoF nodes   0 barrier, 1 M1, 2 M2, 3 s1 or s2;     elements 0 k3, 1 c3, 2 k4, 3 c4, 4 MRA;
  *  where the series node s (s1, s2) replaces the vehicle-side end of the structure it is in series
- *  with. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
+ *  with. With o->occupant, one more mass node (the belted occupant, at x = 0 with v = speed) and one
+ *  more element (the belt: contact from the occupant to the cabin, gap belt_slack, stiffness belt_k,
+ *  damping belt_c, exponent 1) come last. With o->barrier_contact the barrier-side structure's
+ *  spring is a contact (same k, gap 0, exponent 1) that also carries the structure's c, and its
+ *  dashpot carries 0; when the structure ends at a massless series node (extended M1 models) the
+ *  dashpot keeps c (the node's damping path) and the contact carries k alone. Both off: exactly
+ *  the networks above. All fields of *o are checked whichever model is built: speed and masses finite and > 0,
  *  voltage, u0 and the structure's k and c finite and >= 0, x0 finite, mra_count >= 1.
  *  Errors: MRC_ERR_NULL (out), MRC_ERR_MODEL, MRC_ERR_SIZE (o->size below the first version's),
  *  MRC_ERR_VALUE (a bad option), MRC_ERR_FLOATING (a series node without damping), MRC_ERR_NOMEM.
@@ -719,7 +792,9 @@ typedef enum mrc_model_role {
   MRC_ROLE_FRONT = 1,    /* node: M (1-DoF) or M1, the front mass */
   MRC_ROLE_BARRIER = 2,  /* node: the fixed barrier */
   MRC_ROLE_MRA = 3,      /* element: the MRA element (MRC_ERR_MODEL for base models) */
-  MRC_ROLE_SERIES = 4    /* node: the massless series node of extended models */
+  MRC_ROLE_SERIES = 4,   /* node: the massless series node of extended models */
+  MRC_ROLE_BELTED = 5,   /* node: the belted occupant (with mrc_model_options.occupant; the last node) */
+  MRC_ROLE_BELT = 6      /* element: the belt, a contact (with mrc_model_options.occupant; the last element) */
 } mrc_model_role;
 /*! mrc_model_role_id() : the node or element id that plays a role in a model (see
  *  mrc_model_build). Errors: MRC_ERR_NULL, MRC_ERR_MODEL (unknown model or role, or a role the

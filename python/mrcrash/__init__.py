@@ -17,7 +17,7 @@ Library failures raise ``MrcrashError`` (``.code``, ``.name``, ``.message``).
 """
 
 from ._arrays import np as _np
-from ._core import (CallbackError, ClosedError, ElementKind, Formulation, Interp, Method,
+from ._core import (CallbackError, ClosedError, ElementEvent, ElementKind, Formulation, Interp, Method,
                     MonitorExtremum, MrcrashError, NodeKind, Peak, RejectStep, Role, Sense,
                     Series, Stat, StateVar, Status,
                     lib as _clib, status_name, strerror, text as _text)
@@ -28,7 +28,7 @@ from .models import (G, MODEL_NAMES, Model, build_model, check_model, kmh, model
 from .mra import MRA, PARAM_NAMES, param_bounds, param_default
 from .network import NetEval, Network, VoltageMode
 from .ode import Ode, maximize
-from .sim import Crossings, PeakValue, Result, WorkEnergy, run
+from .sim import Crossings, ElementEvents, PeakValue, Result, WorkEnergy, run
 from .sweep import sweep
 from .wpm import WpmResult, wpm
 
@@ -41,8 +41,8 @@ version_info = tuple(int(p) for p in __version__.split("."))
 HAVE_NUMPY = _np is not None
 
 __all__ = [
-    "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementKind", "Formulation", "G",
-    "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
+    "ABI_VERSION", "CallbackError", "ClosedError", "Crossings", "ElementEvent", "ElementKind", "Formulation", "G",
+    "ElementEvents", "HAVE_NUMPY", "Interp", "MonitorExtremum", "WorkEnergy",
     "MODEL_NAMES", "MRA", "Method", "Model", "MrcrashError", "NetEval", "Network", "NodeKind",
     "Ode", "PARAM_NAMES", "Peak", "PeakValue", "RejectStep", "Result", "Role", "Sense", "Series",
     "Stat", "StateVar", "Status", "WpmResult", "build_model", "check_model", "kmh", "library_path",
