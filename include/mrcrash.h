@@ -36,7 +36,7 @@ extern "C" {
 /* The project version (read by the build: one source of truth) and the ABI major, which is the
  * shared library's SOVERSION. The ABI major moves only on an incompatible interface change. */
 #define MRC_VERSION_MAJOR 1
-#define MRC_VERSION_MINOR 0
+#define MRC_VERSION_MINOR 1
 #define MRC_VERSION_PATCH 0
 #define MRC_ABI_VERSION 1
 #define MRC_VERSION_NUMBER (MRC_VERSION_MAJOR * 10000 + MRC_VERSION_MINOR * 100 + MRC_VERSION_PATCH)
