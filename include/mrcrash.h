@@ -190,7 +190,8 @@ MRC_API int mrc_mra_reset(mrc_mra *m);
  * `state` is a (y, z, u) array, or NULL to use the device's own state. Nothing is modified. */
 /* Each of the three returns MRC_ERR_VALUE, leaving its outputs untouched, when an input is not
  * finite (d, ddot, the state) or when finite inputs overflow (a parameter near DBL_MAX): a result
- * is always finite. */
+ * is always finite. So mrc_mra_force can refuse a stroke rate that mrc_mra_affine, which does not
+ * take ddot, cannot see: finite f0 and c with f0 + c*ddot beyond DBL_MAX (ddot near DBL_MAX). */
 /*! mrc_mra_affine() : f0 and c of F = f0 + c*ddot at stroke d (N, N s/m). */
 MRC_API int mrc_mra_affine(const mrc_mra *m, const double *state, double d, double *f0, double *c);
 /*! mrc_mra_force() : F (N) at stroke d (m) and stroke rate ddot (m/s), eq 1 with eq 2. */
@@ -219,7 +220,10 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  the integration's last ulps are clamped), so the state read back can always be set again.
  *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt not finite, dt < 1e-15 s, or so small that the device
  *  time t + dt rounds to t), MRC_ERR_VALUE (d or ddot not finite; the force at the step's start or
- *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed). */
+ *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed, or needs more than 100,000
+ *  internal steps: a host step of up to 1 s along strokes of up to 10 m/s takes at most a few
+ *  thousand, so a step that needs more is far too long for its stroke and fails in about 0.1 s of
+ *  processor time; split it). */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
 MRC_API int mrc_mra_time(const mrc_mra *m, double *t);

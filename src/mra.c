@@ -53,8 +53,12 @@
 /* The shortest host step mrc_mra_advance accepts, s (documented in the header): a millionth of the
  * fastest Bouc-Wen time scale, and far above the steps whose stroke interpolation overflows. */
 #define MRC__MRA_DT_MIN 1e-15
-/* Internal steps allowed in one host step before the call fails. */
-#define MRC__MRA_MAX_STEPS 1000000
+/* Internal step attempts allowed in one host step before the call fails (documented in the header).
+ * A host step of 1e-6 to 1 s along a stroke of up to 10 m/s takes at most about 2,300 (measured
+ * with sinusoidal strokes of 1 to 30 Hz, the first step after a reset included); 100,000 leaves
+ * a margin of 40 and bounds a hopeless host step (50,000 s of a cubic stroke path) to about 0.1 s of
+ * processor time instead of the 0.8 s that a million attempts took. */
+#define MRC__MRA_MAX_STEPS 100000
 
 const double mrc__mra_defaults[MRC_MRA_PARAM_COUNT] = {
     2100.0,  /* c0a */
@@ -597,6 +601,14 @@ int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force)
   rc = mrc__ode_restart(m->ode, mrc__mra_ode_rhs, m, 0.0, Y, m->h_next, 64.0 * DBL_EPSILON * dt);
   if (rc == MRC_OK) rc = mrc_ode_evolve(m->ode, dt, Y);
   mrc__mra_count(m);
+  if (rc == MRC_ERR_MAX_STEPS) {
+    double tau = 0.0;
+    mrc_ode_time(m->ode, &tau);
+    return mrc__fail(m->err, MRC_ERR_CONVERGENCE,
+                     "the host step dt = %g s from t = %g s needs more than %d internal steps (stopped %g s into it): "
+                     "split it into shorter host steps",
+                     dt, m->t, MRC__MRA_MAX_STEPS, tau);
+  }
   if (rc != MRC_OK) {
     double tau = 0.0;
     mrc_ode_time(m->ode, &tau);

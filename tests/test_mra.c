@@ -877,6 +877,55 @@ static void test_advanced_state_can_be_set_again(void **st) {
   }
 }
 
+/* A host step far too long for its stroke (50,000 s along the cubic Hermite path from 10 m/s to
+ * -4.6 m/s, found by fuzzing) fails with MRC_ERR_CONVERGENCE after a bounded number of internal
+ * step attempts (100,000, documented; it used to take a million, 0.8 s), leaves the device as it
+ * was, and says what to do. A sane host step takes at most a few thousand attempts (below). */
+static void test_hopeless_host_step_gives_up_promptly(void **st) {
+  mrc_mra *m;
+  double F, s0[3], s1[3], t0, t1;
+  int64_t n0, n1;
+  (void)st;
+  assert_ok(mrc_mra_create(&m, NULL));
+  assert_ok(mrc_mra_set(m, MRC_MRA_C1A, 400.0));
+  assert_ok(mrc_mra_set_voltage(m, 2.25));
+  assert_ok(mrc_mra_reset(m));
+  assert_ok(mrc_mra_advance(m, 1e-3, 0.01, 10.0, &F));
+  assert_ok(mrc_mra_get_state(m, s0));
+  assert_ok(mrc_mra_time(m, &t0));
+  assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n0));
+  assert_status(mrc_mra_advance(m, 5e4, 0.26677500572213314, -4.6384374761577778, &F), MRC_ERR_CONVERGENCE);
+  assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n1));
+  assert_le((double)(n1 - n0), 100000.0);
+  assert_non_null(strstr(mrc_mra_errmsg(m), "split it"));
+  assert_ok(mrc_mra_get_state(m, s1));
+  assert_ok(mrc_mra_time(m, &t1));
+  assert_memory_equal(s0, s1, sizeof s0);
+  assert_close(t1, t0, 0.0, 0.0);
+  /* the device still works: a one-second host step along the same kind of stroke */
+  assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n0));
+  assert_ok(mrc_mra_advance(m, 1.0, 0.02, -4.6, &F));
+  assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n1));
+  assert_le((double)(n1 - n0), 10000.0);
+  mrc_mra_free(m);
+}
+
+/* mrc_mra_affine does not take ddot: finite f0 and c can still give an F = f0 + c*ddot that
+ * overflows, which mrc_mra_force refuses (MRC_ERR_VALUE, f untouched) while affine is OK. */
+static void test_force_overflow_at_huge_rate(void **st) {
+  mrc_mra *m;
+  double f0, c, f = -1.0;
+  (void)st;
+  assert_ok(mrc_mra_create(&m, NULL));
+  assert_ok(mrc_mra_affine(m, NULL, 0.3, &f0, &c));
+  assert_gt(c, 1.0);
+  assert_status(mrc_mra_force(m, NULL, 0.3, DBL_MAX, &f), MRC_ERR_VALUE);
+  assert_close(f, -1.0, 0.0, 0.0);
+  assert_ok(mrc_mra_force(m, NULL, 0.3, DBL_MAX / (4.0 * c), &f));
+  assert_close(f, f0 + c * (DBL_MAX / (4.0 * c)), 1e-15, 0.0);
+  mrc_mra_free(m);
+}
+
 static void test_allocator_and_no_allocation_after_create(void **st) {
   counting_alloc ca = {0, 0};
   const mrc_allocator a = {count_alloc, count_free, &ca};
@@ -970,6 +1019,8 @@ int main(void) {
       cmocka_unit_test(test_overflow_is_an_error),
       cmocka_unit_test(test_tiny_host_step_is_an_argument_error),
       cmocka_unit_test(test_advanced_state_can_be_set_again),
+      cmocka_unit_test(test_hopeless_host_step_gives_up_promptly),
+      cmocka_unit_test(test_force_overflow_at_huge_rate),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -103,9 +103,10 @@ static void check_eval(const mrc_mra *m, const double *state, double d, double d
     if (!(fabs(f - want) <= 1e-12 * scale + 1e-300))
       fz_fail("force_affine", "F = %s but f0 + c*ddot = %s", fz_d(f), fz_d(want));
   }
-  if ((r1 == MRC_OK) != (r2 == MRC_OK) && fz_finite(ddot))
-    fz_fail("eval_agree", "mrc_mra_affine -> %s but mrc_mra_force -> %s on the same state and stroke", fz_rc(r1),
-            fz_rc(r2));
+  /* force is OK exactly when affine is and f0 + c*ddot stays finite (F itself may overflow) */
+  if (fz_finite(ddot) && (r2 == MRC_OK) != (r1 == MRC_OK && fz_finite(f0 + c * ddot)))
+    fz_fail("eval_agree", "mrc_mra_affine -> %s (f0 + c*ddot = %s) but mrc_mra_force -> %s on the same state and stroke",
+            fz_rc(r1), fz_d(f0 + c * ddot), fz_rc(r2));
 }
 
 static void do_advance(mrc_mra *m, double dt, double d, double ddot, int want_force) {

@@ -108,7 +108,7 @@ def net_seeds():
     # located maximum of f*d of the dashpot (746.46 J) is below a stored sample of f*d (748.34 J).
     data = net_model(2, [(0, real(9.72))]) + net_controller(2, 0.5, 0.0, 1)
     data += net_run(1, 0.05, h=1.66e-5, sample_dt=1e-5)
-    write("pending", "net", "issue16_defect2_peak_fd_below_sample", data)
+    write("regress", "net", "issue16_defect2_peak_fd_below_sample", data)
 
 
 # ---- fuzz_mra: ops are one byte modulo 15 --------------------------------------------------------
@@ -127,7 +127,7 @@ def mra_seeds():
     # Issue 16, defect 1: defaults (0 V), one advance; the filtered voltage comes back -2.4e-15
     # and mrc_mra_set_state refuses the state just read (the fuzzer's first finding, 3 bytes:
     # 0x26 0x31 0xf6; here with exact values).
-    write("pending", "mra", "issue16_defect1_negative_u", b(11) + raw(0.029952808669263351) + raw(-0.3) + raw(-20.0))
+    write("regress", "mra", "issue16_defect1_negative_u", b(11) + raw(0.029952808669263351) + raw(-0.3) + raw(-20.0))
 
 
 # ---- fuzz_ode ----------------------------------------------------------------------------------
@@ -197,9 +197,9 @@ def opt_seeds():
     write("corpus", "opt", "maximize_mix", data)
     # Issue 16, defect 3: g NaN for t < 0.5 and 1 otherwise, from x0 = a = 0 on [0, 1]:
     # evaluations at t = -1e-6 and MRC_OK with g_max = NaN; and +inf at the end b.
-    write("pending", "opt", "issue16_defect3_nan_left",
+    write("regress", "opt", "issue16_defect3_nan_left",
           opt_max(3, 0.0, 1.0, 205, 1e-6, s=0.0, k=1.0, split=0.5, bad_side=0, bad=0))
-    write("pending", "opt", "issue16_defect3_inf_at_end",
+    write("regress", "opt", "issue16_defect3_inf_at_end",
           opt_max(3, 0.0, 1.0, 205, 1e-6, s=0.0, k=1.0, split=1.0, bad_side=1, bad=1))
 
 
