@@ -220,10 +220,10 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  the integration's last ulps are clamped), so the state read back can always be set again.
  *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt not finite, dt < 1e-15 s, or so small that the device
  *  time t + dt rounds to t), MRC_ERR_VALUE (d or ddot not finite; the force at the step's start or
- *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed, or needs more than 100,000
- *  internal steps: a host step of up to 1 s along strokes of up to 10 m/s takes at most a few
- *  thousand, so a step that needs more is far too long for its stroke and fails in about 0.1 s of
- *  processor time; split it). */
+ *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed, or needs more than 50,000
+ *  internal step attempts: a host step of up to 1 s along strokes of up to 10 m/s takes at most a
+ *  few thousand, so a step that needs more is far too long for its stroke and fails within about
+ *  0.05 s of processor time; split it). */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
 MRC_API int mrc_mra_time(const mrc_mra *m, double *t);
@@ -432,10 +432,10 @@ typedef enum mrc_method {
 typedef struct mrc_ode_options {
   size_t size;       /* sizeof(mrc_ode_options), set by mrc_ode_options_init */
   int method;        /* mrc_method, default MRC_METHOD_RK45 */
-  double rtol;       /* relative tolerance, default 1e-6 (adaptive methods) */
+  double rtol;       /* relative tolerance, default 1e-6 (adaptive methods), in [0, 1) */
   double atol;       /* absolute tolerance, default 1e-9, applied to every component */
   double h;          /* RK4: the fixed step (required, > 0); adaptive: first step (0 = automatic) */
-  double hmin;       /* smallest allowed step, default 0 (= 1e-14 relative to t) */
+  double hmin;       /* smallest allowed step, default 0 (= 1e-14 of |t| or of t_stop - t) */
   double hmax;       /* largest allowed step, default 0 (= unlimited) */
   int64_t max_steps; /* step attempts per run (counted from mrc_ode_init), default 10,000,000 */
 } mrc_ode_options;
@@ -445,8 +445,9 @@ MRC_API int mrc_ode_options_init(mrc_ode_options *o, size_t size);
 
 typedef struct mrc_ode mrc_ode;
 /*! mrc_ode_create() : integrator for n >= 1 components; opt NULL = the defaults. Errors:
- *  MRC_ERR_NULL, MRC_ERR_ARG (n = 0), MRC_ERR_SIZE, MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance
- *  or step), MRC_ERR_NOMEM. */
+ *  MRC_ERR_NULL, MRC_ERR_ARG (n = 0), MRC_ERR_SIZE, MRC_ERR_METHOD, MRC_ERR_VALUE (bad tolerance: not
+ *  finite, negative, rtol >= 1 (an error as large as the solution; 1 % is 0.01), or both 0 for an
+ *  adaptive method; bad step), MRC_ERR_NOMEM. */
 MRC_API int mrc_ode_create(mrc_ode **out, size_t n, const mrc_ode_options *opt, const mrc_allocator *alloc);
 /*! mrc_ode_free() : cannot fail; called from inside one of the integrator's own callbacks it does
  *  nothing (the step in progress uses the memory): free it after that call has returned. */
@@ -460,8 +461,8 @@ MRC_API const char *mrc_ode_errmsg(const mrc_ode *ode);
 MRC_API int mrc_ode_init(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const double *y0);
 /*! mrc_ode_step() : takes one accepted step, never beyond t_stop (> current time; +inf = no
  *  limit). On failure the time, state and dense output stay at the last accepted step: the time at
- *  which the failure happened. A failure that persists at the step floor (hmin, or 1e-14 |t|)
- *  ends the step at once: MRC_ERR_NONFINITE (a non-finite value), MRC_ERR_SINGULAR (RODAS),
+ *  which the failure happened. A failure that persists at the step floor (hmin, and never below
+ *  1e-14 max(|t|, t_stop - t), so also near t = 0 for a finite t_stop) ends the step at once: MRC_ERR_NONFINITE (a non-finite value), MRC_ERR_SINGULAR (RODAS),
  *  MRC_ERR_STEP_UNDERFLOW (the error test, or a callback asking for a smaller step). RK4 cannot
  *  shrink its step: any failed attempt ends at once (a callback's request: MRC_ERR_CALLBACK).
  *  Errors also: MRC_ERR_MAX_STEPS, MRC_ERR_CALLBACK, MRC_ERR_ARG (t_stop), MRC_ERR_STATE (not
@@ -471,8 +472,9 @@ MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
  *  Errors: those of mrc_ode_step; MRC_ERR_ARG (t_out not finite or before the current time). */
 MRC_API int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y);
 /*! mrc_ode_dense() : y(t) from the continuous extension of the last accepted step,
- *  t in [t_prev, t] (a few ulps outside are clamped). Errors: MRC_ERR_STATE (no step yet),
- *  MRC_ERR_RANGE. */
+ *  t in [t_prev, t] (a few ulps outside are clamped). Always finite: where the interpolant's
+ *  coefficients overflow (states and h*f near DBL_MAX) it is the chord between the step's ends.
+ *  Errors: MRC_ERR_STATE (no step yet), MRC_ERR_RANGE. */
 MRC_API int mrc_ode_dense(const mrc_ode *ode, double t, double *y);
 /*! mrc_ode_time(), mrc_ode_state() : current time and state (n values). */
 MRC_API int mrc_ode_time(const mrc_ode *ode, double *t);

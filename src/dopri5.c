@@ -90,14 +90,16 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
 }
 
 /* Hairer's continuous extension adds r5 = h sum_j d_j k_j to the cubic Hermite interpolant, which
- * raises the dense output to fourth order. */
+ * raises the dense output to fourth order. The weights are scaled by h first, as the stages of the
+ * attempt are: d_j k_j alone overflows for derivatives near DBL_MAX (|d_4| = 5.7) where h d_j k_j,
+ * an increment of the state like those of the accepted step, does not. */
 static void dopri5_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
   double *const *k = ode->k[ode->cur];
   const double h = ode->h_last;
   r[2] = h * k[0][i] - r[1];
   r[3] = r[1] - h * k[6][i] - r[2];
-  r[4] = h * (DP_D1 * k[0][i] + DP_D3 * k[2][i] + DP_D4 * k[3][i] + DP_D5 * k[4][i] + DP_D6 * k[5][i] +
-              DP_D7 * k[6][i]);
+  r[4] = (h * DP_D1) * k[0][i] + (h * DP_D3) * k[2][i] + (h * DP_D4) * k[3][i] + (h * DP_D5) * k[4][i] +
+         (h * DP_D6) * k[5][i] + (h * DP_D7) * k[6][i];
 }
 
 const mrc__ode_method mrc__dopri5_method = {

@@ -7,6 +7,7 @@
  * and a maximum of +inf is no answer. */
 #include "internal.h"
 
+#include <float.h>
 #include <math.h>
 
 /* The search, as a minimisation of f = -g: the bracket [a, b], the best point x, the second best
@@ -25,12 +26,17 @@ static int maximize_eval(mrc_scalar_fn g, void *user, double t, double *f) {
   return MRC_OK;
 }
 
+/* The midpoint and the half-width of [a, b], as halves first: 0.5 (a + b) overflows near DBL_MAX
+ * and 0.5 (b - a) on [-DBL_MAX, DBL_MAX], which kept the stopping test from ever holding. */
+static double brent_mid(const brent *s) { return 0.5 * s->a + 0.5 * s->b; }
+static double brent_half(const brent *s) { return 0.5 * s->b - 0.5 * s->a; }
+
 /* The next point to try: a parabola through x, w, v when it is trustworthy (finite, inside the
  * bracket, shorter than half the step before last), a golden-section step into the larger part
  * of the bracket otherwise; never closer than tol to x, never outside [a, b]. */
 static double brent_next(brent *s, double tol) {
   const double cgold = 0.3819660112501051;
-  const double xm = 0.5 * (s->a + s->b), tol2 = 2.0 * tol;
+  const double xm = brent_mid(s), tol2 = 2.0 * tol;
   double u;
   int parabolic = 0;
   if (fabs(s->e) > tol) {
@@ -50,8 +56,10 @@ static double brent_next(brent *s, double tol) {
     }
   }
   if (!parabolic) {
-    s->e = (s->x >= xm) ? s->a - s->x : s->b - s->x;
-    s->d = cgold * s->e;
+    /* the distance to the far end, in halves: b - a may exceed DBL_MAX */
+    const double half = (s->x >= xm) ? 0.5 * s->a - 0.5 * s->x : 0.5 * s->b - 0.5 * s->x;
+    s->d = (2.0 * cgold) * half;
+    s->e = mrc__finite(2.0 * half) ? 2.0 * half : (half > 0.0 ? DBL_MAX : -DBL_MAX);
   }
   u = fabs(s->d) >= tol ? s->x + s->d : s->x + (s->d > 0.0 ? tol : -tol);
   if (!(u >= s->a)) u = s->a;
@@ -118,7 +126,7 @@ int mrc_maximize(mrc_scalar_fn g, void *user, double a, double b, double x0, dou
   s.d = s.e = 0.0;
   for (it = 0; it < 200; it++) {
     double u, fu;
-    if (fabs(s.x - 0.5 * (s.a + s.b)) <= 2.0 * tol - 0.5 * (s.b - s.a)) break;
+    if (fabs(s.x - brent_mid(&s)) <= 2.0 * tol - brent_half(&s)) break;
     u = brent_next(&s, tol);
     rc = maximize_eval(g, user, u, &fu);
     if (rc != MRC_OK) return rc;

@@ -65,8 +65,9 @@ static int ode_options_read(const mrc_ode_options *opt, mrc_ode_options *dst, ch
                                           "an integration method", o.method);
   m = ode_method_of(o.method);
   if (m == NULL) return mrc__fail(err, MRC_ERR_METHOD, "method id %d is not an mrc_method", o.method);
-  if (!mrc__finite(o.rtol) || o.rtol < 0.0)
-    return mrc__fail(err, MRC_ERR_VALUE, "rtol = %g must be finite and >= 0", o.rtol);
+  /* rtol >= 1 lets the error equal the solution: no digit correct (often a percentage) */
+  if (!mrc__finite(o.rtol) || o.rtol < 0.0 || o.rtol >= 1.0)
+    return mrc__fail(err, MRC_ERR_VALUE, "rtol = %g must be >= 0 and < 1 (a relative error, not a percentage)", o.rtol);
   if (!mrc__finite(o.atol) || o.atol < 0.0)
     return mrc__fail(err, MRC_ERR_VALUE, "atol = %g must be finite and >= 0", o.atol);
   if (m->error_order > 0 && o.rtol == 0.0 && o.atol == 0.0)
@@ -249,9 +250,15 @@ static void ode_why_text(const mrc_ode *ode, char *buf, size_t cap) {
   }
 }
 
-/* The step-size floor at time t: the user's hmin, and never below the round-off level of t. */
-static inline double ode_hmin(const mrc_ode *ode, double t) {
-  const double roundoff = MRC__ROUNDOFF_STEP * fabs(t);
+/* The step-size floor at time t of a step toward t_stop: the user's hmin, and never below the
+ * round-off level of t nor 1e-14 of the span t_stop - t left to cover (nothing for t_stop = +inf).
+ * The span's part is what makes a floor near t = 0, where 1e-14 |t| is none: without it a stiff
+ * explicit integration from t0 = 0 takes steps of 1e-309 s (subnormal) until max_steps, where a
+ * step of 1e-14 of the span could only cover it in 1e14 steps, far more than max_steps allows. */
+static inline double ode_hmin(const mrc_ode *ode, double t, double t_stop) {
+  const double span = t_stop - t;
+  double roundoff = MRC__ROUNDOFF_STEP * fabs(t);
+  if (span <= DBL_MAX && MRC__ROUNDOFF_STEP * span > roundoff) roundoff = MRC__ROUNDOFF_STEP * span;
   return ode->hmin > roundoff ? ode->hmin : roundoff;
 }
 
@@ -313,7 +320,8 @@ static void ode_accept(mrc_ode *ode, double hstep, double t_new) {
 /* The next step after an accepted one of size hstep with error norm errnorm <= 1. PI controller:
  * h_new = h * safety * err^-alpha * err_prev^beta, within [0.2, 10], never larger right after a
  * rejection; a step shortened to land on t_stop says nothing against the size h_wanted it replaced. */
-static double ode_next_step(mrc_ode *ode, double hstep, double t_new, double errnorm, double h_wanted, int shortened) {
+static double ode_next_step(mrc_ode *ode, double hstep, double t_new, double t_stop, double errnorm, double h_wanted,
+                            int shortened) {
   double fac, h_new, floor_h;
   if (errnorm > 0.0) {
     const double log_err = log(errnorm);
@@ -328,7 +336,7 @@ static double ode_next_step(mrc_ode *ode, double hstep, double t_new, double err
   if (ode->rejected && fac > 1.0) fac = 1.0; /* just failed: do not grow again at once */
   h_new = hstep * fac;
   if (shortened && !ode->rejected && h_new < h_wanted) h_new = h_wanted;
-  floor_h = ode_hmin(ode, t_new);
+  floor_h = t_new < t_stop ? ode_hmin(ode, t_new, t_stop) : ode_hmin(ode, t_new, HUGE_VAL);
   if (h_new < floor_h) h_new = floor_h;
   if (h_new > ode->hmax) h_new = ode->hmax;
   if (!(h_new > 0.0)) h_new = hstep; /* a subnormal step times 0.2: keep a positive step */
@@ -365,6 +373,10 @@ static int ode_step_loop(mrc_ode *ode, double t_stop) {
   const double h_wanted = ode->h;
   double h = h_wanted;
   char why[160];
+  if (ode->adaptive) {
+    const double floor_h = ode_hmin(ode, ode->t, t_stop);
+    if (h < floor_h && floor_h <= ode->hmax) h = floor_h; /* no step below the floor but a landing */
+  }
   for (;;) {
     double hstep, t_new, errnorm = 0.0, fac, floor_h, next;
     int shortened, out;
@@ -382,7 +394,7 @@ static int ode_step_loop(mrc_ode *ode, double t_stop) {
     }
     if (out == OUT_OK && errnorm <= 1.0) {
       if (ode->adaptive) {
-        const double h_new = ode_next_step(ode, hstep, t_new, errnorm, h_wanted, shortened);
+        const double h_new = ode_next_step(ode, hstep, t_new, t_stop, errnorm, h_wanted, shortened);
         ode->rejected = 0;
         ode_accept(ode, hstep, t_new);
         ode->h = h_new;
@@ -408,7 +420,7 @@ static int ode_step_loop(mrc_ode *ode, double t_stop) {
     } else {
       fac = CTRL_FAC_MIN;
     }
-    floor_h = ode_hmin(ode, ode->t);
+    floor_h = ode_hmin(ode, ode->t, t_stop);
     h = hstep * fac;
     if (h < floor_h) h = floor_h;
     next = (ode->t + h) - ode->t; /* the step the next attempt would take */
@@ -558,7 +570,7 @@ static int ode_start(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
         return mrc__fail(ode->err, MRC_ERR_CALLBACK, "%s, estimating the first step at t = %.12g", why, t0);
       }
     }
-    floor_h = ode_hmin(ode, t0);
+    floor_h = ode_hmin(ode, t0, HUGE_VAL); /* the span is not known yet: the first step raises it */
     if (h < floor_h) h = floor_h;
     if (h > ode->hmax) h = ode->hmax;
     if (!(h > 0.0)) h = DBL_MIN; /* only at t0 = 0 without hmin, for an estimate below every double */
@@ -646,6 +658,19 @@ static inline double dense_poly(double r1, double r2, double r3, double r4, doub
   return r1 + th * (r2 + th1 * (r3 + th * (r4 + th1 * r5)));
 }
 
+/* The interpolant's value, or, where its coefficients overflow (states and h f near DBL_MAX: then
+ * 0 * inf and inf - inf make a NaN even at the step's ends), the chord between the ends y0 = r1
+ * and y1, which is finite for every accepted step: the dense output is never NaN. */
+static inline double dense_value(double r1, double r2, double r3, double r4, double r5, double th, double y1) {
+  const double v = dense_poly(r1, r2, r3, r4, r5, th);
+  double chord;
+  if (mrc__finite(v)) return v;
+  if (th <= 0.0) return r1;
+  if (th >= 1.0) return y1;
+  chord = r1 + th * r2;
+  return mrc__finite(chord) ? chord : (1.0 - th) * r1 + th * y1;
+}
+
 /* The coefficients of component i of the last accepted step (r[4] = 0 for a 4-block method). */
 static inline void dense_coefs(const mrc_ode *ode, size_t i, double *r) {
   r[0] = ode->y_prev[i];
@@ -669,7 +694,7 @@ int mrc_ode_dense(const mrc_ode *ode, double t, double *y) {
   th = dense_theta(ode->t_prev, ode->t, t);
   for (i = 0; i < ode->n; ++i) {
     dense_coefs(ode, i, r);
-    y[i] = dense_poly(r[0], r[1], r[2], r[3], r[4], th);
+    y[i] = dense_value(r[0], r[1], r[2], r[3], r[4], th, ode->y[i]);
   }
   return MRC_OK;
 }
@@ -710,9 +735,9 @@ void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, doub
   size_t i;
   if (m != NULL && m->dense_blocks == 5) {
     const double *r5 = r4 + n;
-    for (i = 0; i < n; ++i) y[i] = dense_poly(r1[i], r2[i], r3[i], r4[i], r5[i], th);
+    for (i = 0; i < n; ++i) y[i] = dense_value(r1[i], r2[i], r3[i], r4[i], r5[i], th, r1[i] + r2[i]);
   } else {
-    for (i = 0; i < n; ++i) y[i] = dense_poly(r1[i], r2[i], r3[i], r4[i], 0.0, th);
+    for (i = 0; i < n; ++i) y[i] = dense_value(r1[i], r2[i], r3[i], r4[i], 0.0, th, r1[i] + r2[i]);
   }
 }
 
@@ -725,7 +750,7 @@ void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t,
   size_t j;
   for (j = 0; j < m; ++j) {
     const size_t i = idx[j];
-    y[i] = dense_poly(r1[i], r2[i], r3[i], r4[i], five ? r5[i] : 0.0, th);
+    y[i] = dense_value(r1[i], r2[i], r3[i], r4[i], five ? r5[i] : 0.0, th, r1[i] + r2[i]);
   }
 }
 

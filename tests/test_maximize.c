@@ -5,6 +5,9 @@
  * wherever the search starts and whatever the tolerance. */
 #include "mrc_test.h"
 
+#include <float.h>
+#include <math.h>
+
 static int parabola(double t, double *value, void *user) {
   const double c = *(const double *)user;
   *value = 2.0 - (t - c) * (t - c);
@@ -171,6 +174,38 @@ static void test_never_outside(void **state) {
   }
 }
 
+/* A peak |t/DBL_MAX - c| away from the top of an interval near DBL_MAX: the midpoint 0.5 (a + b)
+ * overflowed there (and 0.5 (b - a) on [-DBL_MAX, DBL_MAX]), so the stopping test never held and
+ * the search ran all 200 iterations. Now it stops as on [0.5, 1] (about 40 calls) at the peak. */
+typedef struct peak_at {
+  double c;
+  int calls;
+} peak_at;
+
+static int tent_near_dbl_max(double t, double *value, void *user) {
+  peak_at *p = (peak_at *)user;
+  p->calls++;
+  *value = -fabs(t / DBL_MAX - p->c);
+  return 0;
+}
+
+static void test_interval_near_dbl_max(void **state) {
+  static const double ab[2][2] = {{0.5 * DBL_MAX, DBL_MAX}, {-DBL_MAX, DBL_MAX}};
+  static const double c[2] = {0.75, 0.25};
+  int k;
+  (void)state;
+  for (k = 0; k < 2; ++k) {
+    peak_at p;
+    double t = 0.0, g = 1.0;
+    const double tol = 1e-6 * DBL_MAX;
+    p.c = c[k];
+    p.calls = 0;
+    assert_ok(mrc_maximize(tent_near_dbl_max, &p, ab[k][0], ab[k][1], ab[k][0], tol, &t, &g));
+    assert_close(t / DBL_MAX, c[k], 0.0, 3e-6);
+    assert_le((double)p.calls, 100.0);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_interior),
@@ -179,6 +214,7 @@ int main(void) {
       cmocka_unit_test(test_nan_is_an_error),
       cmocka_unit_test(test_infinite_end_is_an_error),
       cmocka_unit_test(test_never_outside),
+      cmocka_unit_test(test_interval_near_dbl_max),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

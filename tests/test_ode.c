@@ -16,6 +16,7 @@
 
 #include "ode_impl.h"
 
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -1240,14 +1241,14 @@ static int jac_vdp(double t, const double *y, const double *f, double *dfdy, dou
   return 0;
 }
 
-/* RODAS at a fixed step h: the error test is made unfailable (tolerances of 1) and hmax = h. */
+/* RODAS at a fixed step h: the error test is made unfailable (atol = 1e300) and hmax = h. */
 static mrc_ode *make_rodas_fixed(double h, size_t n) {
   mrc_ode_options o;
   mrc_ode *ode = NULL;
   assert_ok(mrc_ode_options_init(&o, sizeof o));
   o.method = MRC_METHOD_RODAS;
-  o.rtol = 1.0;
-  o.atol = 1.0;
+  o.rtol = 0.0;
+  o.atol = 1e300;
   o.h = h;
   o.hmax = h;
   assert_ok(mrc_ode_create(&ode, n, &o, NULL));
@@ -1919,6 +1920,97 @@ static void test_no_allocation_after_create(void **state) {
   }
 }
 
+/* ---- defects found by fuzzing (tests/fuzz/regress/ode) ------------------------------------ */
+static int rhs_decay_huge(double t, const double *y, double *dy, void *user) {
+  (void)t;
+  (void)user;
+  dy[0] = -DBL_MAX * y[0];
+  return 0;
+}
+
+/* y' = -DBL_MAX y from y(0) = 1 cannot be integrated by an explicit method (its stable step is
+ * 1.8e-308 s). Near t = 0 the round-off floor 1e-14 |t| is none, so RK45 used to accept steps of
+ * 1e-309 s (subnormal), with a NaN dense output, until max_steps. The floor now has a part of
+ * 1e-14 of the span to t_stop: the step fails at once at t = 0 with the floor in the message. */
+static void test_step_floor_near_t0_zero(void **state) {
+  mrc_ode_options o;
+  mrc_ode *ode;
+  double y0 = 1.0, t = -1.0, y = 0.0;
+  int64_t steps;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_decay_huge, NULL, 0.0, &y0));
+  assert_status(mrc_ode_step(ode, 1e-6), MRC_ERR_NONFINITE);
+  assert_non_null(strstr(mrc_ode_errmsg(ode), "minimum 1e-20"));
+  assert_ok(mrc_ode_stat(ode, MRC_STAT_STEPS, &steps));
+  assert_le((double)steps, 100.0);
+  assert_ok(mrc_ode_time(ode, &t));
+  assert_close(t, 0.0, 0.0, 0.0);
+  assert_ok(mrc_ode_state(ode, &y));
+  assert_close(y, 1.0, 0.0, 0.0);
+  mrc_ode_free(ode);
+}
+
+static int rhs_diag_decay(double t, const double *y, double *dy, void *user) {
+  (void)t;
+  (void)user;
+  dy[0] = -y[0];
+  dy[1] = -1000.0 * y[1];
+  return 0;
+}
+
+/* A state at DBL_MAX (the fuzzer's input, exact values): the step is accepted with a finite state,
+ * and the dense output must be too. d_j k_j of Hairer's extension overflowed (|d_1| k_1 > DBL_MAX)
+ * and its 0 * inf made the end value NaN. At both ends it equals the states there; inside it stays
+ * finite and between them (the solution decays monotonically). */
+static void test_dense_finite_near_dbl_max(void **state) {
+  mrc_ode_options o;
+  mrc_ode *ode;
+  const double y0[2] = {DBL_MAX, 0.42185091935606911};
+  double tp, t, y[2], yd[2];
+  int k;
+  (void)state;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.max_steps = 370;
+  assert_ok(mrc_ode_create(&ode, 2, &o, NULL));
+  assert_ok(mrc_ode_init(ode, rhs_diag_decay, NULL, -0.96096742198825058, y0));
+  assert_ok(mrc_ode_step(ode, -0.83743441393403073));
+  assert_ok(mrc_ode_last_step(ode, &tp, &t, NULL));
+  assert_ok(mrc_ode_state(ode, y));
+  assert_ok(mrc_ode_dense(ode, t, yd));
+  assert_close(yd[0], y[0], 4.0 * DBL_EPSILON, 0.0);
+  assert_close(yd[1], y[1], 4.0 * DBL_EPSILON, 0.0);
+  assert_ok(mrc_ode_dense(ode, tp, yd));
+  assert_close(yd[0], y0[0], 4.0 * DBL_EPSILON, 0.0);
+  for (k = 1; k < 8; ++k) {
+    assert_ok(mrc_ode_dense(ode, tp + (t - tp) * k / 8.0, yd));
+    assert_le(yd[0], DBL_MAX);
+    assert_ge(yd[0], y[0] * (1.0 - 1e-12));
+  }
+  mrc_ode_free(ode);
+}
+
+/* A relative tolerance of 1 or more lets the error equal the solution (no digit correct), and is
+ * most often a percentage given for a fraction: refused at creation, as are negative ones. */
+static void test_rtol_at_least_one_refused(void **state) {
+  static const double bad[] = {1.0, 1e4, DBL_MAX, -1e-6};
+  mrc_ode_options o;
+  mrc_ode *ode = NULL;
+  size_t i;
+  (void)state;
+  for (i = 0; i < sizeof bad / sizeof *bad; ++i) {
+    assert_ok(mrc_ode_options_init(&o, sizeof o));
+    o.rtol = bad[i];
+    assert_status(mrc_ode_create(&ode, 1, &o, NULL), MRC_ERR_VALUE);
+    assert_null(ode);
+  }
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.rtol = 0.5;
+  assert_ok(mrc_ode_create(&ode, 1, &o, NULL));
+  mrc_ode_free(ode);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_options_defaults_and_versioning),
@@ -1967,6 +2059,9 @@ int main(void) {
       cmocka_unit_test(test_rodas_nonstiff_and_dense),
       cmocka_unit_test(test_private_dense_save_eval),
       cmocka_unit_test(test_no_allocation_after_create),
+      cmocka_unit_test(test_step_floor_near_t0_zero),
+      cmocka_unit_test(test_dense_finite_near_dbl_max),
+      cmocka_unit_test(test_rtol_at_least_one_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
