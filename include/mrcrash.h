@@ -220,10 +220,10 @@ MRC_API int mrc_mra_set_stroke(mrc_mra *m, double d, double ddot);
  *  the integration's last ulps are clamped), so the state read back can always be set again.
  *  Errors: MRC_ERR_NULL, MRC_ERR_ARG (dt not finite, dt < 1e-15 s, or so small that the device
  *  time t + dt rounds to t), MRC_ERR_VALUE (d or ddot not finite; the force at the step's start or
- *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed, or needs more than 50,000
- *  internal step attempts: a host step of up to 1 s along strokes of up to 10 m/s takes at most a
- *  few thousand, so a step that needs more is far too long for its stroke and fails within about
- *  0.05 s of processor time; split it). */
+ *  end overflows), MRC_ERR_CONVERGENCE (the internal integration failed, or needs more than 20,000
+ *  internal step attempts: a host step of up to 1 s along strokes of up to 10 m/s takes at most
+ *  about 2,300, so a step that needs more is far too long for its stroke and fails within about
+ *  0.02 s of processor time; split it). */
 MRC_API int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force);
 /*! mrc_mra_time(), mrc_mra_energy() : device time (s) and absorbed energy (J) since reset. */
 MRC_API int mrc_mra_time(const mrc_mra *m, double *t);

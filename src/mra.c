@@ -55,10 +55,10 @@
 #define MRC__MRA_DT_MIN 1e-15
 /* Internal step attempts allowed in one host step before the call fails (documented in the header).
  * A host step of 1e-6 to 1 s along a stroke of up to 10 m/s takes at most about 2,300 (measured
- * with sinusoidal strokes of 1 to 30 Hz, the first step after a reset included); 50,000 leaves a
- * margin of 20 and bounds a hopeless host step (50,000 s of a cubic stroke path) to about 0.04 s
- * of processor time (0.4 s under AddressSanitizer) instead of the 0.8 s that a million took. */
-#define MRC__MRA_MAX_STEPS 50000
+ * with sinusoidal strokes of 1 to 30 Hz, the first step after a reset included); 20,000 leaves a
+ * margin of 9 and bounds a hopeless host step (50,000 s of a cubic stroke path) to about 0.02 s
+ * of processor time (0.25 s under AddressSanitizer) instead of the 0.8 s that a million took. */
+#define MRC__MRA_MAX_STEPS 20000
 
 const double mrc__mra_defaults[MRC_MRA_PARAM_COUNT] = {
     2100.0,  /* c0a */

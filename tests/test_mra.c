@@ -879,7 +879,7 @@ static void test_advanced_state_can_be_set_again(void **st) {
 
 /* A host step far too long for its stroke (50,000 s along the cubic Hermite path from 10 m/s to
  * -4.6 m/s, found by fuzzing) fails with MRC_ERR_CONVERGENCE after a bounded number of internal
- * step attempts (50,000, documented; it used to take a million, 0.8 s), leaves the device as it
+ * step attempts (20,000, documented; it used to take a million, 0.8 s), leaves the device as it
  * was, and says what to do. A sane host step takes at most a few thousand attempts (below). */
 static void test_hopeless_host_step_gives_up_promptly(void **st) {
   mrc_mra *m;
@@ -896,7 +896,7 @@ static void test_hopeless_host_step_gives_up_promptly(void **st) {
   assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n0));
   assert_status(mrc_mra_advance(m, 5e4, 0.26677500572213314, -4.6384374761577778, &F), MRC_ERR_CONVERGENCE);
   assert_ok(mrc_mra_stat(m, MRC_STAT_STEPS, &n1));
-  assert_le((double)(n1 - n0), 50000.0);
+  assert_le((double)(n1 - n0), 20000.0);
   assert_non_null(strstr(mrc_mra_errmsg(m), "split it"));
   assert_ok(mrc_mra_get_state(m, s1));
   assert_ok(mrc_mra_time(m, &t1));

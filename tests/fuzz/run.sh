@@ -39,6 +39,7 @@ for h in $harnesses; do
   work="$build/corpus/$h"
   findings="$build/findings/$h"
   mkdir -p "$work" "$findings"
+  rm -f "$findings"/* # only this run's findings are reported
   seeds=()
   for d in "$here/corpus/$h" "$here/regress/$h"; do [ -d "$d" ] && seeds+=("$d"); done
   echo "== fuzz_$h: ${seconds}s"
