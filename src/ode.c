@@ -340,6 +340,7 @@ static double ode_next_step(mrc_ode *ode, double hstep, double t_new, double t_s
   if (h_new < floor_h) h_new = floor_h;
   if (h_new > ode->hmax) h_new = ode->hmax;
   if (!(h_new > 0.0)) h_new = hstep; /* a subnormal step times 0.2: keep a positive step */
+  if (!(h_new <= DBL_MAX)) h_new = DBL_MAX; /* a step near DBL_MAX times 10: keep a finite step */
   return h_new;
 }
 
