@@ -697,6 +697,9 @@ int mrc_ode_dense(const mrc_ode *ode, double t, double *y) {
     dense_coefs(ode, i, r);
     y[i] = dense_value(r[0], r[1], r[2], r[3], r[4], th, ode->y[i]);
   }
+  /* the ends exactly: y_prev + (y - y_prev) cancels to 0 for a state of 1e-160 after one of 3 */
+  if (th >= 1.0) memcpy(y, ode->y, ode->n * sizeof(double));
+  if (th <= 0.0) memcpy(y, ode->y_prev, ode->n * sizeof(double));
   return MRC_OK;
 }
 
