@@ -472,7 +472,8 @@ MRC_API int mrc_ode_step(mrc_ode *ode, double t_stop);
  *  Errors: those of mrc_ode_step; MRC_ERR_ARG (t_out not finite or before the current time). */
 MRC_API int mrc_ode_evolve(mrc_ode *ode, double t_out, double *y);
 /*! mrc_ode_dense() : y(t) from the continuous extension of the last accepted step,
- *  t in [t_prev, t] (a few ulps outside are clamped). Always finite: where the interpolant's
+ *  t in [t_prev, t] (a few ulps outside are clamped); at t_prev and t exactly the states there.
+ *  Always finite: where the interpolant's
  *  coefficients overflow (states and h*f near DBL_MAX) it is the chord between the step's ends.
  *  Errors: MRC_ERR_STATE (no step yet), MRC_ERR_RANGE. */
 MRC_API int mrc_ode_dense(const mrc_ode *ode, double t, double *y);
