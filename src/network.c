@@ -108,10 +108,14 @@ int mrc_net_add_fixed(mrc_net *net, double x, int *id) {
   return add_node(net, MRC_NODE_FIXED, 0.0, x, 0.0, id);
 }
 
+/* A mass the right-hand side can divide by: finite, > 0, and with a finite inverse (a subnormal
+ * mass would make every acceleration of its node infinite). */
+static int mass_ok(double m) { return mrc__finite(m) && m > 0.0 && mrc__finite(1.0 / m); }
+
 int mrc_net_add_mass(mrc_net *net, double m, double x0, double v0, int *id) {
   NET_USABLE(net, "mrc_net_add_mass");
-  if (!(mrc__finite(m) && m > 0.0))
-    return mrc__fail(net->err, MRC_ERR_MASS, "mass %g kg of new node %d", m, net->nn);
+  if (!mass_ok(m))
+    return mrc__fail(net->err, MRC_ERR_MASS, "mass %g kg of new node %d (finite, > 0, with a finite 1/m)", m, net->nn);
   return add_node(net, MRC_NODE_MASS, m, x0, v0, id);
 }
 
@@ -562,7 +566,8 @@ int mrc_net_set_mass(mrc_net *net, int node, double m) {
   if (bad_node(net, node)) return node_error(net, node);
   if (net->nodes[node].kind != MRC_NODE_MASS)
     return mrc__fail(net->err, MRC_ERR_NODE, "node %d is %s, not a mass", node, node_kind_name[net->nodes[node].kind]);
-  if (!(mrc__finite(m) && m > 0.0)) return mrc__fail(net->err, MRC_ERR_MASS, "node %d: mass %g kg", node, m);
+  if (!mass_ok(m))
+    return mrc__fail(net->err, MRC_ERR_MASS, "node %d: mass %g kg (finite, > 0, with a finite 1/m)", node, m);
   net->nodes[node].m = m;
   net->nodes[node].inv_m = 1.0 / m;
   return MRC_OK;

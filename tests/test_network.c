@@ -29,6 +29,8 @@ static void test_builder_errors(void **state) {
   assert_int_equal(id, -7);
   assert_status(mrc_net_add_mass(net, -1.0, 0.0, 0.0, NULL), MRC_ERR_MASS);
   assert_status(mrc_net_add_mass(net, NAN, 0.0, 0.0, NULL), MRC_ERR_MASS);
+  /* a subnormal mass: 1/m overflows, so every acceleration of the node would be infinite */
+  assert_status(mrc_net_add_mass(net, 4.3e-317, 0.0, 0.0, NULL), MRC_ERR_MASS);
   assert_status(mrc_net_add_mass(net, 1.0, INFINITY, 0.0, NULL), MRC_ERR_VALUE);
   assert_ok(mrc_net_add_mass(net, 2.0, 0.0, 1.0, &m));
   assert_ok(mrc_net_add_fixed(net, 0.0, &f));
@@ -69,6 +71,7 @@ static void test_builder_errors(void **state) {
   assert_status(mrc_net_set_coef(net, 99, 4.0), MRC_ERR_ELEMENT);
   assert_status(mrc_net_set_mass(net, f, 1.0), MRC_ERR_NODE);
   assert_status(mrc_net_set_mass(net, m, 0.0), MRC_ERR_MASS);
+  assert_status(mrc_net_set_mass(net, m, 4.3e-317), MRC_ERR_MASS);
   assert_status(mrc_net_set_initial(net, s, 0.0, 1.0), MRC_ERR_VALUE);
   assert_status(mrc_net_set_initial(net, 17, 0.0, 1.0), MRC_ERR_NODE);
   assert_status(mrc_net_set_voltage(net, id, 1.0), MRC_ERR_ELEMENT);
