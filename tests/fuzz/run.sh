@@ -5,7 +5,9 @@
 # kept in build-fuzz/findings/<harness>/ and printed as the C call sequence it ran. Installs clang
 # and its libFuzzer runtime (Debian: clang, libclang-rt-<version>-dev) when they are missing.
 # Environment: MRC_FUZZ_IGNORE=id,... (oracles to report without stopping, see fuzz_common.h),
-# FUZZ_HARNESSES="mra net ode opt" (which to run), FUZZ_BUILD (build folder).
+# FUZZ_HARNESSES="mra net ode opt" (which to run), FUZZ_BUILD (build folder), FUZZ_SEED (libFuzzer's
+# -seed; default random) and FUZZ_RUNS="mra:600 net:1500 ..." (a cap on each harness's executions:
+# with a fixed seed and a cap reached before SECONDS, a run repeats exactly, as CI's does).
 set -euo pipefail
 seconds=${1:-60}
 here=$(cd "$(dirname "$0")" && pwd)
@@ -44,8 +46,11 @@ for h in $harnesses; do
   for d in "$here/corpus/$h" "$here/regress/$h"; do [ -d "$d" ] && seeds+=("$d"); done
   echo "== fuzz_$h: ${seconds}s"
   log="$build/fuzz_$h.log"
+  extra=()
+  [ -n "${FUZZ_SEED:-}" ] && extra+=("-seed=$FUZZ_SEED")
+  for cap in ${FUZZ_RUNS:-}; do [ "${cap%%:*}" = "$h" ] && extra+=("-runs=${cap#*:}"); done
   set +e
-  "$build/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$build/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
     -artifact_prefix="$findings/" "$work" "${seeds[@]}" >"$log" 2>&1
   rc=$?
   set -e
