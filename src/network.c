@@ -1210,6 +1210,12 @@ int mrc_net_eval(mrc_net *net, double t, const double *y, double *x, double *v, 
   rc = screen_outputs(net, t);
   if (rc != MRC_OK) return rc;
   for (i = 0; i < net->nn; i++) {
+    /* finite forces on a tiny mass can still overflow the acceleration */
+    if (!mrc__finite(net->wfs[i] * net->nodes[i].inv_m))
+      return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the acceleration of node %d at t = %g s is not finite "
+                       "(force %g N on %g kg)", i, t, net->wfs[i], net->nodes[i].m);
+  }
+  for (i = 0; i < net->nn; i++) {
     if (x != NULL) x[i] = net->wx[i];
     if (v != NULL) v[i] = net->wv[i];
     if (a != NULL) a[i] = net->wfs[i] * net->nodes[i].inv_m;

@@ -613,6 +613,12 @@ static void test_nonfinite_state_and_overflow(void **state) {
   assert_msg_contains(net, "of element 0");
   assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, 2100.0));
   assert_ok(mrc_net_rhs(net, 0.0, y, dy));
+  /* finite forces on a tiny (normal) mass: the acceleration overflows, and eval says so */
+  assert_ok(mrc_net_set_mass(net, m, 1e-308));
+  y[0] = 1e10;
+  assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
+  assert_msg_contains(net, "the acceleration of node 0");
+  assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
   mrc_net_free(net);
   mrc_mra_free(mra);
 }
