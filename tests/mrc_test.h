@@ -13,6 +13,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "mrcrash.h"
 
@@ -55,5 +56,16 @@ static inline void mrc_test_order_(double a, double b, int or_equal, const char 
   } while (0)
 
 #define assert_ok(call) assert_status(call, MRC_OK)
+
+/* Passes when the network's last message contains needle; prints both otherwise. */
+#define assert_net_msg(net, needle) mrc_test_net_msg_((net), (needle), __FILE__, __LINE__)
+
+static inline void mrc_test_net_msg_(const mrc_net *net, const char *needle, const char *file, int line) {
+  const char *msg = mrc_net_errmsg(net);
+  if (strstr(msg, needle) == NULL) {
+    print_error("errmsg \"%s\" lacks \"%s\"\n", msg, needle);
+    _fail(file, line);
+  }
+}
 
 #endif /* MRC_TEST_H */

@@ -23,13 +23,6 @@ typedef struct events {
   int kind[EV_CAP];
 } events;
 
-static void assert_msg(const mrc_net *net, const char *needle) {
-  if (strstr(mrc_net_errmsg(net), needle) == NULL) {
-    print_error("errmsg \"%s\" lacks \"%s\"\n", mrc_net_errmsg(net), needle);
-    fail();
-  }
-}
-
 static mrc_result *run(mrc_net *net, int method, int formulation, double rtol, double h, double t_end) {
   mrc_sim_options o;
   mrc_result *r = NULL;
@@ -304,22 +297,22 @@ static void contact_bad_input(void **state) {
   assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 0.0, &a));
   assert_ok(mrc_net_add_fixed(net, 0.0, &b));
   assert_status(mrc_net_add_contact(net, a, b, 1.0, 0.0, NAN, 1.0, NULL), MRC_ERR_VALUE);
-  assert_msg(net, "new contact element 0: gap");
+  assert_net_msg(net, "new contact element 0: gap");
   assert_status(mrc_net_add_contact(net, a, b, 1.0, 0.0, INFINITY, 1.0, NULL), MRC_ERR_VALUE);
   assert_status(mrc_net_add_contact(net, a, b, 0.0, 0.0, 0.0, 1.0, NULL), MRC_ERR_COEF);
-  assert_msg(net, "stiffness");
+  assert_net_msg(net, "stiffness");
   assert_status(mrc_net_add_contact(net, a, b, 1.0, -1.0, 0.0, 1.0, NULL), MRC_ERR_COEF);
-  assert_msg(net, "damping");
+  assert_net_msg(net, "damping");
   assert_status(mrc_net_add_contact(net, a, b, 1.0, 0.0, 0.0, 0.5, NULL), MRC_ERR_VALUE);
-  assert_msg(net, "exponent");
+  assert_net_msg(net, "exponent");
   assert_status(mrc_net_add_contact(net, a, a, 1.0, 0.0, 0.0, 1.0, NULL), MRC_ERR_SELF_LOOP);
   assert_ok(mrc_net_add_contact(net, a, b, 1.0, 0.0, 0.0, 1.0, NULL));
   {
     double k;
     assert_status(mrc_net_set_coef(net, 0, 2.0), MRC_ERR_ELEMENT);
-    assert_msg(net, "element 0 is a contact");
+    assert_net_msg(net, "element 0 is a contact");
     assert_status(mrc_net_get_coef(net, 0, &k), MRC_ERR_ELEMENT);
-    assert_msg(net, "element 0 is a contact");
+    assert_net_msg(net, "element 0 is a contact");
   }
   mrc_net_free(net);
 }
@@ -463,14 +456,14 @@ static void crush_bad_input(void **state) {
   assert_ok(mrc_net_add_mass(net, 1.0, 0.0, 0.0, &a));
   assert_ok(mrc_net_add_fixed(net, 0.0, &b));
   assert_status(mrc_net_add_crush(net, a, b, d_uns, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
-  assert_msg(net, "new crush element 0: curve compressions must increase");
+  assert_net_msg(net, "new crush element 0: curve compressions must increase");
   assert_status(mrc_net_add_crush(net, a, b, d_ok, f_neg, 3, 5e6, NULL), MRC_ERR_VALUE);
-  assert_msg(net, "curve point 1");
+  assert_net_msg(net, "curve point 1");
   assert_status(mrc_net_add_crush(net, a, b, d_neg, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
-  assert_msg(net, "curve point 0");
+  assert_net_msg(net, "curve point 0");
   assert_status(mrc_net_add_crush(net, a, b, d_nan, f_ok, 3, 5e6, NULL), MRC_ERR_VALUE);
   assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 3, 1e6, NULL), MRC_ERR_COEF);
-  assert_msg(net, "below the slope 2e+06 N/m of curve segment 0");
+  assert_net_msg(net, "below the slope 2e+06 N/m of curve segment 0");
   assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 3, INFINITY, NULL), MRC_ERR_COEF);
   assert_status(mrc_net_add_crush(net, a, b, d_ok, f_ok, 0, 5e6, NULL), MRC_ERR_RANGE);
   assert_status(mrc_net_add_crush(net, a, b, NULL, f_ok, 3, 5e6, NULL), MRC_ERR_NULL);

@@ -7,14 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void assert_msg_contains(const mrc_net *net, const char *needle) {
-  const char *msg = mrc_net_errmsg(net);
-  if (strstr(msg, needle) == NULL) {
-    print_error("errmsg \"%s\" lacks \"%s\"\n", msg, needle);
-    fail();
-  }
-}
-
 static void test_builder_errors(void **state) {
   mrc_net *net = NULL;
   mrc_mra *mra = NULL;
@@ -25,7 +17,7 @@ static void test_builder_errors(void **state) {
   assert_ok(mrc_mra_create(&mra, NULL));
   assert_status(mrc_net_add_mass(NULL, 1.0, 0.0, 0.0, &m), MRC_ERR_NULL);
   assert_status(mrc_net_add_mass(net, 0.0, 0.0, 0.0, &id), MRC_ERR_MASS);
-  assert_msg_contains(net, "mass 0 kg");
+  assert_net_msg(net, "mass 0 kg");
   assert_int_equal(id, -7);
   assert_status(mrc_net_add_mass(net, -1.0, 0.0, 0.0, NULL), MRC_ERR_MASS);
   assert_status(mrc_net_add_mass(net, NAN, 0.0, 0.0, NULL), MRC_ERR_MASS);
@@ -40,25 +32,25 @@ static void test_builder_errors(void **state) {
   assert_int_equal(s, 2);
 
   assert_status(mrc_net_add_spring(net, m, 9, 1.0, 0.0, NULL), MRC_ERR_NODE);
-  assert_msg_contains(net, "node b = 9 does not exist");
+  assert_net_msg(net, "node b = 9 does not exist");
   assert_status(mrc_net_add_spring(net, -1, f, 1.0, 0.0, NULL), MRC_ERR_NODE);
-  assert_msg_contains(net, "node a = -1");
+  assert_net_msg(net, "node a = -1");
   assert_status(mrc_net_add_dashpot(net, m, m, 1.0, NULL), MRC_ERR_SELF_LOOP);
-  assert_msg_contains(net, "joins node 0 to itself");
+  assert_net_msg(net, "joins node 0 to itself");
   assert_status(mrc_net_add_spring(net, m, f, -1.0, 0.0, NULL), MRC_ERR_COEF);
-  assert_msg_contains(net, "k = -1");
+  assert_net_msg(net, "k = -1");
   assert_status(mrc_net_add_spring(net, m, f, 1.0, NAN, NULL), MRC_ERR_COEF);
   assert_status(mrc_net_add_dashpot(net, m, f, INFINITY, NULL), MRC_ERR_COEF);
   assert_status(mrc_net_add_mra(net, m, f, mra, 0, NULL), MRC_ERR_VALUE);
-  assert_msg_contains(net, "device count 0");
+  assert_net_msg(net, "device count 0");
   assert_status(mrc_net_add_mra(net, m, f, NULL, 1, NULL), MRC_ERR_NULL);
 
   /* A massless node held only by springs is floating. */
   assert_ok(mrc_net_add_spring(net, m, s, 10.0, 0.0, NULL));
   assert_ok(mrc_net_add_spring(net, s, f, 10.0, 0.0, NULL));
   assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
-  assert_msg_contains(net, "massless node 2");
-  assert_msg_contains(net, "spring 0 does not damp; spring 1 does not damp");
+  assert_net_msg(net, "massless node 2");
+  assert_net_msg(net, "spring 0 does not damp; spring 1 does not damp");
   /* A damping path heals it; the network is still buildable after the failed finalisation. */
   assert_ok(mrc_net_add_dashpot(net, s, f, 3.0, &id));
   assert_ok(mrc_net_finalize(net));
@@ -75,7 +67,7 @@ static void test_builder_errors(void **state) {
   assert_status(mrc_net_set_initial(net, s, 0.0, 1.0), MRC_ERR_VALUE);
   assert_status(mrc_net_set_initial(net, 17, 0.0, 1.0), MRC_ERR_NODE);
   assert_status(mrc_net_set_voltage(net, id, 1.0), MRC_ERR_ELEMENT);
-  assert_msg_contains(net, "not an MRA");
+  assert_net_msg(net, "not an MRA");
   mrc_net_free(net);
 
   /* No mass at all. */
@@ -84,7 +76,7 @@ static void test_builder_errors(void **state) {
   assert_ok(mrc_net_add_massless(net, 0.0, &s));
   assert_ok(mrc_net_add_dashpot(net, s, f, 1.0, NULL));
   assert_status(mrc_net_finalize(net), MRC_ERR_NO_MASS);
-  assert_msg_contains(net, "no mass node");
+  assert_net_msg(net, "no mass node");
   {
     size_t n;
     assert_status(mrc_net_state_size(net, &n), MRC_ERR_STATE);
@@ -289,10 +281,10 @@ static void test_voltage_modes(void **state) {
   assert_close(dy[iu], -eta * (0.25 - 0.5 * 4.0), 1e-14, 0);
   assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_CALLBACK);
-  assert_msg_contains(net, "returned -3");
+  assert_net_msg(net, "returned -3");
   assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_nan, NULL));
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_CALLBACK);
-  assert_msg_contains(net, "commanded nan V");
+  assert_net_msg(net, "commanded nan V");
   assert_status(mrc_net_set_voltage(net, e, -1.0), MRC_ERR_VALUE);
   assert_ok(mrc_net_set_voltage(net, e, 0.75));
   assert_ok(mrc_net_rhs(net, 0.0, y, dy));
@@ -378,37 +370,37 @@ static void test_getters_round_trip(void **state) {
   n = 0;
   assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 2, &n), MRC_ERR_RANGE);
   assert_int_equal(n, 3);
-  assert_msg_contains(net, "has 3 points");
+  assert_net_msg(net, "has 3 points");
   assert_ok(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n));
   for (pass = 0; pass < 3; pass++) {
     assert_close(tb[pass], ts[pass], 0.0, 0.0);
     assert_close(vb[pass], vs[pass], 0.0, 0.0);
   }
   assert_status(mrc_net_get_voltage(net, e, &val), MRC_ERR_STATE);
-  assert_msg_contains(net, "is a schedule, not a constant");
+  assert_net_msg(net, "is a schedule, not a constant");
   assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
   assert_ok(mrc_net_voltage_mode(net, e, &mode));
   assert_int_equal(mode, MRC_VOLTAGE_CONTROLLER);
   assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, &n), MRC_ERR_STATE);
-  assert_msg_contains(net, "is a controller, not a schedule");
+  assert_net_msg(net, "is a controller, not a schedule");
 
   /* Wrong ids and kinds. */
   assert_status(mrc_net_get_mass(net, s, &val), MRC_ERR_NODE);
-  assert_msg_contains(net, "node 1 is massless, not a mass");
+  assert_net_msg(net, "node 1 is massless, not a mass");
   assert_status(mrc_net_get_mass(net, 7, &val), MRC_ERR_NODE);
-  assert_msg_contains(net, "node 7 does not exist");
+  assert_net_msg(net, "node 7 does not exist");
   assert_status(mrc_net_get_initial(net, -1, &x, &v), MRC_ERR_NODE);
   assert_status(mrc_net_get_coef(net, e, &val), MRC_ERR_ELEMENT);
-  assert_msg_contains(net, "element 2 is an MRA");
+  assert_net_msg(net, "element 2 is an MRA");
   assert_status(mrc_net_get_coef(net, 3, &val), MRC_ERR_ELEMENT);
   assert_status(mrc_net_get_d0(net, c, &val), MRC_ERR_ELEMENT);
-  assert_msg_contains(net, "element 1 is a dashpot, not a spring");
+  assert_net_msg(net, "element 1 is a dashpot, not a spring");
   assert_status(mrc_net_set_d0(net, c, 0.0), MRC_ERR_ELEMENT);
   assert_status(mrc_net_set_d0(net, k, NAN), MRC_ERR_COEF);
   assert_ok(mrc_net_get_d0(net, k, &val));
   assert_close(val, -0.01, 0.0, 0.0); /* unchanged by the refusal */
   assert_status(mrc_net_voltage_mode(net, k, &mode), MRC_ERR_ELEMENT);
-  assert_msg_contains(net, "element 0 is a spring, not an MRA");
+  assert_net_msg(net, "element 0 is a spring, not an MRA");
   assert_status(mrc_net_get_voltage(net, c, &val), MRC_ERR_ELEMENT);
   assert_status(mrc_net_get_mra_state(net, k, st), MRC_ERR_ELEMENT);
   assert_status(mrc_net_get_voltage_schedule(net, e, tb, vb, 3, NULL), MRC_ERR_NULL);
@@ -440,9 +432,9 @@ static void test_mra_element_force(void **state) {
   {
     const double bad_z[3] = {0.0, NAN, 0.0}, bad_u[3] = {0.0, 0.0, -0.5};
     assert_status(mrc_net_set_mra_state(net, e, bad_z), MRC_ERR_VALUE);
-    assert_msg_contains(net, "MRA element 0: state z = nan is not finite");
+    assert_net_msg(net, "MRA element 0: state z = nan is not finite");
     assert_status(mrc_net_set_mra_state(net, e, bad_u), MRC_ERR_VALUE);
-    assert_msg_contains(net, "MRA element 0: state u = -0.5 V");
+    assert_net_msg(net, "MRA element 0: state u = -0.5 V");
   }
   y[is] = 0.01;
   y[is + 1] = 0.004;
@@ -595,29 +587,29 @@ static void test_nonfinite_state_and_overflow(void **state) {
   assert_ok(mrc_net_initial_state(net, y, n));
   y[1] = NAN;
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
-  assert_msg_contains(net, "y[1] (v of node 0) = nan");
+  assert_net_msg(net, "y[1] (v of node 0) = nan");
   assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
-  assert_msg_contains(net, "mrc_net_eval: y[1]");
+  assert_net_msg(net, "mrc_net_eval: y[1]");
   assert_ok(mrc_net_rhs_callback(0.0, y, dy, net)); /* the integrator sees the NaN itself */
   y[1] = 4.0;
   y[iz + 1] = INFINITY; /* the filtered voltage u, named as such */
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
-  assert_msg_contains(net, "(u of MRA element 0) = inf");
+  assert_net_msg(net, "(u of MRA element 0) = inf");
   y[iz + 1] = 0.0;
   assert_ok(mrc_net_rhs(net, 0.0, y, dy));
   /* c0a = DBL_MAX: c = c0 c1/(c0 + c1) overflows */
   assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, DBL_MAX));
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
-  assert_msg_contains(net, "overflows");
+  assert_net_msg(net, "overflows");
   assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
-  assert_msg_contains(net, "of element 0");
+  assert_net_msg(net, "of element 0");
   assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_C0A, 2100.0));
   assert_ok(mrc_net_rhs(net, 0.0, y, dy));
   /* finite forces on a tiny (normal) mass: the acceleration overflows, and eval says so */
   assert_ok(mrc_net_set_mass(net, m, 1e-308));
   y[0] = 1e10;
   assert_status(mrc_net_eval(net, 0.0, y, NULL, NULL, NULL, NULL, NULL, f), MRC_ERR_VALUE);
-  assert_msg_contains(net, "the acceleration of node 0");
+  assert_net_msg(net, "the acceleration of node 0");
   assert_status(mrc_net_rhs(net, 0.0, y, dy), MRC_ERR_VALUE);
   mrc_net_free(net);
   mrc_mra_free(mra);
@@ -642,10 +634,10 @@ static void test_floating_reason(void **state) {
   assert_ok(mrc_net_add_dashpot(net, s, w, 0.0, NULL));      /* element 2 */
   assert_ok(mrc_net_add_dashpot(net, s, s2, 4.0, NULL));     /* element 3: to another floating node */
   assert_status(mrc_net_finalize(net), MRC_ERR_FLOATING);
-  assert_msg_contains(net, "massless node 1 (its velocity is undetermined)");
-  assert_msg_contains(net, "MRA 0 has c0a = 0 (needs c0a, c1a > 0)");
-  assert_msg_contains(net, "dashpot 2 has c = 0");
-  assert_msg_contains(net, "dashpot 3 leads to node 2, also undamped");
+  assert_net_msg(net, "massless node 1 (its velocity is undetermined)");
+  assert_net_msg(net, "MRA 0 has c0a = 0 (needs c0a, c1a > 0)");
+  assert_net_msg(net, "dashpot 2 has c = 0");
+  assert_net_msg(net, "dashpot 3 leads to node 2, also undamped");
   mrc_net_free(net);
   mrc_mra_free(mra);
 }

@@ -14,13 +14,6 @@
 
 /* ---- helpers ------------------------------------------------------------------------------- */
 
-static void assert_msg(const mrc_net *net, const char *needle) {
-  if (strstr(mrc_net_errmsg(net), needle) == NULL) {
-    print_error("errmsg \"%s\" lacks \"%s\"\n", mrc_net_errmsg(net), needle);
-    fail();
-  }
-}
-
 static mrc_result *run_net(mrc_net *net, int method, double rtol, double h, double t_end, double dt) {
   mrc_sim_options o;
   mrc_result *r = NULL;
@@ -529,13 +522,13 @@ static void test_hysteresis_exact_limits(void **state) {
   assert_ok(mrc_sim_options_init(&o, sizeof o));
   o.ode.method = MRC_METHOD_RK45_HYST;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_METHOD);
-  assert_msg(net, "n = 2");
+  assert_net_msg(net, "n = 2");
   assert_ok(mrc_net_set_mra_param(net, e, MRC_MRA_N, 2.0));
   {
     const double s_out[3] = {0.0, 0.5, 0.0}; /* z far beyond sqrt(A/(gamma+beta)) */
     assert_ok(mrc_net_set_mra_state(net, e, s_out));
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
-    assert_msg(net, "outside the Bouc-Wen bounds");
+    assert_net_msg(net, "outside the Bouc-Wen bounds");
   }
   assert_ok(mrc_ode_options_init(&oo, sizeof oo));
   oo.method = MRC_METHOD_RK45_HYST;
@@ -567,7 +560,7 @@ static void test_run_errors(void **state) {
   assert_ok(mrc_sim_options_init(&o, sizeof o));
   assert_status(mrc_sim_run(open, &o, &r), MRC_ERR_STATE);
   assert_null(r);
-  assert_msg(open, "finalised");
+  assert_net_msg(open, "finalised");
   mrc_net_free(open);
   assert_status(mrc_sim_options_init(&o, 3), MRC_ERR_SIZE);
 
@@ -577,7 +570,7 @@ static void test_run_errors(void **state) {
   assert_status(mrc_sim_run(NULL, &o, &r), MRC_ERR_NULL);
   o.t_end = -1.0;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
-  assert_msg(net, "t_end");
+  assert_net_msg(net, "t_end");
   o.t_end = 0.1;
   o.sample_dt = NAN;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
@@ -591,7 +584,7 @@ static void test_run_errors(void **state) {
   o.ode.max_steps = 10;
   o.sample_dt = 0.0;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_MAX_STEPS);
-  assert_msg(net, "t = ");
+  assert_net_msg(net, "t = ");
   assert_null(r);
   assert_ok(mrc_sim_options_init(&o, sizeof o));
   o.ode.method = MRC_METHOD_RK4;
@@ -609,7 +602,7 @@ static void test_run_errors(void **state) {
   o.ode.method = MRC_METHOD_RK4;
   o.ode.h = 1e-3;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_NONFINITE);
-  assert_msg(net, "run stopped at t = ");
+  assert_net_msg(net, "run stopped at t = ");
   mrc_net_free(net);
 
   /* The stiff MRA crash cannot be integrated explicitly with a large minimum step. */
@@ -625,13 +618,13 @@ static void test_run_errors(void **state) {
     o.ode.hmin = 1e-3;
     o.ode.rtol = 1e-8;
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_STEP_UNDERFLOW);
-    assert_msg(net, "run stopped at t = ");
+    assert_net_msg(net, "run stopped at t = ");
     /* A controller that aborts mid-run. */
     assert_ok(mrc_net_set_voltage_controller(net, e, ctrl_abort, NULL));
     assert_ok(mrc_sim_options_init(&o, sizeof o));
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_CALLBACK);
-    assert_msg(net, "run stopped at t = 0.0");
-    assert_msg(net, "voltage controller of MRA element 0 returned -1 at t = 0.01");
+    assert_net_msg(net, "run stopped at t = 0.0");
+    assert_net_msg(net, "voltage controller of MRA element 0 returned -1 at t = 0.01");
     mrc_net_free(net);
     mrc_mra_free(d);
   }
@@ -793,7 +786,7 @@ static void test_formulation_with_every_method(void **state) {
     assert_int_equal(o.formulation, MRC_FORMULATION_PLAIN);
     o.formulation = 7;
     assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_VALUE);
-    assert_msg(net, "formulation 7");
+    assert_net_msg(net, "formulation 7");
     assert_null(r);
   }
   mrc_result_free(ref);
@@ -1111,16 +1104,16 @@ static void test_monitor_errors(void **state) {
   r = run_monitored(net, &u, 1e-8, 0.1, &rc);
   assert_int_equal(rc, MRC_ERR_CALLBACK);
   assert_null(r);
-  assert_msg(net, "monitor returned -1 at t = 0.01");
+  assert_net_msg(net, "monitor returned -1 at t = 0.01");
   u.nan_after = 1;
   r = run_monitored(net, &u, 1e-8, 0.1, &rc);
   assert_int_equal(rc, MRC_ERR_CALLBACK);
-  assert_msg(net, "monitor value 1 is nan");
+  assert_net_msg(net, "monitor value 1 is nan");
   assert_null(r);
   assert_ok(mrc_sim_options_init(&o, sizeof o));
   o.n_monitors = 1;
   assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_NULL);
-  assert_msg(net, "monitor function is NULL");
+  assert_net_msg(net, "monitor function is NULL");
   /* a monitor that starts a run of its own network is refused, and the outer run is intact */
   memset(&u, 0, sizeof u);
   u.node = m;
