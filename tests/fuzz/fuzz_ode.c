@@ -220,8 +220,9 @@ static void check_decay(const sys *s, const double *y0, double t0, const view *v
   for (i = 0; i < s->n; i++) {
     const double exact = y0[i] * exp(s->A[i][i] * (v->t - t0));
     if (!(s->A[i][i] <= 0.0 && s->A[i][i] >= -1e6)) continue; /* the decoded range; not awkward values */
-    /* the tolerance asked for, and the rounding of the steps taken, which no tolerance removes */
-    const double tol = 1e3 * ((rtol + DBL_EPSILON) * fabs(y0[i]) + atol);
+    /* the tolerance asked for, and the rounding of the steps taken, which no tolerance removes
+     * (relative, and absolute at the spacing of the subnormal numbers, DBL_MIN * DBL_EPSILON) */
+    const double tol = 1e3 * ((rtol + DBL_EPSILON) * fabs(y0[i]) + atol + DBL_MIN * DBL_EPSILON);
     if (!(fabs(v->y[i] - exact) <= tol))
       fz_fail("decay_exact", "y[%zu](%s) = %s, closed form %s (lambda %s, tolerance %s)", i, fz_d(v->t), fz_d(v->y[i]),
               fz_d(exact), fz_d(s->A[i][i]), fz_d(tol));
