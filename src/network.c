@@ -390,10 +390,23 @@ static int analyse_massless(mrc_net *net, size_t n_edges) {
   return MRC_OK;
 }
 
-/* State layout: masses (x, v), massless x, element internal states, element energies. */
-static void layout_state(mrc_net *net) {
-  size_t idx = 0;
-  int i;
+int mrc_net_finalize(mrc_net *net) {
+  int i, rc;
+  size_t idx = 0, nml, n_edges, nwork;
+  NET_USABLE(net, "mrc_net_finalize");
+  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
+  for (i = 0; i < net->nn; i++)
+    if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
+  if (net->n_mass == 0) {
+    net->n_mass = 0;
+    return mrc__fail(net->err, MRC_ERR_NO_MASS, "the network's %d nodes include no mass node", net->nn);
+  }
+  rc = check_floating(net);
+  if (rc != MRC_OK) {
+    net->n_mass = 0;
+    return rc;
+  }
+  /* State layout: masses (x, v), massless x, element internal states, element energies. */
   for (i = 0; i < net->nn; i++) {
     mrc__node *nd = &net->nodes[i];
     nd->ix = nd->iv = MRC__NONE;
@@ -425,15 +438,17 @@ static void layout_state(mrc_net *net) {
   }
   for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
   net->n_state = idx;
-}
 
-/* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts, z; the
- * massless-node system's diagonal, right-hand side and n_edges off-diagonal entries. */
-static int place_work(mrc_net *net, size_t n_edges) {
-  const size_t nml = (size_t)net->n_ml;
-  const size_t nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + 2 * nml + n_edges;
+  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts, z; the
+   * massless-node system's diagonal, right-hand side and off-diagonal entries. */
+  nml = (size_t)net->n_ml;
+  n_edges = (size_t)ml_edges(net, NULL, NULL);
+  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + 2 * nml + n_edges;
   net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
-  if (net->work == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
+  if (net->work == NULL) {
+    net->n_mass = 0;
+    return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
+  }
   net->wx = net->work;
   net->wv = net->wx + net->nn;
   net->wfs = net->wv + net->nn;
@@ -447,36 +462,10 @@ static int place_work(mrc_net *net, size_t n_edges) {
   net->wdiag = net->wz + net->ne;
   net->wr = net->wdiag + nml;
   net->wedge = net->wr + nml;
-  return MRC_OK;
-}
-
-int mrc_net_finalize(mrc_net *net) {
-  int i, rc;
-  size_t n_edges;
-  NET_USABLE(net, "mrc_net_finalize");
-  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
-  for (i = 0; i < net->nn; i++)
-    if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
-  if (net->n_mass == 0) {
-    net->n_mass = 0;
-    return mrc__fail(net->err, MRC_ERR_NO_MASS, "the network's %d nodes include no mass node", net->nn);
-  }
-  rc = check_floating(net);
+  rc = nml > 0 ? analyse_massless(net, n_edges) : MRC_OK;
   if (rc != MRC_OK) {
-    net->n_mass = 0;
-    return rc;
-  }
-  layout_state(net);
-  n_edges = (size_t)ml_edges(net, NULL, NULL);
-  rc = place_work(net, n_edges);
-  if (rc == MRC_OK && net->n_ml > 0) {
-    rc = analyse_massless(net, n_edges);
-    if (rc != MRC_OK) {
-      mrc__free(&net->alloc, net->work);
-      net->work = NULL;
-    }
-  }
-  if (rc != MRC_OK) {
+    mrc__free(&net->alloc, net->work);
+    net->work = NULL;
     net->n_mass = 0;
     return rc;
   }
