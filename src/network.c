@@ -927,110 +927,103 @@ static double schedule_at(const mrc__element *e, double t) {
 
 /* Positions, velocities (massless ones solved), element compression/rate/force at state y.
  * Fills the network's work arrays; leaves per-node force sums in wfs. */
-/* f0 and c of element i (the element contract, f = f0 + c ddot) at compression d and state y;
- * an MRA element in a run's hysteresis formulation takes z in closed form (kept in wz). */
-static void kin_element_affine(mrc_net *net, int i, const double *y, double d, double *f0, double *c) {
-  const mrc__element *e = &net->els[i];
-  double md[MRC__MODE_DATA];
-  switch (e->kind) {
-  case MRC_ELEMENT_SPRING:
-    *f0 = e->k * (d - e->d0);
-    *c = 0.0;
-    break;
-  case MRC_ELEMENT_DASHPOT:
-    *f0 = 0.0;
-    *c = e->c;
-    break;
-  case MRC_ELEMENT_CONTACT:
-  case MRC_ELEMENT_CRUSH:
-    mrc__elem_affine(e, y, d, mrc__net_modes(net, e, y, d, md), f0, c);
-    break;
-  default:
-    if (net->form != NULL) {
-      const double *st = y + e->is;
-      double s3[MRC_MRA_STATE_COUNT];
-      s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
-      s3[MRC_MRA_STATE_Z] = mrc__form_mra_z(net->form, i, d - st[MRC_MRA_STATE_Y]);
-      s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
-      net->wz[i] = s3[MRC_MRA_STATE_Z];
-      mrc__mra_affine(e->p, s3, d, f0, c);
-    } else {
-      mrc__mra_affine(e->p, y + e->is, d, f0, c);
-    }
-    *f0 *= e->count;
-    *c *= e->count;
-    break;
-  }
-}
-
-/* Element i once both its nodes' velocities are known: rate, force, and its share of the node
- * force sums. */
-static void kin_element_finish(mrc_net *net, int i) {
-  const mrc__element *e = &net->els[i];
-  const double dd = net->wv[e->a] - net->wv[e->b];
-  const double f = net->wf0[i] + net->wc[i] * dd;
-  net->wdd[i] = dd;
-  net->wf[i] = f;
-  net->wfs[e->a] -= f;
-  net->wfs[e->b] += f;
-}
-
-/* Massless-node velocities into wv. Force balance at each massless node j: sum over its elements
- * of c*(v_j - v_o) equals sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it
- * is b), a system over the pattern factored at finalisation. */
-static int kin_massless_velocities(mrc_net *net) {
-  const int nn = net->nn, ne = net->ne, nml = net->n_ml;
-  double *diag = net->wdiag, *edge = net->wedge, *r = net->wr, *v = net->wv;
-  int i, k = 0;
-  memset(diag, 0, (size_t)nml * sizeof *diag);
-  memset(r, 0, (size_t)nml * sizeof *r);
-  for (i = 0; i < ne; i++) {
-    const mrc__element *e = &net->els[i];
-    const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
-    const double c = net->wc[i], f0 = net->wf0[i];
-    if (ja >= 0) {
-      diag[ja] += c;
-      r[ja] -= f0;
-      if (jb < 0) r[ja] += c * v[e->b];
-    }
-    if (jb >= 0) {
-      diag[jb] += c;
-      r[jb] += f0;
-      if (ja < 0) r[jb] += c * v[e->a];
-    }
-    if (ja >= 0 && jb >= 0 && e->kind != MRC_ELEMENT_SPRING) edge[k++] = -c; /* as ml_edges */
-  }
-  if (mrc__spchol_factor(net->chol, diag, edge) != MRC_OK)
-    return mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
-                                                 "its damping)");
-  mrc__spchol_solve(net->chol, r);
-  for (i = 0; i < nn; i++) {
-    const int j = net->nodes[i].ml;
-    if (j >= 0) v[i] = r[j];
-  }
-  return MRC_OK;
-}
-
 int mrc__net_kinematics(mrc_net *net, const double *y) {
-  const int nn = net->nn, ne = net->ne;
+  const int nn = net->nn, ne = net->ne, nml = net->n_ml;
   int i;
+  double *x = net->wx, *v = net->wv, *fs = net->wfs;
   for (i = 0; i < nn; i++) {
     const mrc__node *nd = &net->nodes[i];
-    net->wx[i] = nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
-    net->wv[i] = nd->iv != MRC__NONE ? y[nd->iv] : 0.0;
-    net->wfs[i] = 0.0;
+    x[i] = nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
+    v[i] = nd->iv != MRC__NONE ? y[nd->iv] : 0.0;
+    fs[i] = 0.0;
   }
   for (i = 0; i < ne; i++) {
     const mrc__element *e = &net->els[i];
-    const double d = net->wx[e->a] - net->wx[e->b];
+    const double d = x[e->a] - x[e->b];
+    double f0, c, md[MRC__MODE_DATA];
+    switch (e->kind) {
+    case MRC_ELEMENT_SPRING:
+      f0 = e->k * (d - e->d0);
+      c = 0.0;
+      break;
+    case MRC_ELEMENT_DASHPOT:
+      f0 = 0.0;
+      c = e->c;
+      break;
+    case MRC_ELEMENT_CONTACT:
+    case MRC_ELEMENT_CRUSH:
+      mrc__elem_affine(e, y, d, mrc__net_modes(net, e, y, d, md), &f0, &c);
+      break;
+    default:
+      if (net->form != NULL) {
+        const double *st = y + e->is;
+        double s3[MRC_MRA_STATE_COUNT];
+        s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
+        s3[MRC_MRA_STATE_Z] = mrc__form_mra_z(net->form, i, d - st[MRC_MRA_STATE_Y]);
+        s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
+        net->wz[i] = s3[MRC_MRA_STATE_Z];
+        mrc__mra_affine(e->p, s3, d, &f0, &c);
+      } else {
+        mrc__mra_affine(e->p, y + e->is, d, &f0, &c);
+      }
+      f0 *= e->count;
+      c *= e->count;
+      break;
+    }
     net->wd[i] = d;
-    kin_element_affine(net, i, y, d, &net->wf0[i], &net->wc[i]);
-    if (net->n_ml == 0) kin_element_finish(net, i); /* every velocity is known: finish in the same pass */
+    net->wf0[i] = f0;
+    net->wc[i] = c;
+    if (nml == 0) {
+      /* every velocity is known: finish the element in the same pass */
+      const double dd = v[e->a] - v[e->b], f = f0 + c * dd;
+      net->wdd[i] = dd;
+      net->wf[i] = f;
+      fs[e->a] -= f;
+      fs[e->b] += f;
+    }
   }
-  if (net->n_ml > 0) {
-    const int rc = kin_massless_velocities(net);
-    if (rc != MRC_OK) return rc;
-    for (i = 0; i < ne; i++) kin_element_finish(net, i);
+  if (nml > 0) {
+    /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
+     * sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it is b). */
+    double *diag = net->wdiag, *edge = net->wedge, *r = net->wr;
+    int k = 0;
+    memset(diag, 0, (size_t)nml * sizeof *diag);
+    memset(r, 0, (size_t)nml * sizeof *r);
+    for (i = 0; i < ne; i++) {
+      const mrc__element *e = &net->els[i];
+      const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
+      const double c = net->wc[i], f0 = net->wf0[i];
+      if (ja >= 0) {
+        diag[ja] += c;
+        r[ja] -= f0;
+        if (jb < 0) r[ja] += c * v[e->b];
+      }
+      if (jb >= 0) {
+        diag[jb] += c;
+        r[jb] += f0;
+        if (ja < 0) r[jb] += c * v[e->a];
+      }
+      if (ja >= 0 && jb >= 0 && e->kind != MRC_ELEMENT_SPRING) edge[k++] = -c; /* as ml_edges */
+    }
+    if (mrc__spchol_factor(net->chol, diag, edge) != MRC_OK) {
+      mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
+                                            "its damping)");
+      return MRC_ERR_SINGULAR;
+    }
+    mrc__spchol_solve(net->chol, r);
+    for (i = 0; i < nn; i++) {
+      const int j = net->nodes[i].ml;
+      if (j >= 0) v[i] = r[j];
+    }
+    for (i = 0; i < ne; i++) {
+      const mrc__element *e = &net->els[i];
+      const double dd = v[e->a] - v[e->b];
+      const double f = net->wf0[i] + net->wc[i] * dd;
+      net->wdd[i] = dd;
+      net->wf[i] = f;
+      fs[e->a] -= f;
+      fs[e->b] += f;
+    }
   }
   return MRC_OK;
 }
