@@ -1,5 +1,5 @@
 /* bench_solvers.c -- work-precision benchmark of crash integration. The paper's eight models at
- * 35, 45, 65 and 85 km/h and 2.25 V are integrated over the crash (0 to 0.3 s) by mrcrash's RK4
+ * 35, 45, 65 and 85 km/h and 2.25 V are integrated over the crash (0 to 0.3 s, or to --t-end) by mrcrash's RK4
  * (at its largest stable step, found by bisection), RK45, RK45_HYST and RODAS, by SUNDIALS CVODE (BDF,
  * dense direct linear solver) and by GSL's rkf45 and msbdf, every one of them driving the same
  * network right-hand side through mrc_net_rhs_callback. For each method, model, speed and
@@ -8,7 +8,7 @@
  * and the CPU time per crash (minimum over repeats); then the ratios targeted by the performance
  * issue. How each quantity is measured is explained at the definitions below and in
  * docs/performance.md.
- * Usage: bench_solvers [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E] */
+ * Usage: bench_solvers [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E] [--t-end S] */
 #define _POSIX_C_SOURCE 199309L
 
 #include "mrcrash.h"
@@ -32,14 +32,19 @@
 #include <time.h>
 
 /* ---- the benchmark set ----------------------------------------------------------------------
- * t_end = 0.3 s is the crash as far as the comparison needs it. Every peak deceleration comes
+ * t_end = 0.3 s (the default; --t-end sets another horizon, and the references and peaks, maxima
+ * over the whole run [0, t_end], are then those of that horizon) is the crash as far as the
+ * comparison needs it. Every peak deceleration comes
  * before 0.07 s; the base, integrated and extended-M2 models reach their peak crush by 0.2 s
  * (the paper's 2-DoF horizon), the 1-DoF extended model near 0.29-0.31 s; the 2-DoF extended-M1
  * crush is still rising slowly at 0.3 s (it peaks near 0.34 s), so there, as for the 1-DoF
  * extended model at the higher speeds, the maximum over [0, 0.3 s] is the end value, an equally
  * good test of accuracy. Past the paper's horizons (0.25 s and 0.2 s), it also makes every
- * method integrate through the stiff reversals of the hysteresis after the peaks. */
-#define T_END 0.3
+ * method integrate through the stiff reversals of the hysteresis after the peaks. The paper's
+ * tables run to 1.0 s (--t-end 1.0): there every crush peak lies inside the run, and the near-rest
+ * tail, where the explicit methods are held by stability alone, is two thirds of the horizon. */
+#define T_END_DEFAULT 0.3
+static double g_t_end = T_END_DEFAULT;
 #define N_SPEEDS 4
 #define N_CRASHES (MRC_MODEL_COUNT * N_SPEEDS)
 static const double speeds_kmh[N_SPEEDS] = {35.0, 45.0, 65.0, 85.0};
@@ -293,7 +298,7 @@ static int run_mrcrash(const crash *c, int method, double rtol, double h, outcom
   so.ode.rtol = rtol > 0.0 ? rtol : 1e-6;
   so.ode.atol = ATOL_RATIO * so.ode.rtol;
   so.ode.h = h;
-  so.t_end = T_END;
+  so.t_end = g_t_end;
   so.sample_dt = 0.0; /* peaks only, as a design sweep runs */
   /* only the two extrema compared, as for the other solvers */
   so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
@@ -359,19 +364,19 @@ static int run_cvode(const crash *c, double rtol, outcome *o) {
   if (CVodeSStolerances(mem, rtol, ATOL_RATIO * rtol) != CV_SUCCESS) goto done;
   if (CVodeSetUserData(mem, &cr) != CV_SUCCESS) goto done;
   if (CVodeSetMaxNumSteps(mem, 10000000L) != CV_SUCCESS) goto done;
-  if (CVodeSetStopTime(mem, T_END) != CV_SUCCESS) goto done;
+  if (CVodeSetStopTime(mem, g_t_end) != CV_SUCCESS) goto done;
   A = SUNDenseMatrix((sunindextype)c->n, (sunindextype)c->n, ctx);
   LS = SUNLinSol_Dense(y, A, ctx);
   if (A == NULL || LS == NULL || CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS) goto done;
 
   tstart = cpu_now();
   if (tracker_start(&tr, 0.0, y0) != 0) goto done;
-  while (t < T_END) {
+  while (t < g_t_end) {
     sunrealtype tret = 0.0, tcur = 0.0, hlast = 0.0;
     int q = 0, k, s;
     size_t i;
     double fact = 1.0;
-    flag = CVode(mem, T_END, y, &tret, CV_ONE_STEP);
+    flag = CVode(mem, g_t_end, y, &tret, CV_ONE_STEP);
     if (flag < 0) goto done;
     CVodeGetCurrentTime(mem, &tcur);
     CVodeGetLastStep(mem, &hlast);
@@ -491,9 +496,9 @@ static int run_gsl(const crash *c, int method, double rtol, outcome *o) {
 
   tstart = cpu_now();
   if (tracker_start(&tr, 0.0, y) != 0) goto done;
-  while (t < T_END) {
+  while (t < g_t_end) {
     const double tprev = t;
-    const int status = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &sys, &t, T_END, &h, y);
+    const int status = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &sys, &t, g_t_end, &h, y);
     if (status != GSL_SUCCESS) goto done;
     if (!(t > tprev)) goto done;
     steps++;
@@ -583,7 +588,7 @@ static double rk4_largest_stable_step(const crash *c) {
     lo = h;
     for (;;) {
       hi = 2.0 * lo;
-      if (hi > T_END) return T_END;
+      if (hi > g_t_end) return g_t_end;
       if (!rk4_ok(c, hi)) break;
       lo = hi;
     }
@@ -610,13 +615,14 @@ static double rk4_largest_stable_step(const crash *c) {
 
 static int usage(const char *prog) {
   fprintf(stderr,
-          "usage: %s [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E]\n"
+          "usage: %s [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E] [--t-end S]\n"
           "  --csv         one CSV row per (method, model, speed, tolerance) on stdout; tables on stderr\n"
           "  --repeat N    at least N timed repeats per point (default 3; more while under 40 ms)\n"
           "  --quick       mrcrash RK45 and GSL rkf45 at 1e-4, 1e-6, 1e-8 only, one repeat for them\n"
           "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst, mrcrash_rodas,\n"
           "                cvode_bdf, gsl_rkf45, gsl_msbdf), comma-separated\n"
-          "  --rk4-accept  peak error that still counts as a stable RK4 step (default 1e-6)\n",
+          "  --rk4-accept  peak error that still counts as a stable RK4 step (default 1e-6)\n"
+          "  --t-end S     horizon of every run, s (default 0.3); references and peaks at that horizon\n",
           prog);
   return 2;
 }
@@ -658,6 +664,9 @@ int main(int argc, char **argv) {
     } else if (i + 1 < argc && strcmp(argv[i], "--repeat") == 0) {
       g_min_rep = atoi(argv[++i]);
       if (g_min_rep < 1) return usage(argv[0]);
+    } else if (i + 1 < argc && strcmp(argv[i], "--t-end") == 0) {
+      g_t_end = atof(argv[++i]);
+      if (!(g_t_end > 0.0 && g_t_end <= 100.0)) return usage(argv[0]);
     } else if (i + 1 < argc && strcmp(argv[i], "--rk4-accept") == 0) {
       g_rk4_accept = atof(argv[++i]);
       if (!(g_rk4_accept > 0.0)) return usage(argv[0]);
@@ -733,7 +742,7 @@ int main(int argc, char **argv) {
 
   /* The work-precision table: per method and tolerance, over the 32 crashes. */
   say("\nWork-precision over the %d crashes (8 models x 35/45/65/85 km/h, 2.25 V, t_end %.2f s);\n", N_CRASHES,
-      T_END);
+      g_t_end);
   say("errors: max over crashes of |peak - reference| / reference, occupant node; reference RK45_HYST at\n");
   say("rtol %.0e (plain RK45 at rtol %.0e agrees within %.1e on every peak); atol = %.0e * rtol.\n", REF_RTOL,
       REF_RTOL, ref_dev, ATOL_RATIO);
@@ -825,16 +834,18 @@ int main(int argc, char **argv) {
     if (best_mrc < 0) {
       say("no mrcrash method reaches %.0e: no ratios\n", TARGET_ERR);
     } else {
+      /* the targets printed are those set for the default horizon; at another one the ratios alone */
+      const int dflt = g_t_end == T_END_DEFAULT;
       say("\nBest mrcrash method: %s\n", method_name[best_mrc]);
       if (at[M_CVODE] >= 0)
-        say("  vs CVODE BDF:    %8.1fx faster (target >= 20x)\n", total[M_CVODE] / total[best_mrc]);
+        say("  vs CVODE BDF:    %8.1fx faster%s\n", total[M_CVODE] / total[best_mrc], dflt ? " (target >= 20x)" : "");
       else if (selected[M_CVODE])
         say("  vs CVODE BDF:    CVODE does not reach the accuracy at any tolerance run\n");
       if (at[M_RK45] >= 0)
-        say("  vs mrcrash RK45: %8.1fx faster (target >= 100x)\n", total[M_RK45] / total[best_mrc]);
+        say("  vs mrcrash RK45: %8.1fx faster%s\n", total[M_RK45] / total[best_mrc], dflt ? " (target >= 100x)" : "");
       else if (selected[M_RK45])
         say("  vs mrcrash RK45: RK45 does not reach the accuracy at any tolerance run\n");
-      say("  all 32 crashes:  %8.3f ms of CPU (target < 5 ms)\n", total[best_mrc] * 1e3);
+      say("  all 32 crashes:  %8.3f ms of CPU%s\n", total[best_mrc] * 1e3, dflt ? " (target < 5 ms)" : "");
     }
   }
   say("\nbenchmark CPU time: %.1f s\n", cpu_now() - wall0);
