@@ -184,7 +184,7 @@ typedef struct fused_run {
   int cur, nsaved;
   double best[2], best_t[2];
   int pending[2];
-  int64_t steps, rejected, rhs, reversals, evals; /* evals: evaluations outside the steps */
+  int64_t steps, rejected, rhs, reversals; /* rhs: the steps' own calls, not the searches' */
 } fused_run;
 
 static const saved_step *step_covering(const fused_run *F, double t) {
@@ -202,7 +202,6 @@ static double peak_value(fused_run *F, int k, double t) {
   }
   dense_at(S, t, y);
   (void)hyst_rhs(F->P, &S->ref, y, f);
-  F->evals++;
   return fabs(f[1]);
 }
 
@@ -210,7 +209,6 @@ static double peak_slope(fused_run *F, int k, double t) {
   const saved_step *S = step_covering(F, t);
   double y[4], f[4];
   dense_at(S, t, y);
-  F->evals++;
   if (k == 0) return y[1];
   (void)hyst_rhs(F->P, &S->ref, y, f);
   return (f[1] < 0.0 ? -1.0 : 1.0) * hyst_jerk(F->P, &S->ref, y);
@@ -308,13 +306,11 @@ static double reversal(fused_run *F, double *y1) {
   glo = S->ref.s * (y[1] - f[2]);
   (void)hyst_rhs(P, &S->ref, y1, f);
   ghi = S->ref.s * (y1[1] - f[2]);
-  F->evals += 2;
   for (it = 0; it < 200 && hi - lo > tol; it++) {
     double t = glo > 0.0 ? hi - ghi * (hi - lo) / (ghi - glo) : 0.5 * (lo + hi), g;
     if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
     dense_at(S, t, y);
     (void)hyst_rhs(P, &S->ref, y, f);
-    F->evals++;
     g = S->ref.s * (y[1] - f[2]);
     if (g > 0.0) {
       lo = t;
@@ -457,7 +453,6 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
         t = reversal(F, y1);
         memcpy(y, y1, sizeof y);
         (void)hyst_rhs(P, Rs, y, k7);
-        F->evals++;
         watch_peaks(F, y[0], k7[1]);
         turn(F, y); /* the next step's slot gets the turned reference (after the peaks: the older
                        step's reference may still be read by them) */
@@ -551,7 +546,7 @@ static int rhs_fused_2dof(double t, const double *y, double *dydt, void *user) {
 
 /* The floor solver's own right-hand side as an mrc_rhs_fn (4 states; the stretch of its state
  * layout: x, v, y, u with z from the first stretch's closed form). */
-static turn_ref g_rhs_ref = {1.0, 0.0, 0.0};
+static const turn_ref g_rhs_ref = {1.0, 0.0, 0.0};
 static int rhs_fused_hyst(double t, const double *y, double *dydt, void *user) {
   (void)t;
   (void)hyst_rhs((const fused_params *)user, &g_rhs_ref, y, dydt);
