@@ -403,8 +403,12 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
     saved_step *S = &F->st[1 - F->cur];
     double err, tn;
     const turn_ref *Rs = &S->ref;
-    if (t + 1.01 * h >= t_end) h = t_end - t;
-    tn = t + h;
+    if (t + 1.01 * h >= t_end) {
+      h = t_end - t;
+      tn = t_end; /* lands exactly */
+    } else {
+      tn = t + h;
+    }
     for (i = 0; i < 4; i++) yt[i] = y[i] + h * a21 * k1[i];
     (void)hyst_rhs(P, Rs, yt, k2);
     for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
