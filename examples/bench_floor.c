@@ -371,13 +371,76 @@ static double start_step(const fused_params *P, const turn_ref *R, const double 
 #define PI_BETA 0.04
 #define PI_ALPHA (0.2 - 0.75 * PI_BETA)
 
-/* One crash by the fused solver from t = 0 to t_end. Returns 0, or -1 if it cannot finish. */
-static int fused_crash(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
-                       fused_run *F) {
-  const double atol = ATOL_RATIO * rtol;
-  double t = 0.0, y[4], k1[4], k2[4], k3[4], k4[4], k5[4], k6[4], k7[4], yt[4], y1[4], e[4];
-  double h, err_prev = 1e-4;
-  int reject = 0, i;
+/* One attempted step of length h from (y, k[0] = f(y)) along the stretch R: the stages into k,
+ * the solution into y1 (k[6] = f(y1)), and the error norm. */
+static double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
+                         double *y1, double rtol, double atol) {
+  double yt[4], e[4];
+  int i;
+  for (i = 0; i < 4; i++) yt[i] = y[i] + h * a21 * k[0][i];
+  (void)hyst_rhs(P, R, yt, k[1]);
+  for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a31 * k[0][i] + a32 * k[1][i]);
+  (void)hyst_rhs(P, R, yt, k[2]);
+  for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a41 * k[0][i] + a42 * k[1][i] + a43 * k[2][i]);
+  (void)hyst_rhs(P, R, yt, k[3]);
+  for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a51 * k[0][i] + a52 * k[1][i] + a53 * k[2][i] + a54 * k[3][i]);
+  (void)hyst_rhs(P, R, yt, k[4]);
+  for (i = 0; i < 4; i++)
+    yt[i] = y[i] + h * (a61 * k[0][i] + a62 * k[1][i] + a63 * k[2][i] + a64 * k[3][i] + a65 * k[4][i]);
+  (void)hyst_rhs(P, R, yt, k[5]);
+  for (i = 0; i < 4; i++)
+    y1[i] = y[i] + h * (a71 * k[0][i] + a73 * k[2][i] + a74 * k[3][i] + a75 * k[4][i] + a76 * k[5][i]);
+  (void)hyst_rhs(P, R, y1, k[6]);
+  for (i = 0; i < 4; i++)
+    e[i] = h * (e1 * k[0][i] + e3 * k[2][i] + e4 * k[3][i] + e5 * k[4][i] + e6 * k[5][i] + e7 * k[6][i]);
+  if (!isfinite(y1[0] + y1[1] + y1[2] + y1[3])) return NAN;
+  return err_norm(e, y, y1, rtol, atol);
+}
+
+/* An accepted step [t, tn] from y to y1 into slot S, with its dense coefficients. */
+static void dp_save(saved_step *S, double t, double tn, double h, const double *y, const double *y1,
+                    double k[7][4]) {
+  int i;
+  S->t0 = t;
+  S->t1 = tn;
+  S->h = h;
+  for (i = 0; i < 4; i++) {
+    const double dy = y1[i] - y[i], bs = h * k[0][i] - dy;
+    S->r[0][i] = y[i];
+    S->r[1][i] = dy;
+    S->r[2][i] = bs;
+    S->r[3][i] = dy - h * k[6][i] - bs;
+    S->r[4][i] = h * (dn1 * k[0][i] + dn3 * k[2][i] + dn4 * k[3][i] + dn5 * k[4][i] + dn6 * k[5][i] + dn7 * k[6][i]);
+  }
+}
+
+/* After the step just saved (slot cur, ending at tn in y1 with k[6] = f(y1)): a reversal inside it
+ * cuts it, turns the stretch and evaluates the new first stage there (z is continuous, so the
+ * integration goes on with the controller's step); then the peaks; then the next step's stretch.
+ * y, k[0] and the returned time are where the next step starts. */
+static double after_step(fused_run *F, double tn, const double *y1, double *y, double k[7][4]) {
+  const fused_params *P = F->P;
+  const turn_ref *R = &F->st[F->cur].ref;
+  double t = tn;
+  memcpy(y, y1, 4 * sizeof(double));
+  if (R->s * (y1[1] - k[6][2]) < 0.0) {
+    t = reversal(F, y);
+    (void)hyst_rhs(P, R, y, k[6]);
+    watch_peaks(F, y[0], k[6][1]);
+    turn(F, y); /* after the peaks: the older step's reference may still be read by them */
+    (void)hyst_rhs(P, &F->st[1 - F->cur].ref, y, k[0]);
+    F->rhs++;
+  } else {
+    memcpy(k[0], k[6], sizeof k[0]);
+    watch_peaks(F, y[0], k[6][1]);
+    F->st[1 - F->cur].ref = *R;
+  }
+  return t;
+}
+
+/* The start: state, first stretch (from w = 0, z = 0, in the direction of wdot there), the peaks'
+ * values at t = 0 and f(y0) into k0. */
+static void fused_start(fused_run *F, const fused_params *P, double *y, double *k0) {
   turn_ref R;
   memset(F, 0, sizeof *F);
   F->P = P;
@@ -385,104 +448,59 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
   y[1] = P->v0;
   y[2] = 0.0;
   y[3] = P->u0;
-  /* the first stretch: from w = 0, z = 0, in the direction of wdot there */
   R.s = 1.0;
   R.wr = 0.0;
   R.thr = 0.0;
-  (void)hyst_rhs(P, &R, y, k1);
-  if (y[1] - k1[2] < 0.0) R.s = -1.0;
-  (void)hyst_rhs(P, &R, y, k1);
+  (void)hyst_rhs(P, &R, y, k0);
+  if (y[1] - k0[2] < 0.0) R.s = -1.0;
+  (void)hyst_rhs(P, &R, y, k0);
   F->rhs = 1;
   F->best[0] = y[0];
-  F->best[1] = fabs(k1[1]);
+  F->best[1] = fabs(k0[1]);
   F->pending[0] = F->pending[1] = 1;
   F->cur = 1;
   F->st[0].ref = R; /* the slot the first step is written to */
-  h = start_step(P, &R, y, k1, rtol, atol, &F->rhs);
+}
+
+/* One crash by the fused solver from t = 0 to t_end: Dormand-Prince with the PI controller of
+ * mrcrash's RK45. Returns 0, or -1 if it cannot finish. */
+static int fused_crash(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
+                       fused_run *F) {
+  const double atol = ATOL_RATIO * rtol;
+  double t = 0.0, y[4], k[7][4], y1[4], h, err_prev = 1e-4;
+  int reject = 0, j;
+  fused_start(F, P, y, k[0]);
+  h = start_step(P, &F->st[0].ref, y, k[0], rtol, atol, &F->rhs);
   while (t < t_end) {
     saved_step *S = &F->st[1 - F->cur];
-    double err, tn;
-    const turn_ref *Rs = &S->ref;
-    if (t + 1.01 * h >= t_end) {
-      h = t_end - t;
-      tn = t_end; /* lands exactly */
-    } else {
-      tn = t + h;
-    }
-    for (i = 0; i < 4; i++) yt[i] = y[i] + h * a21 * k1[i];
-    (void)hyst_rhs(P, Rs, yt, k2);
-    for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
-    (void)hyst_rhs(P, Rs, yt, k3);
-    for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
-    (void)hyst_rhs(P, Rs, yt, k4);
-    for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
-    (void)hyst_rhs(P, Rs, yt, k5);
-    for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
-    (void)hyst_rhs(P, Rs, yt, k6);
-    for (i = 0; i < 4; i++) y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
-    (void)hyst_rhs(P, Rs, y1, k7);
+    const int last = t + 1.01 * h >= t_end;
+    double err;
+    if (last) h = t_end - t;
+    err = dp_attempt(P, &S->ref, h, y, k, y1, rtol, atol);
     F->rhs += 6;
     F->steps++;
-    for (i = 0; i < 4; i++) e[i] = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
-    err = err_norm(e, y, y1, rtol, atol);
-    if (!(err == err) || !isfinite(y1[0] + y1[1] + y1[2] + y1[3])) {
-      if (h < 1e-14 * fmax(1.0, t)) return -1;
-      h *= 0.2;
-      reject = 1;
-      F->rejected++;
-      continue;
-    }
+    if (F->steps > 100000000) return -1;
     if (err <= 1.0) {
       double fac = err > 0.0 ? 0.9 * pow(err, -PI_ALPHA) * pow(err_prev, PI_BETA) : 10.0;
       fac = fmin(10.0, fmax(0.2, fac));
       if (reject) fac = fmin(1.0, fac);
       err_prev = fmax(err, 1e-4);
       reject = 0;
-      S->t0 = t;
-      S->t1 = tn;
-      S->h = h;
-      for (i = 0; i < 4; i++) {
-        const double dy = y1[i] - y[i], bs = h * k1[i] - dy;
-        S->r[0][i] = y[i];
-        S->r[1][i] = dy;
-        S->r[2][i] = bs;
-        S->r[3][i] = dy - h * k7[i] - bs;
-        S->r[4][i] = h * (dn1 * k1[i] + dn3 * k3[i] + dn4 * k4[i] + dn5 * k5[i] + dn6 * k6[i] + dn7 * k7[i]);
-      }
+      dp_save(S, t, last ? t_end : t + h, h, y, y1, k); /* the last step lands exactly */
       F->cur = 1 - F->cur;
       if (F->nsaved < 2) F->nsaved++;
-      if (Rs->s * (y1[1] - k7[2]) < 0.0) {
-        /* a reversal inside the step: cut it there, turn, and go on from the cut with the
-         * controller's step (the derivative there is the one of the new stretch: z is continuous) */
-        t = reversal(F, y1);
-        memcpy(y, y1, sizeof y);
-        (void)hyst_rhs(P, Rs, y, k7);
-        watch_peaks(F, y[0], k7[1]);
-        turn(F, y); /* the next step's slot gets the turned reference (after the peaks: the older
-                       step's reference may still be read by them) */
-        (void)hyst_rhs(P, &F->st[1 - F->cur].ref, y, k1);
-        F->rhs++;
-      } else {
-        t = tn;
-        memcpy(y, y1, sizeof y);
-        memcpy(k1, k7, sizeof k1);
-        watch_peaks(F, y[0], k7[1]);
-        F->st[1 - F->cur].ref = *Rs;
-      }
+      t = after_step(F, S->t1, y1, y, k);
       h *= fac;
     } else {
+      /* rejected, or not finite (no error information: the full shrink) */
       if (h < 1e-14 * fmax(1.0, t)) return -1;
-      h *= fmax(0.2, 0.9 * pow(err, -PI_ALPHA));
+      h *= err == err ? fmax(0.2, 0.9 * pow(err, -PI_ALPHA)) : 0.2;
       reject = 1;
       F->rejected++;
     }
-    if (F->steps > 100000000) return -1;
   }
-  {
-    int k;
-    for (k = 0; k < 2; k++)
-      if (F->pending[k] && F->nsaved > 0) settle(F, k);
-  }
+  for (j = 0; j < 2; j++)
+    if (F->pending[j] && F->nsaved > 0) settle(F, j);
   *peak_x = F->best[0];
   *peak_a = F->best[1];
   return 0;
@@ -1005,11 +1023,76 @@ static int set_up(crash *cr) {
   return 0;
 }
 
+typedef outcome sweep[N_TOLS][N_SPEEDS];
+
+/* The sweep table (worst error over the four speeds, mean steps and CPU per crash) and each
+ * solver's cheapest qualifying tolerance index (-1: none) with the CPU of the four crashes there. */
+static void print_sweep(const mrc_method_row *M, const crash *cr, const sweep om, const sweep of, int *best_m,
+                        double *sum_m, int *best_f, double *sum_f) {
+  int i, j;
+  *best_m = *best_f = -1;
+  *sum_m = *sum_f = HUGE_VAL;
+  printf("%-8s %-10s %10s %12s   %-10s %10s %10s %12s\n", "rtol", "mrc_err", "mrc_steps", "mrc_us", "fused_err",
+         "fused_st", "reversals", "fused_us");
+  for (j = 0; j < N_TOLS; j++) {
+    const int m_here = !M->fixed_step || j == 0; /* a fixed step is one point per speed */
+    double em = 0.0, ef = 0.0, um = 0.0, uf = 0.0, sm = 0.0, sf = 0.0, rv = 0.0;
+    for (i = 0; i < N_SPEEDS; i++) {
+      em = fmax(em, worst_err(&om[j][i], &cr[i]));
+      ef = fmax(ef, worst_err(&of[j][i], &cr[i]));
+      um += om[j][i].seconds;
+      uf += of[j][i].seconds;
+      sm += (double)om[j][i].steps;
+      sf += (double)of[j][i].steps;
+      rv += (double)of[j][i].reversals;
+    }
+    if (M->fixed_step && j == 0)
+      printf("%-8s", "h_max");
+    else
+      printf("%-8.0e", tolerances[j]);
+    if (m_here)
+      printf(" %-10.2e %10.0f %12.1f", em, sm / N_SPEEDS, um * 1e6 / N_SPEEDS);
+    else
+      printf(" %-10s %10s %12s", "-", "-", "-");
+    printf("   %-10.2e %10.0f %10.1f %12.1f\n", ef, sf / N_SPEEDS, rv / N_SPEEDS, uf * 1e6 / N_SPEEDS);
+    if (m_here && em <= TARGET_ERR && um < *sum_m) {
+      *sum_m = um;
+      *best_m = j;
+    }
+    if (ef <= TARGET_ERR && uf < *sum_f) {
+      *sum_f = uf;
+      *best_f = j;
+    }
+  }
+}
+
+/* Per speed, both solvers at their chosen tolerances, and the ratio. */
+static void print_choice(const mrc_method_row *M, const crash *cr, const outcome *om, const outcome *of,
+                         double rtol_m, double rtol_f, double sum_m, double sum_f) {
+  int i;
+  printf("\nAt <= %.0e on both peaks at every speed, each at its cheapest qualifying tolerance:\n", TARGET_ERR);
+  if (M->fixed_step)
+    printf("  mrcrash %s at its largest such step per speed; fused DOPRI5 at rtol %.0e\n\n", M->name, rtol_f);
+  else
+    printf("  mrcrash %s at rtol %.0e; fused DOPRI5 at rtol %.0e\n\n", M->name, rtol_m, rtol_f);
+  printf("%-9s %-9s %9s %9s %10s   %-9s %9s %9s %9s %10s %8s\n", "speed_kmh", "mrc_err", "mrc_steps", "mrc_rhs",
+         "mrc_us", "fused_err", "fused_st", "fused_rhs", "reversals", "fused_us", "ratio");
+  for (i = 0; i < N_SPEEDS; i++) {
+    const outcome *a = &om[i], *b = &of[i];
+    printf("%-9.0f %-9.2e %9lld %9lld %10.1f   %-9.2e %9lld %9lld %9lld %10.1f %7.2fx\n", cr[i].kmh,
+           worst_err(a, &cr[i]), (long long)a->steps, (long long)a->rhs, a->seconds * 1e6, worst_err(b, &cr[i]),
+           (long long)b->steps, (long long)b->rhs, (long long)b->reversals, b->seconds * 1e6, a->seconds / b->seconds);
+  }
+  printf("%-9s %-9s %9s %9s %10.1f   %-9s %9s %9s %9s %10.1f %7.2fx\n", "mean", "", "", "", sum_m * 1e6 / N_SPEEDS, "",
+         "", "", "", sum_f * 1e6 / N_SPEEDS, sum_m / sum_f);
+  printf("(targets: mrcrash within 1.5x of the fused DOPRI5 at every speed; with stiffness switching, faster than it)\n");
+}
+
 static int crash_section(const mrc_method_row *M) {
-  static outcome om[N_TOLS][N_SPEEDS], of[N_TOLS][N_SPEEDS];
+  static sweep om, of;
   crash cr[N_SPEEDS];
-  int i, j, best_m = -1, best_f = -1;
-  double sum_m = HUGE_VAL, sum_f = HUGE_VAL;
+  int i, j, best_m, best_f, rc = 0;
+  double sum_m, sum_f;
   const int form = g_formulation >= 0 ? g_formulation : M->formulation;
   memset(cr, 0, sizeof cr);
   printf("\ncrash cost: 1-DoF integrated model at 35/45/65/85 km/h, 2.25 V, u(0) = 0, t_end %.2f s\n", g_t_end);
@@ -1027,64 +1110,16 @@ static int crash_section(const mrc_method_row *M) {
       measure_pair(&cr[i], M, tolerances[j], M->fixed_step ? cr[i].rk4_h : 0.0, tolerances[j],
                    m_here && (!M->fixed_step || cr[i].rk4_h > 0.0) ? &om[j][i] : NULL, &of[j][i]);
     }
-
-  /* the sweep: worst error over the four speeds and mean CPU per crash */
-  printf("%-8s %-10s %10s %12s   %-10s %10s %10s %12s\n", "rtol", "mrc_err", "mrc_steps", "mrc_us", "fused_err",
-         "fused_st", "reversals", "fused_us");
-  for (j = 0; j < N_TOLS; j++) {
-    double em = 0.0, ef = 0.0, um = 0.0, uf = 0.0, sm = 0.0, sf = 0.0, rv = 0.0;
-    for (i = 0; i < N_SPEEDS; i++) {
-      em = fmax(em, worst_err(&om[j][i], &cr[i]));
-      ef = fmax(ef, worst_err(&of[j][i], &cr[i]));
-      um += om[j][i].seconds;
-      uf += of[j][i].seconds;
-      sm += (double)om[j][i].steps;
-      sf += (double)of[j][i].steps;
-      rv += (double)of[j][i].reversals;
-    }
-    if (M->fixed_step && j == 0)
-      printf("%-8s", "h_max");
-    else
-      printf("%-8.0e", tolerances[j]);
-    if (!M->fixed_step || j == 0)
-      printf(" %-10.2e %10.0f %12.1f", em, sm / N_SPEEDS, um * 1e6 / N_SPEEDS);
-    else
-      printf(" %-10s %10s %12s", "-", "-", "-");
-    printf("   %-10.2e %10.0f %10.1f %12.1f\n", ef, sf / N_SPEEDS, rv / N_SPEEDS, uf * 1e6 / N_SPEEDS);
-    if ((!M->fixed_step || j == 0) && em <= TARGET_ERR && um < sum_m) {
-      sum_m = um;
-      best_m = j;
-    }
-    if (ef <= TARGET_ERR && uf < sum_f) {
-      sum_f = uf;
-      best_f = j;
-    }
-  }
+  print_sweep(M, cr, (const outcome(*)[N_SPEEDS])om, (const outcome(*)[N_SPEEDS])of, &best_m, &sum_m, &best_f, &sum_f);
   if (best_m < 0 || best_f < 0) {
     printf("\n%s does not reach %.0e on both peaks at every speed at any tolerance run\n",
            best_m < 0 ? "mrcrash" : "the fused solver", TARGET_ERR);
-    return best_m < 0 ? 0 : 1;
+    rc = best_m < 0 ? 0 : 1;
+  } else {
+    print_choice(M, cr, om[best_m], of[best_f], tolerances[best_m], tolerances[best_f], sum_m, sum_f);
   }
-
-  printf("\nAt <= %.0e on both peaks at every speed, each at its cheapest qualifying tolerance:\n", TARGET_ERR);
-  if (M->fixed_step)
-    printf("  mrcrash %s at its largest such step per speed; fused DOPRI5 at rtol %.0e\n\n", M->name,
-           tolerances[best_f]);
-  else
-    printf("  mrcrash %s at rtol %.0e; fused DOPRI5 at rtol %.0e\n\n", M->name, tolerances[best_m], tolerances[best_f]);
-  printf("%-9s %-9s %9s %9s %10s   %-9s %9s %9s %9s %10s %8s\n", "speed_kmh", "mrc_err", "mrc_steps", "mrc_rhs",
-         "mrc_us", "fused_err", "fused_st", "fused_rhs", "reversals", "fused_us", "ratio");
-  for (i = 0; i < N_SPEEDS; i++) {
-    const outcome *a = &om[best_m][i], *b = &of[best_f][i];
-    printf("%-9.0f %-9.2e %9lld %9lld %10.1f   %-9.2e %9lld %9lld %9lld %10.1f %7.2fx\n", cr[i].kmh,
-           worst_err(a, &cr[i]), (long long)a->steps, (long long)a->rhs, a->seconds * 1e6, worst_err(b, &cr[i]),
-           (long long)b->steps, (long long)b->rhs, (long long)b->reversals, b->seconds * 1e6, a->seconds / b->seconds);
-  }
-  printf("%-9s %-9s %9s %9s %10.1f   %-9s %9s %9s %9s %10.1f %7.2fx\n", "mean", "", "", "", sum_m * 1e6 / N_SPEEDS, "",
-         "", "", "", sum_f * 1e6 / N_SPEEDS, sum_m / sum_f);
-  printf("(targets: mrcrash within 1.5x of the fused DOPRI5 at every speed; with stiffness switching, faster than it)\n");
   for (i = 0; i < N_SPEEDS; i++) mrc_net_free(cr[i].net);
-  return 0;
+  return rc;
 }
 
 static int usage(const char *prog) {
