@@ -14,8 +14,9 @@
  * pays, allocation of the run and its result included), with the method chosen by --method. A
  * second section times the network right-hand side against hand-fused right-hand sides of the same
  * models in the network's state layout (ns per call).
- * Usage: bench_floor [--method NAME] [--formulation plain|hysteresis] [--t-end S] [--repeat N]
- *                    [--calls N] [--rounds R] [--no-rhs] [--no-crash] */
+ * (--api batch: per row of an mrc_batch_run instead, the cost a sweep pays per case.)
+ * Usage: bench_floor [--method NAME] [--formulation plain|hysteresis] [--api run|batch] [--t-end S]
+ *                    [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash] */
 #define _POSIX_C_SOURCE 199309L
 
 #include "mrcrash.h"
@@ -842,31 +843,70 @@ typedef struct outcome {
 static double g_t_end = 1.0;
 static int g_formulation = -1; /* -1: the method row's */
 
+/* --api batch: rows of one mrc_batch_run call (the same crash each, no input columns); the time of
+ * the call divided by the rows is a row's cost, the batch created outside the timed region. */
+#define BATCH_ROWS 8
+static int g_batch = 0;
+
+static void sim_options(const mrc_method_row *M, double rtol, double h, mrc_sim_options *so) {
+  mrc_sim_options_init(so, sizeof *so);
+  so->ode.method = M->method;
+  so->formulation = g_formulation >= 0 ? g_formulation : M->formulation;
+  so->ode.rtol = rtol > 0.0 ? rtol : 1e-6;
+  so->ode.atol = ATOL_RATIO * so->ode.rtol;
+  so->ode.h = h;
+  so->t_end = g_t_end;
+  so->sample_dt = 0.0; /* peaks only, as a design sweep runs */
+  so->peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+}
+
+static int run_batch(mrc_net *net, int occ, const mrc_sim_options *so, outcome *o) {
+  mrc_batch *b = NULL;
+  double out[BATCH_ROWS * 4], t0, t1;
+  int status[BATCH_ROWS], rc;
+  size_t failed = 0;
+  rc = mrc_batch_create(net, so, &b);
+  if (rc == MRC_OK) rc = mrc_batch_add_output(b, MRC_BATCH_OUT_PEAK, occ, MRC_PEAK_NODE_MAX_X, NULL);
+  if (rc == MRC_OK) rc = mrc_batch_add_output(b, MRC_BATCH_OUT_PEAK, occ, MRC_PEAK_NODE_MAX_ABS_A, NULL);
+  if (rc == MRC_OK) rc = mrc_batch_add_output(b, MRC_BATCH_OUT_STAT, 0, MRC_STAT_ACCEPTED, NULL);
+  if (rc == MRC_OK) rc = mrc_batch_add_output(b, MRC_BATCH_OUT_STAT, 0, MRC_STAT_RHS_CALLS, NULL);
+  if (rc == MRC_OK) {
+    t0 = cpu_now();
+    rc = mrc_batch_run(b, BATCH_ROWS, NULL, 0, out, 4, status, &failed);
+    t1 = cpu_now();
+    if (rc == MRC_OK && failed > 0) rc = status[0] != MRC_OK ? status[0] : MRC_ERR_CALLBACK;
+    o->seconds = (t1 - t0) / BATCH_ROWS;
+    o->peak_x = out[0];
+    o->peak_a = out[1];
+    o->steps = (int64_t)out[2];
+    o->rhs = (int64_t)out[3];
+  }
+  mrc_batch_free(b);
+  return rc;
+}
+
 static int run_mrcrash(mrc_net *net, int occ, const mrc_method_row *M, double rtol, double h, outcome *o) {
   mrc_sim_options so;
   mrc_result *r = NULL;
   double t0, t1;
   int rc;
   memset(o, 0, sizeof *o);
-  mrc_sim_options_init(&so, sizeof so);
-  so.ode.method = M->method;
-  so.formulation = g_formulation >= 0 ? g_formulation : M->formulation;
-  so.ode.rtol = rtol > 0.0 ? rtol : 1e-6;
-  so.ode.atol = ATOL_RATIO * so.ode.rtol;
-  so.ode.h = h;
-  so.t_end = g_t_end;
-  so.sample_dt = 0.0; /* peaks only, as a design sweep runs */
-  so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
-  t0 = cpu_now();
-  rc = mrc_sim_run(net, &so, &r);
-  t1 = cpu_now();
-  if (rc != MRC_OK) return rc;
-  o->seconds = t1 - t0;
-  mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, occ, &o->peak_x, NULL);
-  mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, occ, &o->peak_a, NULL);
-  mrc_result_stat(r, MRC_STAT_ACCEPTED, &o->steps);
-  mrc_result_stat(r, MRC_STAT_RHS_CALLS, &o->rhs);
-  mrc_result_free(r);
+  sim_options(M, rtol, h, &so);
+  if (g_batch) {
+    rc = run_batch(net, occ, &so, o);
+    if (rc != MRC_OK) return rc;
+  } else {
+    t0 = cpu_now();
+    rc = mrc_sim_run(net, &so, &r);
+    t1 = cpu_now();
+    if (rc != MRC_OK) return rc;
+    o->seconds = t1 - t0;
+    mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, occ, &o->peak_x, NULL);
+    mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, occ, &o->peak_a, NULL);
+    mrc_result_stat(r, MRC_STAT_ACCEPTED, &o->steps);
+    mrc_result_stat(r, MRC_STAT_RHS_CALLS, &o->rhs);
+    mrc_result_free(r);
+  }
   o->ok = isfinite(o->peak_x) && isfinite(o->peak_a);
   return o->ok ? MRC_OK : MRC_ERR_NONFINITE;
 }
@@ -980,7 +1020,7 @@ static int set_up(crash *cr) {
   static const mrc_method_row ref_plain = {"ref", MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, 0};
   double dev_f = 0.0, dev_p = 0.0;
   int i;
-  const int keep = g_formulation;
+  const int keep = g_formulation, keep_batch = g_batch;
   for (i = 0; i < N_SPEEDS; i++) {
     crash *c = &cr[i];
     mrc_model_options mo;
@@ -995,10 +1035,12 @@ static int set_up(crash *cr) {
       fprintf(stderr, "1-DoF integrated at %g km/h: could not set up\n", c->kmh);
       return -1;
     }
-    g_formulation = -1; /* the references run as their rows say */
+    g_formulation = -1; /* the references run as their rows say, through mrc_sim_run */
+    g_batch = 0;
     rc = run_mrcrash(c->net, c->occ, &ref_hyst, REF_RTOL, 0.0, &ref);
     if (rc == MRC_OK) rc = run_mrcrash(c->net, c->occ, &ref_plain, REF_RTOL, 0.0, &chk);
     g_formulation = keep;
+    g_batch = keep_batch;
     if (rc != MRC_OK) {
       fprintf(stderr, "reference at %g km/h: %s\n", c->kmh, mrc_net_errmsg(c->net));
       return -1;
@@ -1097,8 +1139,9 @@ static int crash_section(const mrc_method_row *M) {
   memset(cr, 0, sizeof cr);
   printf("\ncrash cost: 1-DoF integrated model at 35/45/65/85 km/h, 2.25 V, u(0) = 0, t_end %.2f s\n", g_t_end);
   if (set_up(cr) != 0) return 1;
-  printf("mrcrash: method %s, formulation %s, one mrc_sim_run per crash (peaks only, result included)\n", M->name,
-         form == MRC_FORMULATION_HYSTERESIS ? "hysteresis" : "plain");
+  printf("mrcrash: method %s, formulation %s, %s\n", M->name, form == MRC_FORMULATION_HYSTERESIS ? "hysteresis" : "plain",
+         g_batch ? "a row of an mrc_batch_run of 8 rows per crash (peaks only)"
+                 : "one mrc_sim_run per crash (peaks only, result included)");
   printf("fused:   hand-fused DOPRI5, state x v y u, z in closed form, reversals and peaks on the dense output\n");
   printf("CPU per crash: fastest of at least %d interleaved runs of each\n\n", g_min_rep);
 
@@ -1125,13 +1168,14 @@ static int crash_section(const mrc_method_row *M) {
 static int usage(const char *prog) {
   size_t k;
   fprintf(stderr,
-          "usage: %s [--method NAME] [--formulation plain|hysteresis] [--t-end S] [--repeat N]\n"
-          "          [--calls N] [--rounds R] [--no-rhs] [--no-crash]\n"
+          "usage: %s [--method NAME] [--formulation plain|hysteresis] [--api run|batch] [--t-end S]\n"
+          "          [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash]\n"
           "  --method       mrcrash method of the crash section (default rk45_hyst):",
           prog);
   for (k = 0; k < N_MRC_METHODS; k++) fprintf(stderr, " %s", mrc_methods[k].name);
   fprintf(stderr, "\n"
                   "  --formulation  run formulation of the mrcrash method (default: the method's own)\n"
+                  "  --api run|batch  time mrcrash per mrc_sim_run call (default) or per row of an 8-row mrc_batch_run\n"
                   "  --t-end S      horizon of the crashes, s (default 1.0)\n"
                   "  --repeat N     at least N timed runs of each solver per point (default 3)\n"
                   "  --calls N, --rounds R   RHS section: calls per round (default 2000000), rounds (default 15)\n"
@@ -1171,6 +1215,14 @@ int main(int argc, char **argv) {
       calls = atol(argv[++i]);
     } else if (i + 1 < argc && strcmp(argv[i], "--rounds") == 0) {
       rounds = atoi(argv[++i]);
+    } else if (i + 1 < argc && strcmp(argv[i], "--api") == 0) {
+      const char *a = argv[++i];
+      if (strcmp(a, "run") == 0)
+        g_batch = 0;
+      else if (strcmp(a, "batch") == 0)
+        g_batch = 1;
+      else
+        return usage(argv[0]);
     } else if (strcmp(argv[i], "--no-rhs") == 0) {
       do_rhs = 0;
     } else if (strcmp(argv[i], "--no-crash") == 0) {
