@@ -1011,7 +1011,11 @@ typedef enum mrc_batch_output {
   MRC_BATCH_OUT_MONITOR_TIME = 3, /* its time, s */
   MRC_BATCH_OUT_WORK_ENERGY = 4,  /* key mrc_batch_energy, J (mrc_result_work_energy); item unused */
   MRC_BATCH_OUT_STAT = 5,         /* integrator statistic key (mrc_stat) as a double; item unused */
-  MRC_BATCH_OUT_FINAL_STATE = 6   /* component item of the flat state at t_end; key unused */
+  MRC_BATCH_OUT_FINAL_STATE = 6,  /* component item of the flat state at t_end; key unused */
+  MRC_BATCH_OUT_METRIC = 7,       /* severity metric key (mrc_batch_metric) of the pulse of mass
+                                     node item, as mrc_pulse_run and the metric's mrc_pulse_*
+                                     function give it with the batch's options (appended in 1.2) */
+  MRC_BATCH_OUT_METRIC_TIME = 8   /* the time that function gives with it, s (appended in 1.2) */
 } mrc_batch_output;
 
 /* The work-energy numbers of MRC_BATCH_OUT_WORK_ENERGY (pinned). */
@@ -1060,6 +1064,33 @@ MRC_API int mrc_batch_output_count(const mrc_batch *b, size_t *n);
  *  network (and its batches) runs in one thread at a time. */
 MRC_API int mrc_batch_run(mrc_batch *b, size_t rows, const double *in, size_t in_width, double *out,
                           size_t out_width, int *status, size_t *failed);
+
+/* Severity metrics of MRC_BATCH_OUT_METRIC (pinned; appended in 1.2). A batch with metric columns
+ * records the pulse of each node they name during every row's run, exactly as mrc_pulse_run does
+ * (a monitor value of its own per node, after the options' user monitors, which keep their
+ * indices), so a row's metrics are those of mrc_pulse_run on the network so set, bit for bit, and
+ * its other outputs those of mrc_sim_run. A metric that a row's pulse does not attain, or needs a
+ * longer record for (THIV's 0.6 m, OLC's 300 mm, ASI's 50 ms...), gives NaN in its column and the
+ * metric's status (MRC_ERR_NOT_ATTAINED, MRC_ERR_RANGE) as the row's status, the row's other
+ * columns still written; the errmsg names the row, the column and why. The pulse storage grows
+ * only past the longest pulse any earlier row recorded. HIC windows end at the run's knots (step
+ * ends and samples: store samples, sample_dt 1e-4, for HIC to 10 kHz resolution). The time of
+ * each metric (MRC_BATCH_OUT_METRIC_TIME) is the one its function returns first: the window start
+ * (ASI, PHD, HIC: t1), t* (THIV), t2 (OLC), the time of the minimum velocity (delta-v, rebound),
+ * of the peak deceleration, of the maximum crush. */
+typedef enum mrc_batch_metric {
+  MRC_BATCH_METRIC_ASI = 0,       /* mrc_pulse_asi, dimensionless */
+  MRC_BATCH_METRIC_THIV = 1,      /* mrc_pulse_thiv, km/h */
+  MRC_BATCH_METRIC_PHD = 2,       /* mrc_pulse_phd, g */
+  MRC_BATCH_METRIC_OLC = 3,       /* mrc_pulse_olc, g */
+  MRC_BATCH_METRIC_HIC15 = 4,     /* mrc_pulse_hic over windows <= 0.015 s */
+  MRC_BATCH_METRIC_HIC36 = 5,     /* mrc_pulse_hic over windows <= 0.036 s */
+  MRC_BATCH_METRIC_DELTA_V = 6,   /* mrc_pulse_delta_v, m/s */
+  MRC_BATCH_METRIC_MAX_DECEL = 7, /* mrc_pulse_max_decel, g */
+  MRC_BATCH_METRIC_CRUSH = 8,     /* mrc_pulse_crush, m */
+  MRC_BATCH_METRIC_REBOUND = 9,   /* mrc_pulse_rebound, m/s */
+  MRC_BATCH_METRIC_COUNT = 10     /* number of metrics (grows when metrics are appended) */
+} mrc_batch_metric;
 
 #ifdef __cplusplus
 }

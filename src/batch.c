@@ -6,7 +6,10 @@
  * row, each row applied over the original network and undone after its run, in reverse column
  * order to the values saved when it was applied, so rows are independent and the network is left
  * as it was. Only the network's public setters and getters and the result's accessors are used;
- * the run object is the one private entry (batch -> sim). */
+ * the run object is the one private entry (batch -> sim). Severity metrics are computed on pulses
+ * recorded during each row's run by severity_run.c's recorder (batch -> severity), so they are
+ * mrc_pulse_run's. */
+#include "severity_impl.h"
 #include "sim_impl.h"
 
 #include <stdio.h>
@@ -14,8 +17,14 @@
 
 typedef struct batch_col {
   int what, item, key;
-  size_t slot; /* input columns: first of the values saved to undo the column */
+  size_t slot; /* input columns: first of the values saved to undo the column; metric columns: pulse */
 } batch_col;
+
+/* The pulse of one node named by metric columns, recorded during every row's run. */
+typedef struct batch_pulse {
+  mrc__pulse_recorder rec;
+  int ok; /* the row's pulse is set */
+} batch_pulse;
 
 struct mrc_batch {
   mrc_net *net;
@@ -25,6 +34,8 @@ struct mrc_batch {
   size_t n_in, cap_in, n_out, cap_out;
   double *undo; /* saved values of the row being run */
   size_t n_undo, cap_undo;
+  batch_pulse *pulses; /* one per node of the metric columns */
+  size_t n_pulses, cap_pulses;
   int nn, ne;
   size_t n_state;
   char err[MRC_ERRMSG_CAP];
@@ -60,6 +71,8 @@ void mrc_batch_free(mrc_batch *b) {
   mrc_allocator a;
   if (b == NULL) return;
   a = b->alloc;
+  while (b->n_pulses > 0) mrc_pulse_free(b->pulses[--b->n_pulses].rec.p);
+  mrc__free(&a, b->pulses);
   mrc__free(&a, b->in);
   mrc__free(&a, b->out);
   mrc__free(&a, b->undo);
@@ -297,9 +310,37 @@ static int batch_output_check(mrc_batch *b, const batch_col *c, size_t col) {
       return mrc__fail(b->err, MRC_ERR_RANGE, "output column %zu: state component %d of %zu", col, c->item,
                        b->n_state);
     return MRC_OK;
+  case MRC_BATCH_OUT_METRIC:
+  case MRC_BATCH_OUT_METRIC_TIME:
+    if (c->key < 0 || c->key >= MRC_BATCH_METRIC_COUNT)
+      return mrc__fail(b->err, MRC_ERR_KEY, "output column %zu: %d is not an mrc_batch_metric", col, c->key);
+    if (!batch_node_is(b, c->item, MRC_NODE_MASS))
+      return mrc__fail(b->err, MRC_ERR_NODE, "output column %zu: node %d is not a mass node (a pulse needs one)", col,
+                       c->item);
+    return MRC_OK;
   default:
     return mrc__fail(b->err, MRC_ERR_KEY, "output column %zu: %d is not an mrc_batch_output", col, c->what);
   }
+}
+
+/* The pulse of node `node` for a metric column: the one an earlier column made, or a new one;
+ * its index into *slot. */
+static int batch_pulse_of(mrc_batch *b, int node, size_t *slot) {
+  batch_pulse *bp;
+  size_t k;
+  for (k = 0; k < b->n_pulses; k++)
+    if (b->pulses[k].rec.node == node) {
+      *slot = k;
+      return MRC_OK;
+    }
+  if (batch_grow(&b->alloc, (void **)&b->pulses, &b->cap_pulses, b->n_pulses + 1, sizeof *bp) != MRC_OK)
+    return MRC_ERR_NOMEM;
+  bp = &b->pulses[b->n_pulses];
+  memset(bp, 0, sizeof *bp);
+  if (mrc_pulse_create(&bp->rec.p, &b->alloc) != MRC_OK) return MRC_ERR_NOMEM;
+  bp->rec.node = node;
+  *slot = b->n_pulses++;
+  return MRC_OK;
 }
 
 int mrc_batch_add_output(mrc_batch *b, int output, int item, int key, size_t *column) {
@@ -312,6 +353,9 @@ int mrc_batch_add_output(mrc_batch *b, int output, int item, int key, size_t *co
   c.slot = 0;
   rc = batch_output_check(b, &c, b->n_out);
   if (rc != MRC_OK) return rc;
+  if ((output == MRC_BATCH_OUT_METRIC || output == MRC_BATCH_OUT_METRIC_TIME) &&
+      batch_pulse_of(b, item, &c.slot) != MRC_OK)
+    return mrc__fail(b->err, MRC_ERR_NOMEM, "output column %zu: the pulse of node %d", b->n_out, item);
   if (batch_grow(&b->alloc, (void **)&b->out, &b->cap_out, b->n_out + 1, sizeof c) != MRC_OK)
     return mrc__fail(b->err, MRC_ERR_NOMEM, "output column %zu", b->n_out);
   b->out[b->n_out] = c;
@@ -345,6 +389,86 @@ static double batch_output_value(const mrc_result *r, const batch_col *c) {
   }
 }
 
+/* ---- severity metrics ------------------------------------------------------------------------ */
+
+static const char *const batch_metric_names[MRC_BATCH_METRIC_COUNT] = {
+    "ASI", "THIV", "PHD", "OLC", "HIC15", "HIC36", "delta-v", "max deceleration", "crush", "rebound"};
+
+/* Metric key of pulse p: its value and the time its function returns first. */
+static int batch_metric(mrc_pulse *p, int key, double *v, double *t) {
+  double other = NAN;
+  switch (key) {
+  case MRC_BATCH_METRIC_ASI: return mrc_pulse_asi(p, v, t);
+  case MRC_BATCH_METRIC_THIV: return mrc_pulse_thiv(p, v, t);
+  case MRC_BATCH_METRIC_PHD: return mrc_pulse_phd(p, v, t);
+  case MRC_BATCH_METRIC_OLC: return mrc_pulse_olc(p, v, &other, t);
+  case MRC_BATCH_METRIC_HIC15: return mrc_pulse_hic(p, 0.015, v, t, &other);
+  case MRC_BATCH_METRIC_HIC36: return mrc_pulse_hic(p, 0.036, v, t, &other);
+  case MRC_BATCH_METRIC_DELTA_V: return mrc_pulse_delta_v(p, v, t);
+  case MRC_BATCH_METRIC_MAX_DECEL: return mrc_pulse_max_decel(p, v, t);
+  case MRC_BATCH_METRIC_CRUSH: return mrc_pulse_crush(p, v, t);
+  default: return mrc_pulse_rebound(p, v, t);
+  }
+}
+
+/* The run's monitor when the batch records pulses: the options' monitor first (its values keep
+ * their indices), then one recorder per pulse, each with a value of its own, as in mrc_pulse_run. */
+static int batch_monitor(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
+                         const double *ddot, const double *f, double *g, void *user) {
+  mrc_batch *b = (mrc_batch *)user;
+  size_t k;
+  int rc = 0;
+  if (b->o.n_monitors > 0) rc = b->o.monitor(t, y, x, v, a, d, ddot, f, g, b->o.monitor_user);
+  for (k = 0; k < b->n_pulses && rc == 0; k++) rc = mrc__pulse_record(t, y, x, v, a, d, ddot, f, g, &b->pulses[k].rec);
+  return rc;
+}
+
+/* The options a batch's runs use: the batch's, with the pulse recorders when there are metrics. */
+static void batch_run_options(mrc_batch *b, mrc_sim_options *o) {
+  size_t k;
+  *o = b->o;
+  if (b->n_pulses == 0) return;
+  for (k = 0; k < b->n_pulses; k++) {
+    mrc__pulse_recorder *r = &b->pulses[k].rec;
+    r->user = NULL; /* batch_monitor calls the options' monitor itself, once */
+    r->n_user = b->o.n_monitors + k;
+  }
+  o->monitor = batch_monitor;
+  o->monitor_user = b;
+  o->n_monitors = b->o.n_monitors + b->n_pulses;
+}
+
+/* Each pulse of the row's run made from its knots; the first failure (a recorder out of memory,
+ * fewer than 2 knots) as the row's status. */
+static int batch_pulses_set(mrc_batch *b, size_t i, size_t *fails) {
+  size_t k;
+  int rc = MRC_OK;
+  for (k = 0; k < b->n_pulses; k++) {
+    batch_pulse *bp = &b->pulses[k];
+    int prc = bp->rec.failed ? bp->rec.failed : mrc__pulse_set_recorded(bp->rec.p, bp->rec.n);
+    bp->ok = prc == MRC_OK;
+    if (prc != MRC_OK && rc == MRC_OK) {
+      rc = prc;
+      if (*fails == 0)
+        snprintf(b->err, MRC_ERRMSG_CAP, "row %zu: the pulse of node %d: %.200s", i, bp->rec.node,
+                 mrc_pulse_errmsg(bp->rec.p));
+    }
+  }
+  return rc;
+}
+
+/* Metric column j of row i into *out; a metric the pulse does not attain gives NaN and its status. */
+static int batch_metric_column(mrc_batch *b, const batch_col *c, size_t i, size_t j, size_t fails, double *out) {
+  batch_pulse *bp = &b->pulses[c->slot];
+  double v = NAN, t = NAN;
+  int rc = bp->ok ? batch_metric(bp->rec.p, c->key, &v, &t) : MRC_ERR_STATE;
+  *out = rc != MRC_OK ? NAN : c->what == MRC_BATCH_OUT_METRIC ? v : t;
+  if (rc != MRC_OK && fails == 0 && bp->ok)
+    snprintf(b->err, MRC_ERRMSG_CAP, "row %zu, output column %zu (%s of node %d): %.180s", i, j,
+             batch_metric_names[c->key], c->item, mrc_pulse_errmsg(bp->rec.p));
+  return rc;
+}
+
 /* ---- running ---------------------------------------------------------------------------------- */
 
 /* Row i: applies its values, runs, writes its outputs; returns the row's status, with the first
@@ -372,10 +496,36 @@ static int batch_run_row(mrc_batch *b, mrc__run *R, size_t i, const double *in, 
     }
   }
   if (rc == MRC_OK) {
+    for (j = 0; j < b->n_pulses; j++) {
+      b->pulses[j].rec.n = 0;
+      b->pulses[j].rec.failed = 0;
+    }
     rc = mrc__run_exec(R);
-    if (rc != MRC_OK && *fails == 0) snprintf(b->err, MRC_ERRMSG_CAP, "row %zu: %.220s", i, mrc_net_errmsg(b->net));
+    if (rc != MRC_OK && *fails == 0) {
+      const mrc__pulse_recorder *r = NULL;
+      for (j = 0; j < b->n_pulses; j++)
+        if (b->pulses[j].rec.failed) r = &b->pulses[j].rec;
+      if (r != NULL) rc = r->failed;
+      if (r != NULL)
+        snprintf(b->err, MRC_ERRMSG_CAP, "row %zu: recording %zu knots of node %d", i, r->n, r->node);
+      else
+        snprintf(b->err, MRC_ERRMSG_CAP, "row %zu: %.220s", i, mrc_net_errmsg(b->net));
+    }
+    if (rc == MRC_OK) rc = batch_pulses_set(b, i, fails);
   }
-  for (j = 0; j < b->n_out; j++) out[j] = rc == MRC_OK ? batch_output_value(R->res, &b->out[j]) : NAN;
+  if (rc != MRC_OK) {
+    for (j = 0; j < b->n_out; j++) out[j] = NAN;
+  } else {
+    for (j = 0; j < b->n_out; j++) {
+      const batch_col *c = &b->out[j];
+      if (c->what == MRC_BATCH_OUT_METRIC || c->what == MRC_BATCH_OUT_METRIC_TIME) {
+        const int mrc = batch_metric_column(b, c, i, j, *fails + (rc != MRC_OK), &out[j]);
+        if (rc == MRC_OK) rc = mrc;
+      } else {
+        out[j] = batch_output_value(R->res, c);
+      }
+    }
+  }
   while (applied > 0) {
     const batch_col *c = &b->in[--applied];
     const int urc = batch_input_undo(b, c, b->undo + c->slot);
@@ -416,6 +566,7 @@ static int batch_run_check(mrc_batch *b, size_t rows, const double *in, size_t i
 
 int mrc_batch_run(mrc_batch *b, size_t rows, const double *in, size_t in_width, double *out, size_t out_width,
                   int *status, size_t *failed) {
+  mrc_sim_options o;
   mrc__run R;
   size_t i, fails = 0;
   int rc, undo_rc = MRC_OK;
@@ -426,7 +577,8 @@ int mrc_batch_run(mrc_batch *b, size_t rows, const double *in, size_t in_width, 
   if (failed != NULL) *failed = 0;
   if (rows == 0) return MRC_OK;
   memset(&R, 0, sizeof R);
-  rc = mrc__run_open(&R, b->net, &b->o);
+  batch_run_options(b, &o);
+  rc = mrc__run_open(&R, b->net, &o);
   if (rc != MRC_OK) {
     snprintf(b->err, MRC_ERRMSG_CAP, "%.250s", mrc_net_errmsg(b->net));
     mrc__run_close(&R);

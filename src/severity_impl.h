@@ -52,6 +52,25 @@ void mrc__pulse_a_min(const mrc_pulse *p, double *amin, double *tmin);
 int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pulse *p, const void *ctx,
               double lo, double hi, double flo, double *root);
 
+/* ---- severity_run.c ---- */
+
+/* Records the pulse of mass node `node` of a run into p: installed as the run's monitor (user =
+ * the recorder), it calls the caller's monitor `user` first (its n_user values), sets value
+ * g[n_user] to 0 and writes a knot; mrc__pulse_set_recorded(p, n) then makes the pulse. Batch runs
+ * (batch.c) record with it too, so their metrics are those of mrc_pulse_run bit for bit. */
+typedef struct mrc__pulse_recorder {
+  mrc_pulse *p;
+  int node;
+  size_t n;            /* knots recorded */
+  double x0;           /* the node's position at the start */
+  int failed;          /* MRC_ERR_NOMEM while recording */
+  mrc_monitor_fn user; /* the caller's monitor and its values, called first */
+  void *user_data;
+  size_t n_user;
+} mrc__pulse_recorder;
+int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
+                      const double *ddot, const double *f, double *g, void *user);
+
 /* ---- cfc.c ---- */
 
 /* Largest |value| the filter takes: the passes' partial sums stay within a few times the largest

@@ -13,20 +13,9 @@
 
 #include <string.h>
 
-typedef struct pulse_recorder {
-  mrc_pulse *p;
-  int node;
-  size_t n;           /* knots recorded */
-  double x0;          /* the node's position at the start */
-  int failed;         /* MRC_ERR_NOMEM while recording */
-  mrc_monitor_fn user; /* the caller's monitor and its values, called first */
-  void *user_data;
-  size_t n_user;
-} pulse_recorder;
-
-static int pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
-                  const double *ddot, const double *f, double *g, void *user) {
-  pulse_recorder *r = (pulse_recorder *)user;
+int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
+                      const double *ddot, const double *f, double *g, void *user) {
+  mrc__pulse_recorder *r = (mrc__pulse_recorder *)user;
   mrc_pulse *p = r->p;
   int rc = 0;
   if (r->user != NULL) rc = r->user(t, y, x, v, a, d, ddot, f, g, r->user_data);
@@ -52,7 +41,7 @@ static int pulse_record(double t, const double *y, const double *x, const double
 
 int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node, mrc_result **out) {
   mrc_sim_options so;
-  pulse_recorder r;
+  mrc__pulse_recorder r;
   mrc_result *res = NULL;
   int rc, nn, kind;
   if (p == NULL) return MRC_ERR_NULL;
@@ -78,7 +67,7 @@ int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node
   r.n_user = so.n_monitors;
   if (so.n_monitors > 0 && so.monitor == NULL)
     return mrc__fail(p->err, MRC_ERR_NULL, "n_monitors = %zu without a monitor", so.n_monitors);
-  so.monitor = pulse_record;
+  so.monitor = mrc__pulse_record;
   so.monitor_user = &r;
   so.n_monitors = r.n_user + 1;
   rc = mrc_sim_run(net, &so, &res);

@@ -317,6 +317,74 @@ static void test_monitor_and_state_columns(void **state) {
   mrc_net_free(net);
 }
 
+/* ---- severity metrics ------------------------------------------------------------------------ */
+
+/* The metrics of a row by hand: a network built with the row's speed, mrc_pulse_run of each node
+ * and the metric functions (no batch code involved). */
+static void metric_reference(double speed, const mrc_sim_options *o, double *out, int *status) {
+  mrc_model_options mo;
+  mrc_net *net = NULL;
+  mrc_pulse *p = NULL;
+  mrc_result *r = NULL;
+  double t1 = 0.0, t2 = 0.0;
+  mrc_model_options_init(&mo, sizeof mo);
+  mo.speed = speed;
+  assert_ok(mrc_model_build(MODEL, &mo, NULL, &net));
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_ok(mrc_pulse_run(p, net, o, OCCUPANT, &r));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, FRONT, &out[0], NULL));
+  mrc_result_free(r);
+  *status = mrc_pulse_olc(p, &out[1], &t1, &t2);
+  out[2] = t2;
+  if (*status != MRC_OK) out[1] = out[2] = NAN;
+  assert_ok(mrc_pulse_hic(p, 0.036, &out[3], &t1, &t2));
+  assert_ok(mrc_pulse_run(p, net, o, FRONT, NULL));
+  assert_ok(mrc_pulse_max_decel(p, &out[4], &out[5]));
+  mrc_pulse_free(p);
+  mrc_net_free(net);
+}
+
+static void test_metric_columns(void **state) {
+  /* 2 km/h: the occupant's free flight never reaches OLC's 65 mm before the crash is over */
+  const double speeds[3] = {50.0 / 3.6, 2.0 / 3.6, 80.0 / 3.6};
+  mrc_sim_options o;
+  mrc_net *net = model(NULL);
+  mrc_batch *b = NULL;
+  double out[3 * 6], ref[6];
+  int status[3], ref_status = 0;
+  size_t i, failed = 0, col = 0;
+  (void)state;
+  sim_opts(&o);
+  o.peaks = (int64_t)1 << MRC_PEAK_NODE_MAX_X;
+  assert_ok(mrc_batch_create(net, &o, &b));
+  assert_ok(mrc_batch_add_input(b, MRC_BATCH_IN_SPEED, 0, 0, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_PEAK, FRONT, MRC_PEAK_NODE_MAX_X, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, OCCUPANT, MRC_BATCH_METRIC_OLC, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC_TIME, OCCUPANT, MRC_BATCH_METRIC_OLC, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, OCCUPANT, MRC_BATCH_METRIC_HIC36, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, FRONT, MRC_BATCH_METRIC_MAX_DECEL, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC_TIME, FRONT, MRC_BATCH_METRIC_MAX_DECEL, &col));
+  assert_int_equal(col, 5);
+  assert_status(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, OCCUPANT, MRC_BATCH_METRIC_COUNT, NULL), MRC_ERR_KEY);
+  assert_status(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, 0, MRC_BATCH_METRIC_OLC, NULL), MRC_ERR_NODE);
+  assert_non_null(strstr(mrc_batch_errmsg(b), "not a mass node"));
+  assert_ok(mrc_batch_run(b, 3, speeds, 1, out, 6, status, &failed));
+  assert_int_equal(failed, 1);
+  for (i = 0; i < 3; i++) {
+    metric_reference(speeds[i], &o, ref, &ref_status);
+    assert_int_equal(status[i], ref_status);
+    assert_same_bits(out + 6 * i, ref, 6, i);
+  }
+  /* the failed metric: NaN in its columns, the row's other columns written, the row named */
+  assert_int_equal(status[1], MRC_ERR_NOT_ATTAINED);
+  assert_true(isnan(out[6 + 1]) && isnan(out[6 + 2]));
+  assert_gt(out[6 + 0], 0.0);
+  assert_non_null(strstr(mrc_batch_errmsg(b), "row 1, output column 1 (OLC of node 2)"));
+  assert_gt(out[1], 0.0);
+  mrc_batch_free(b);
+  mrc_net_free(net);
+}
+
 /* ---- no allocation per row ------------------------------------------------------------------- */
 typedef struct counter {
   long allocs, outstanding;
@@ -429,6 +497,7 @@ int main(void) {
       cmocka_unit_test(test_bad_columns_and_widths),
       cmocka_unit_test(test_voltage_column_needs_constant_voltage),
       cmocka_unit_test(test_monitor_and_state_columns),
+      cmocka_unit_test(test_metric_columns),
       cmocka_unit_test(test_no_allocation_per_row),
       cmocka_unit_test(test_threads),
   };
