@@ -30,6 +30,12 @@ Output names:
     state:<index>                                 a component of the final flat state
     monitor:<k>, monitor_min:<k>                  maximum, minimum of value k of ``monitor``
     monitor_time:<k>, monitor_min_time:<k>        their times, s
+    metric:<name>:<node>, metric_time:<name>:<node>   a severity metric of the node's pulse
+                     (as ``mrcrash.severity.run_pulse``, ``Pulse.<name>``) and its time: asi, thiv (km/h),
+                     phd (g), olc (g), hic15, hic36, delta_v (m/s), max_decel (g), crush (m),
+                     rebound (m/s). A metric a case does not attain (THIV's 0.6 m, OLC's 65 mm)
+                     is NaN and the case's status says why (Status.ERR_NOT_ATTAINED); its
+                     other outputs are still there.
 
 Execution: the table of library inputs is built once (vectorised with numpy), the rows are cut
 into chunks, each one ctypes call of ``mrc_batch_run`` (ctypes releases the GIL for its duration)
@@ -63,6 +69,9 @@ _OUT = dict(peak=0, peak_time=1, monitor=2, monitor_time=3, work_energy=4, stat=
 _MONITOR = dict(monitor=(_OUT["monitor"], 0), monitor_min=(_OUT["monitor"], 1),
                 monitor_time=(_OUT["monitor_time"], 0), monitor_min_time=(_OUT["monitor_time"], 1))
 _PD, _PI = POINTER(c_double), POINTER(c_int)
+#: Severity metrics by their mrc_batch_metric key.
+METRICS = ("asi", "thiv", "phd", "olc", "hic15", "hic36", "delta_v", "max_decel", "crush", "rebound")
+_METRIC_OUT = dict(metric=7, metric_time=8)
 _ENERGY = dict(ke0=0, residual_max=1, residual_end=2)
 _SIZE_PARAMS = ("c0a", "c0b", "alpha_a", "alpha_b")
 _ROLES = ("occupant", "front", "barrier", "series", "mra")
@@ -142,10 +151,16 @@ def output_column(net, name, position=0):
         return (_OUT["state"], int(args[0]), 0)
     if head in _MONITOR and len(args) == 1 and args[0].isdigit():
         return (_MONITOR[head][0], int(args[0]), _MONITOR[head][1])
+    if head in _METRIC_OUT and len(args) == 2:
+        if args[0] not in METRICS:
+            raise ValueError("%s: unknown metric %r; metrics are %s"
+                             % (what, args[0], ", ".join(METRICS)))
+        return (_METRIC_OUT[head], _item(net, args[1], what), METRICS.index(args[0]))
     raise ValueError("unknown %s; outputs are decel, crush, mra_force, peak:<kind>:<item>, "
                      "peak_time:<kind>:<item>, ke0, residual_max, residual_end, stat:<name>, "
                      "state:<index>, monitor:<k>, monitor_min:<k>, monitor_time:<k>, "
-                     "monitor_min_time:<k>" % what)
+                     "monitor_min_time:<k>, metric:<name>:<node>, metric_time:<name>:<node>"
+                     % what)
 
 
 # ---- flat numeric buffers (numpy arrays, or array.array without numpy) -------------------------

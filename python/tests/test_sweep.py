@@ -5,12 +5,13 @@ stratum of every parameter, a case the library refuses keeps its status and NaN 
 others are computed, and bad names, widths and values raise errors naming the row and column."""
 
 import math
+import sys
 import unittest
 
 import mrcrash
-from mrcrash import Status
+from mrcrash import Status, severity
 
-from support import Case
+from support import Case, header_enum_values
 
 MODEL = "2dof_integrated_m1"
 RUN = dict(t_end=0.3, sample_dt=0.0, rtol=1e-6, formulation="hysteresis",
@@ -23,6 +24,12 @@ def reference(speed, voltage, size):
         net.set_mra_param(net.mra, p, size * net.get_mra_param(net.mra, p))
     r = net.run(**RUN)
     return r.peak("node_max_abs_a", net.occupant).value, r.peak("node_max_x", net.front).value
+
+
+def _relative_motion(t, y, x, v, a, d, ddot, f):
+    """Monitor (module level, so a Dask worker could unpickle it): the occupant's travel relative
+    to the front (node 2 minus node 1, m) and the front's velocity (m/s)."""
+    return (x[2] - x[1], v[1])
 
 
 class Sweep(Case):
@@ -82,6 +89,61 @@ class Sweep(Case):
             mrcrash.sweep(MODEL, samples=3, bounds={"speed": (2.0, 1.0)})
         with self.assertRaisesRegex(ValueError, "no 'series'"):
             mrcrash.sweep(MODEL, grid={"mass:series": [1.0]})
+
+    def test_monitor_outputs_equal_standalone_runs(self):
+        grid = {"speed_kmh": [40.0, 70.0], "voltage": [0.0, 2.25]}
+        outputs = ["monitor:0", "monitor_time:0", "monitor_min:1", "monitor_min_time:1", "crush"]
+        rows = mrcrash.sweep(MODEL, grid=grid, outputs=outputs, monitor=_relative_motion,
+                             workers=2, chunk=1, table="dicts")
+        for r in rows:
+            self.assertEqual(r["status"], 0)
+            net = mrcrash.build_model(MODEL, speed=r["speed_kmh"] / 3.6, voltage=r["voltage"])
+            res = net.run(monitor=_relative_motion, n_monitors=2, **dict(RUN, peaks=["node_max_x"]))
+            want = (res.monitor(0, "max").value, res.monitor(0, "max").time,
+                    res.monitor(1, "min").value, res.monitor(1, "min").time,
+                    res.peak("node_max_x", net.front).value)
+            self.assertEqual(tuple(r[k] for k in outputs), want, r)
+        # the occupant overtakes the front: their gap closes, then opens again
+        self.assertGreater(rows[0]["monitor:0"], 0.0)
+        with self.assertRaisesRegex(ValueError, "n_monitors = 2 without a monitor"):
+            mrcrash.sweep(MODEL, grid=grid, n_monitors=2)
+
+    def test_metric_outputs_equal_pulse_runs(self):
+        # 2 km/h: neither OLC's 65 mm of free flight nor THIV's 0.6 m is reached within the crash
+        kmh = [2.0, 56.0, 80.0]
+        outputs = ["metric:olc:occupant", "metric_time:olc:occupant", "metric:thiv:front",
+                   "metric:max_decel:occupant", "metric:asi:front", "crush"]
+        rows = mrcrash.sweep(MODEL, grid={"speed_kmh": kmh}, outputs=outputs, table="dicts")
+        sim = dict(t_end=0.3, sample_dt=0.0, rtol=1e-6, formulation="hysteresis")
+        for r in rows:
+            net = mrcrash.build_model(MODEL, speed=r["speed_kmh"] / 3.6)
+            occ, res = severity.run_pulse(net, net.occupant, **sim)
+            front, _ = severity.run_pulse(net, net.front, **sim)
+            want, codes = [], []
+            for fn, pick in ((occ.olc, lambda m: [m.value, m.t2]),
+                             (front.thiv, lambda m: [m.value]),
+                             (occ.max_decel, lambda m: [m.value]),
+                             (front.asi, lambda m: [m.value])):
+                try:
+                    want.extend(pick(fn()))
+                except mrcrash.MrcrashError as e:  # the batch's NaN and status
+                    want.extend([math.nan] * (2 if fn == occ.olc else 1))
+                    codes.append(e.code)
+            want.append(res.peak("node_max_x", net.front).value)
+            got = [r[k] for k in outputs]
+            self.assertEqual([repr(x) for x in got], [repr(x) for x in want], r)
+            self.assertEqual(r["status"], codes[0] if codes else 0, r)
+        self.assertEqual(rows[0]["status"], Status.ERR_NOT_ATTAINED)
+        self.assertEqual([r["status"] for r in rows[1:]], [0, 0])
+        self.assertGreater(rows[0]["crush"], 0.0)
+        self.assertGreater(rows[2]["metric:olc:occupant"], rows[1]["metric:olc:occupant"])
+        with self.assertRaisesRegex(ValueError, r"unknown metric 'olx'"):
+            mrcrash.sweep(MODEL, grid={"speed": [1.0]}, outputs=["metric:olx:occupant"])
+
+    def test_metric_names_follow_the_header(self):
+        keys = {k: v for k, v in header_enum_values("BATCH_METRIC_").items() if k != "COUNT"}
+        self.assertEqual({n.upper(): i for i, n in enumerate(sys.modules["mrcrash.sweep"].METRICS)},
+                         keys)
 
     @unittest.skipUnless(mrcrash.HAVE_NUMPY, "numpy is not available")
     def test_numpy_table(self):
