@@ -12,10 +12,16 @@ crash with 1 and with 2 threads is the fairer comparison. Also checks that the t
 equals the single-thread one bit for bit.
 --million runs the full 1,000,000 crashes (20 x 25 x 2000) once with --threads threads and
 prints wall, CPU and crashes per second (target: <= 40 s wall on 2 cores).
+--processes compares, --repeat times, the CPU time per crash inside mrc_batch_run of one process
+running the grid on 2 threads with that of 2 processes running half of it each on 1 thread at the
+same time: if threads cost more per crash than independent processes, the cost is in the sweep.
 Usage: python3 examples/python/bench_sweep.py [--cases N] [--threads T] [--repeat R] [--million]
+       [--processes]
 """
 import argparse
+import json
 import os
+import subprocess
 import sys
 import threading
 import time
@@ -132,13 +138,41 @@ def million(threads):
     return 0 if failed == 0 else 1
 
 
+def in_c_per_crash(cases, workers):
+    """(CPU s inside mrc_batch_run, crashes) of one sweep of the grid of `cases`."""
+    g = grid(cases)
+    _, _, _, acc = run(g, workers)
+    return acc.in_c, acc.rows
+
+
+def processes(cases, repeat):
+    for _ in range(max(1, repeat)):
+        in_c, rows = in_c_per_crash(cases, 2)
+        print("1 process, 2 threads   : %.1f us per crash in mrc_batch_run (load %.1f)"
+              % (1e6 * in_c / rows, os.getloadavg()[0]))
+        children = [subprocess.Popen([sys.executable, os.path.abspath(__file__), "--child",
+                                      "--cases", str(cases // 2)], stdout=subprocess.PIPE)
+                    for _ in range(2)]
+        got = [json.loads(c.communicate()[0]) for c in children]
+        print("2 processes, 1 thread  : %.1f us per crash in mrc_batch_run (load %.1f)"
+              % (1e6 * sum(x[0] for x in got) / sum(x[1] for x in got), os.getloadavg()[0]))
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", type=int, default=20000)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--million", action="store_true")
+    ap.add_argument("--processes", action="store_true")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.child:  # one of --processes' processes
+        print(json.dumps(in_c_per_crash(args.cases, 1)))
+        return 0
+    if args.processes:
+        return processes(args.cases, args.repeat)
     if args.million:
         return million(args.threads)
     g = grid(args.cases)
