@@ -438,6 +438,50 @@ static void test_no_allocation_per_row(void **state) {
   assert_int_equal(c.outstanding, 0);
 }
 
+/* Metric columns add the pulses' storage, made when the columns are added and grown only past the
+ * longest pulse of an earlier row: after one call over the table, a call of 40 rows takes the
+ * blocks of a call of 1 row, all returned. */
+static void test_no_allocation_per_row_with_metrics(void **state) {
+  enum { ROWS = 40 };
+  counter c = {0, 0};
+  mrc_allocator a;
+  mrc_sim_options o;
+  mrc_net *net;
+  mrc_batch *b;
+  double in[ROWS * N_IN], out[ROWS * (N_OUT + 2)];
+  int status[ROWS];
+  long one, many, base;
+  size_t i;
+  (void)state;
+  a.alloc = count_alloc;
+  a.free = count_free;
+  a.ctx = &c;
+  net = model(&a);
+  sim_opts(&o);
+  b = make_batch(net, &o);
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, OCCUPANT, MRC_BATCH_METRIC_OLC, NULL));
+  assert_ok(mrc_batch_add_output(b, MRC_BATCH_OUT_METRIC, FRONT, MRC_BATCH_METRIC_MAX_DECEL, NULL));
+  for (i = 0; i < ROWS; i++) table_row(i, in + i * N_IN);
+  assert_ok(mrc_batch_run(b, ROWS, in, N_IN, out, N_OUT + 2, status, NULL));
+  for (i = 0; i < ROWS; i++) assert_int_equal(status[i], MRC_OK);
+  base = c.outstanding;
+  c.allocs = 0;
+  assert_ok(mrc_batch_run(b, 1, in, N_IN, out, N_OUT + 2, status, NULL));
+  one = c.allocs;
+  assert_int_equal(c.outstanding, base);
+  c.allocs = 0;
+  assert_ok(mrc_batch_run(b, ROWS, in, N_IN, out, N_OUT + 2, status, NULL));
+  many = c.allocs;
+  assert_int_equal(c.outstanding, base);
+  print_message("with metric columns: %ld allocations for 1 row, %ld for %d rows\n", one, many, ROWS);
+  assert_true(one > 0);
+  assert_int_equal(many, one);
+  assert_gt(out[N_OUT], 0.0); /* row 0's OLC, g */
+  mrc_batch_free(b);
+  mrc_net_free(net);
+  assert_int_equal(c.outstanding, 0);
+}
+
 /* ---- threads: a network and a batch each -------------------------------------------------------- */
 enum { T_ROWS = 6, N_THREADS = 2 };
 typedef struct job {
@@ -499,6 +543,7 @@ int main(void) {
       cmocka_unit_test(test_monitor_and_state_columns),
       cmocka_unit_test(test_metric_columns),
       cmocka_unit_test(test_no_allocation_per_row),
+      cmocka_unit_test(test_no_allocation_per_row_with_metrics),
       cmocka_unit_test(test_threads),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

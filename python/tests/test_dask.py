@@ -1,6 +1,6 @@
 """mrcrash.sweep on a Dask cluster: a real LocalCluster of 2 worker processes (each loading the
-library itself) runs the chunks of a grid and the table equals the local threaded run bit for bit,
-failing cases included. Skipped, saying so, where dask.distributed is not importable (it is
+library itself) runs the chunks of a grid and the table equals the local threaded run bit for bit (peaks,
+statistics and a severity metric), failing cases included. Skipped, saying so, where dask.distributed is not importable (it is
 Debian's python3-distributed, python/install_deps.sh installs it)."""
 
 import math
@@ -37,7 +37,7 @@ class DaskSweep(Case):
         self.assertEqual(len(self.client.scheduler_info()["workers"]), 2)
         grid = {"speed_kmh": [35.0, 65.0], "voltage": [0.0, 2.25], "size": [0.5, 1.0, 2.0],
                 "mass:front": [582.0, -1.0]}
-        outputs = ["decel", "crush", "stat:steps"]
+        outputs = ["decel", "crush", "stat:steps", "metric:olc:occupant"]
         local = mrcrash.sweep(MODEL, grid=grid, outputs=outputs, table="dicts", workers=2)
         remote = mrcrash.sweep(MODEL, grid=grid, outputs=outputs, table="dicts",
                                client=self.client, chunk=5)
