@@ -52,6 +52,7 @@ static void build_clusters(mrc__form *f);
 static void set_active(mrc__form *f, const double *buf) {
   f->active = buf;
   f->net->mdata = f->nsw > f->nhyst ? buf + REF * f->nhyst : NULL;
+  f->net->href = f->nhyst > 0 ? buf : NULL; /* the evaluator's closed-form z (net_eval.c) */
 }
 
 /* ---- the network as a run sees it ------------------------------------------------------------ */
@@ -209,6 +210,7 @@ int mrc__form_open(mrc_net *net, int formulation, mrc__form **out) {
   build_clusters(f);
   set_active(f, f->data);
   if (f->nhyst > 0) net->form = f;
+  net->hbw = f->bw;
   *out = f;
   return MRC_OK;
 }
@@ -219,6 +221,8 @@ void mrc__form_close(mrc__form *f) {
   net = f->net;
   net->form = NULL;
   net->mdata = NULL;
+  net->href = NULL;
+  net->hbw = NULL;
   mrc__free(&net->alloc, f);
 }
 

@@ -1,6 +1,6 @@
 /* net_impl.h -- private layout of a network, shared by the files that own it: network.c
- * (building, the right-hand side) and net_form.c (the formulations of a run, their events and the
- * read-only view a run gets, declared in net_run.h). No other stage includes it. */
+ * (building), net_eval.c (the evaluation) and net_form.c (the formulations of a run, their events
+ * and the read-only view a run gets, declared in net_run.h). No other stage includes it. */
 #ifndef MRC_NET_IMPL_H
 #define MRC_NET_IMPL_H
 
@@ -61,14 +61,17 @@ struct mrc_net {
   int busy;                     /* 1 while a callback of this network runs (a voltage controller,
                                    a run's monitor): calls on the network then return
                                    MRC_ERR_STATE instead of changing what the caller is using */
+  const double *href;           /* the hysteresis formulation's turning references in use, 3 per
+                                   MRA element in element order (s, w_r, theta_r: net_form.c's
+                                   per-step data), NULL in the plain formulation */
+  const mrc__bw *hbw;           /* their closed forms, one per MRA element */
   size_t n_state;
   double *work;                 /* one allocation for the arrays below */
   double *wx, *wv, *wfs;        /* per node: position, velocity, sum of element forces */
-  double *wd, *wdd, *wf0, *wc;  /* per element: compression, rate, affine parts */
-  double *wf, *wvolt, *wz;      /* per element: force, commanded voltage, closed-form z */
-  double *wdiag, *wedge, *wr;   /* massless-node system C v = r: diagonal, off-diagonal entries
-                                   (one per damping element between two massless nodes), r */
-  struct mrc__spchol *chol;     /* its sparse factorisation, pattern fixed at finalisation */
+  double *wd, *wdd, *wf;        /* per element: compression, rate, force */
+  double *wf0, *wc;             /* per element: affine parts (networks with massless nodes) */
+  double *wvolt, *wz;           /* per element: commanded voltage, closed-form z */
+  struct mrc__eval *ev;         /* the evaluator's layout (net_eval.c), made at finalisation */
   char err[MRC_ERRMSG_CAP];
 };
 
@@ -117,12 +120,12 @@ static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {
   return nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
 }
 
-/* Fills wx, wv (massless velocities solved), wd, wdd, wf0, wc, wf, wfs (and wz in a
- * hysteresis-exact run) from state y. */
+/* Fills wx, wv (massless velocities solved), wd, wdd, wf, wfs (and wz in a hysteresis-exact
+ * run) from state y (net_eval.c). */
 int mrc__net_kinematics(mrc_net *net, const double *y);
-/* dydt at (t, y) of a finalised network, unscreened: what the integrators call through a run's
- * formulation (they screen states and derivatives themselves, and a non-finite derivative
- * rejects the step rather than aborting it). mrc_net_rhs is this plus the screening. */
+/* dydt at (t, y) of a finalised network, unscreened (net_eval.c): what the integrators call
+ * through a run's formulation (they screen states and derivatives themselves, and a non-finite
+ * derivative rejects the step rather than aborting it). mrc_net_rhs is this plus the screening. */
 int mrc__net_rhs(mrc_net *net, double t, const double *y, double *dydt);
 
 #endif /* MRC_NET_IMPL_H */

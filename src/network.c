@@ -1,14 +1,13 @@
 /* network.c -- composable mass-spring-damper networks. Nodes (fixed, mass, massless) and elements
- * (spring, dashpot, MRA) are added one by one; mrc_net_finalize validates the topology, lays out
- * one flat ODE state vector and sizes every work array, after which the right-hand side runs
- * without allocating. Every element reports its force as affine in its compression rate,
- * f = f0 + c*ddot, so the unknown velocities of massless nodes follow from one symmetric positive
- * definite linear system C v = r (a Laplacian weighted by the c's). Its pattern is fixed by the
- * topology, so it is ordered and analysed once at finalisation and factorised sparsely at every
- * evaluation (sparse_chol.c): the cost grows with the number of massless nodes, not its cube. The
- * paper's series ("extended") arrangements need exactly this. */
-#include "net_impl.h"
-#include "sparse_chol.h"
+ * (spring, dashpot, MRA, contact, crush) are added one by one; mrc_net_finalize validates the
+ * topology, lays out one flat ODE state vector, sizes every work array and has the evaluator
+ * (net_eval.c) lay the network out for evaluation, after which the right-hand side runs without
+ * allocating. Every element reports its force as affine in its compression rate, f = f0 +
+ * c*ddot, so the unknown velocities of massless nodes follow from one symmetric positive definite
+ * linear system C v = r (a Laplacian weighted by the c's), whose pattern the topology fixes. This
+ * file builds the network, answers queries, applies setters (keeping the evaluator's copy of the
+ * parameters current) and screens what the public evaluations return. */
+#include "net_eval.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -57,7 +56,7 @@ void mrc_net_free(mrc_net *net) {
   mrc__free(&a, net->nodes);
   mrc__free(&a, net->els);
   mrc__free(&a, net->work);
-  mrc__spchol_free(net->chol);
+  mrc__eval_free(net->ev, &a);
   mrc__free(&a, net);
 }
 
@@ -359,54 +358,10 @@ static int check_floating(mrc_net *net) {
   return MRC_OK;
 }
 
-/* The off-diagonal entries of the massless-node system: one per element that can damp (not a
- * spring) between two massless nodes, in element order; the right-hand side walks the elements in
- * the same order. Writes their node pairs (massless indices) when ei, ej are not NULL. */
-static int ml_edges(const mrc_net *net, int *ei, int *ej) {
-  int i, m = 0;
-  for (i = 0; i < net->ne; i++) {
-    const mrc__element *e = &net->els[i];
-    const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
-    if (e->kind == MRC_ELEMENT_SPRING || ja < 0 || jb < 0) continue;
-    if (ei != NULL) {
-      ei[m] = ja;
-      ej[m] = jb;
-    }
-    m++;
-  }
-  return m;
-}
-
-/* Orders and analyses the massless-node system once; every evaluation then reuses the pattern. */
-static int analyse_massless(mrc_net *net, size_t n_edges) {
-  int *pairs = (int *)mrc__calloc(&net->alloc, 2 * n_edges + 1, sizeof(int));
-  int rc;
-  if (pairs == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "massless-node system of %zu entries", n_edges);
-  ml_edges(net, pairs, pairs + n_edges);
-  rc = mrc__spchol_create(&net->chol, net->n_ml, (int)n_edges, pairs, pairs + n_edges, &net->alloc);
-  mrc__free(&net->alloc, pairs);
-  if (rc != MRC_OK)
-    return mrc__fail(net->err, rc, "analysing the massless-node system (%d nodes, %zu entries)", net->n_ml, n_edges);
-  return MRC_OK;
-}
-
-int mrc_net_finalize(mrc_net *net) {
-  int i, rc;
-  size_t idx = 0, nml, n_edges, nwork;
-  NET_USABLE(net, "mrc_net_finalize");
-  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
-  for (i = 0; i < net->nn; i++)
-    if (net->nodes[i].kind == MRC_NODE_MASS) net->n_mass++;
-  if (net->n_mass == 0) {
-    net->n_mass = 0;
-    return mrc__fail(net->err, MRC_ERR_NO_MASS, "the network's %d nodes include no mass node", net->nn);
-  }
-  rc = check_floating(net);
-  if (rc != MRC_OK) {
-    net->n_mass = 0;
-    return rc;
-  }
-  /* State layout: masses (x, v), massless x, element internal states, element energies. */
+/* State layout: masses (x, v), massless x, element internal states, element energies. */
+static void layout_state(mrc_net *net) {
+  size_t idx = 0;
+  int i;
   for (i = 0; i < net->nn; i++) {
     mrc__node *nd = &net->nodes[i];
     nd->ix = nd->iv = MRC__NONE;
@@ -438,31 +393,42 @@ int mrc_net_finalize(mrc_net *net) {
   }
   for (i = 0; i < net->ne; i++) net->els[i].ie = idx++;
   net->n_state = idx;
+}
 
-  /* Work arrays: per node x, v, force sum; per element d, ddot, f0, c, f, volts, z; the
-   * massless-node system's diagonal, right-hand side and off-diagonal entries. */
-  nml = (size_t)net->n_ml;
-  n_edges = (size_t)ml_edges(net, NULL, NULL);
-  nwork = 3 * (size_t)net->nn + 7 * (size_t)net->ne + 2 * nml + n_edges;
+/* Work arrays: per node x, v, force sum; per element d, ddot, f, f0, c, volts, z. The per-node
+ * and the first three per-element arrays are contiguous (screen_outputs reads them so). */
+static int place_work(mrc_net *net) {
+  const size_t nn = (size_t)net->nn, ne = (size_t)net->ne, nwork = 3 * nn + 7 * ne;
   net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
-  if (net->work == NULL) {
-    net->n_mass = 0;
-    return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
-  }
+  if (net->work == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
   net->wx = net->work;
-  net->wv = net->wx + net->nn;
-  net->wfs = net->wv + net->nn;
-  net->wd = net->wfs + net->nn;
-  net->wdd = net->wd + net->ne;
-  net->wf0 = net->wdd + net->ne;
-  net->wc = net->wf0 + net->ne;
-  net->wf = net->wc + net->ne;
-  net->wvolt = net->wf + net->ne;
-  net->wz = net->wvolt + net->ne;
-  net->wdiag = net->wz + net->ne;
-  net->wr = net->wdiag + nml;
-  net->wedge = net->wr + nml;
-  rc = nml > 0 ? analyse_massless(net, n_edges) : MRC_OK;
+  net->wv = net->wx + nn;
+  net->wfs = net->wv + nn;
+  net->wd = net->wfs + nn;
+  net->wdd = net->wd + ne;
+  net->wf = net->wdd + ne;
+  net->wf0 = net->wf + ne;
+  net->wc = net->wf0 + ne;
+  net->wvolt = net->wc + ne;
+  net->wz = net->wvolt + ne;
+  return MRC_OK;
+}
+
+/* Finalisation in its steps: the checks, the state layout, the work arrays, the evaluator's
+ * layout. A failure undoes them all and leaves the network as it was, still buildable. */
+int mrc_net_finalize(mrc_net *net) {
+  int i, rc;
+  NET_USABLE(net, "mrc_net_finalize");
+  if (net->finalized) return mrc__fail(net->err, MRC_ERR_STATE, "the network is already finalised");
+  net->n_mass = 0;
+  for (i = 0; i < net->nn; i++) net->n_mass += net->nodes[i].kind == MRC_NODE_MASS;
+  rc = net->n_mass > 0 ? check_floating(net)
+                       : mrc__fail(net->err, MRC_ERR_NO_MASS, "the network's %d nodes include no mass node", net->nn);
+  if (rc == MRC_OK) {
+    layout_state(net);
+    rc = place_work(net);
+  }
+  if (rc == MRC_OK) rc = mrc__eval_build(net);
   if (rc != MRC_OK) {
     mrc__free(&net->alloc, net->work);
     net->work = NULL;
@@ -558,6 +524,7 @@ int mrc_net_set_initial(mrc_net *net, int node, double x0, double v0) {
                      node_kind_name[nd->kind]);
   nd->x0 = x0;
   nd->v0 = v0;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -570,6 +537,7 @@ int mrc_net_set_mass(mrc_net *net, int node, double m) {
     return mrc__fail(net->err, MRC_ERR_MASS, "node %d: mass %g kg (finite, > 0, with a finite 1/m)", node, m);
   net->nodes[node].m = m;
   net->nodes[node].inv_m = 1.0 / m;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -592,12 +560,14 @@ int mrc_net_set_coef(mrc_net *net, int elem, double value) {
     return mrc__fail(net->err, MRC_ERR_COEF, "%s element %d: coefficient %g", kind_name[e->kind], elem, value);
   if (e->kind == MRC_ELEMENT_SPRING) {
     e->k = value;
+    mrc__eval_refresh(net);
     return MRC_OK;
   }
   old = e->c;
   e->c = value;
   rc = recheck(net);
   if (rc != MRC_OK) e->c = old;
+  mrc__eval_refresh(net);
   return rc;
 }
 
@@ -615,6 +585,7 @@ int mrc_net_set_mra_param(mrc_net *net, int elem, int key, double value) {
   net->els[elem].p[key] = value;
   rc = recheck(net);
   if (rc != MRC_OK) net->els[elem].p[key] = old;
+  mrc__eval_refresh(net);
   return rc;
 }
 
@@ -764,6 +735,7 @@ int mrc_net_set_d0(mrc_net *net, int elem, double d0) {
   if (!mrc__finite(d0))
     return mrc__fail(net->err, MRC_ERR_COEF, "spring element %d: zero-force compression d0 = %g m", elem, d0);
   net->els[elem].d0 = d0;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -797,6 +769,7 @@ int mrc_net_set_voltage(mrc_net *net, int elem, double volts) {
   clear_schedule(net, &net->els[elem]);
   net->els[elem].vmode = MRC__VOLT_CONST;
   net->els[elem].volts = volts;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -828,6 +801,7 @@ int mrc_net_set_voltage_schedule(mrc_net *net, int elem, const double *t, const 
   e->sched_v = buf + n;
   e->sched_n = n;
   e->vmode = MRC__VOLT_SCHED;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -842,6 +816,7 @@ int mrc_net_set_voltage_controller(mrc_net *net, int elem, mrc_voltage_fn fn, vo
   net->els[elem].ctrl = fn;
   net->els[elem].ctrl_user = user;
   if (net->finalized) net->has_ctrl = 1;
+  mrc__eval_refresh(net);
   return MRC_OK;
 }
 
@@ -908,200 +883,7 @@ int mrc_net_initial_state(const mrc_net *net, double *y, size_t n) {
   return MRC_OK;
 }
 
-/* ---- the right-hand side ------------------------------------------------------------------- */
-
-/* Commanded voltage of a scheduled element at time t: piecewise linear, held outside. */
-static double schedule_at(const mrc__element *e, double t) {
-  size_t lo = 0, hi = e->sched_n - 1, mid;
-  if (t <= e->sched_t[0]) return e->sched_v[0];
-  if (t >= e->sched_t[hi]) return e->sched_v[hi];
-  while (hi - lo > 1) {
-    mid = (lo + hi) / 2;
-    if (e->sched_t[mid] <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
-}
-
-/* Positions, velocities (massless ones solved), element compression/rate/force at state y.
- * Fills the network's work arrays; leaves per-node force sums in wfs. */
-int mrc__net_kinematics(mrc_net *net, const double *y) {
-  const int nn = net->nn, ne = net->ne, nml = net->n_ml;
-  int i;
-  double *x = net->wx, *v = net->wv, *fs = net->wfs;
-  for (i = 0; i < nn; i++) {
-    const mrc__node *nd = &net->nodes[i];
-    x[i] = nd->ix != MRC__NONE ? y[nd->ix] : nd->x0;
-    v[i] = nd->iv != MRC__NONE ? y[nd->iv] : 0.0;
-    fs[i] = 0.0;
-  }
-  for (i = 0; i < ne; i++) {
-    const mrc__element *e = &net->els[i];
-    const double d = x[e->a] - x[e->b];
-    double f0, c, md[MRC__MODE_DATA];
-    switch (e->kind) {
-    case MRC_ELEMENT_SPRING:
-      f0 = e->k * (d - e->d0);
-      c = 0.0;
-      break;
-    case MRC_ELEMENT_DASHPOT:
-      f0 = 0.0;
-      c = e->c;
-      break;
-    case MRC_ELEMENT_CONTACT:
-    case MRC_ELEMENT_CRUSH:
-      mrc__elem_affine(e, y, d, mrc__net_modes(net, e, y, d, md), &f0, &c);
-      break;
-    default:
-      if (net->form != NULL) {
-        const double *st = y + e->is;
-        double s3[MRC_MRA_STATE_COUNT];
-        s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
-        s3[MRC_MRA_STATE_Z] = mrc__form_mra_z(net->form, i, d - st[MRC_MRA_STATE_Y]);
-        s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
-        net->wz[i] = s3[MRC_MRA_STATE_Z];
-        mrc__mra_affine(e->p, s3, d, &f0, &c);
-      } else {
-        mrc__mra_affine(e->p, y + e->is, d, &f0, &c);
-      }
-      f0 *= e->count;
-      c *= e->count;
-      break;
-    }
-    net->wd[i] = d;
-    net->wf0[i] = f0;
-    net->wc[i] = c;
-    if (nml == 0) {
-      /* every velocity is known: finish the element in the same pass */
-      const double dd = v[e->a] - v[e->b], f = f0 + c * dd;
-      net->wdd[i] = dd;
-      net->wf[i] = f;
-      fs[e->a] -= f;
-      fs[e->b] += f;
-    }
-  }
-  if (nml > 0) {
-    /* Force balance at each massless node j: sum over its elements of c*(v_j - v_o) equals
-     * sum of sigma*f0 (sigma = -1 where j is the element's a side, +1 where it is b). */
-    double *diag = net->wdiag, *edge = net->wedge, *r = net->wr;
-    int k = 0;
-    memset(diag, 0, (size_t)nml * sizeof *diag);
-    memset(r, 0, (size_t)nml * sizeof *r);
-    for (i = 0; i < ne; i++) {
-      const mrc__element *e = &net->els[i];
-      const int ja = net->nodes[e->a].ml, jb = net->nodes[e->b].ml;
-      const double c = net->wc[i], f0 = net->wf0[i];
-      if (ja >= 0) {
-        diag[ja] += c;
-        r[ja] -= f0;
-        if (jb < 0) r[ja] += c * v[e->b];
-      }
-      if (jb >= 0) {
-        diag[jb] += c;
-        r[jb] += f0;
-        if (ja < 0) r[jb] += c * v[e->a];
-      }
-      if (ja >= 0 && jb >= 0 && e->kind != MRC_ELEMENT_SPRING) edge[k++] = -c; /* as ml_edges */
-    }
-    if (mrc__spchol_factor(net->chol, diag, edge) != MRC_OK) {
-      mrc__fail(net->err, MRC_ERR_SINGULAR, "the massless-node velocity system is singular (a damping path lost "
-                                            "its damping)");
-      return MRC_ERR_SINGULAR;
-    }
-    mrc__spchol_solve(net->chol, r);
-    for (i = 0; i < nn; i++) {
-      const int j = net->nodes[i].ml;
-      if (j >= 0) v[i] = r[j];
-    }
-    for (i = 0; i < ne; i++) {
-      const mrc__element *e = &net->els[i];
-      const double dd = v[e->a] - v[e->b];
-      const double f = net->wf0[i] + net->wc[i] * dd;
-      net->wdd[i] = dd;
-      net->wf[i] = f;
-      fs[e->a] -= f;
-      fs[e->b] += f;
-    }
-  }
-  return MRC_OK;
-}
-
-/* Commanded voltages of every MRA element at time t into wvolt (controllers see wx, wv). */
-static int voltages(mrc_net *net, double t) {
-  int i;
-  for (i = 0; i < net->ne; i++) {
-    mrc__element *e = &net->els[i];
-    if (e->kind != MRC_ELEMENT_MRA) continue;
-    switch (e->vmode) {
-    case MRC__VOLT_CONST:
-      net->wvolt[i] = e->volts;
-      break;
-    case MRC__VOLT_SCHED:
-      net->wvolt[i] = schedule_at(e, t);
-      break;
-    default: {
-      double volts = 0.0;
-      const int was_busy = net->busy;
-      int rc;
-      net->busy = 1;
-      rc = e->ctrl(t, (size_t)net->nn, net->wx, net->wv, &volts, e->ctrl_user);
-      net->busy = was_busy;
-      if (rc < 0)
-        return mrc__fail(net->err, MRC_ERR_CALLBACK, "voltage controller of MRA element %d returned %d at t = %.9g s",
-                         i, rc, t);
-      if (rc > 0) return rc;
-      if (!(mrc__finite(volts) && volts >= 0.0)) {
-        return mrc__fail(net->err, MRC_ERR_CALLBACK,
-                         "voltage controller of MRA element %d commanded %g V at t = %.9g s (must be finite, >= 0)", i,
-                         volts, t);
-      }
-      net->wvolt[i] = volts;
-      break;
-    }
-    }
-  }
-  return MRC_OK;
-}
-
-/* dydt at (t, y) of a finalised network, without screening inputs or outputs. */
-int mrc__net_rhs(mrc_net *net, double t, const double *y, double *dydt) {
-  int i, rc;
-  rc = mrc__net_kinematics(net, y);
-  if (rc != MRC_OK) return rc;
-  rc = voltages(net, t);
-  if (rc != MRC_OK) return rc;
-  for (i = 0; i < net->nn; i++) {
-    const mrc__node *nd = &net->nodes[i];
-    if (nd->kind == MRC_NODE_MASS) {
-      dydt[nd->ix] = net->wv[i];
-      dydt[nd->iv] = net->wfs[i] * nd->inv_m;
-    } else if (nd->kind == MRC_NODE_MASSLESS) {
-      dydt[nd->ix] = net->wv[i];
-    }
-  }
-  for (i = 0; i < net->ne; i++) {
-    const mrc__element *e = &net->els[i];
-    if (e->kind == MRC_ELEMENT_CRUSH) {
-      double md[MRC__MODE_DATA];
-      mrc__elem_derivs(e, y, net->wd[i], net->wdd[i], net->wf[i], mrc__net_modes(net, e, y, net->wd[i], md),
-                       dydt + e->is);
-    } else if (e->is != MRC__NONE) {
-      if (net->form != NULL) {
-        /* z from the closed form; its derivative (eq 3 there) only carries z along as output */
-        double s3[MRC_MRA_STATE_COUNT];
-        memcpy(s3, y + e->is, sizeof s3);
-        s3[MRC_MRA_STATE_Z] = net->wz[i];
-        mrc__mra_derivs(e->p, s3, net->wd[i], net->wdd[i], net->wvolt[i], dydt + e->is);
-      } else {
-        mrc__mra_derivs(e->p, y + e->is, net->wd[i], net->wdd[i], net->wvolt[i], dydt + e->is);
-      }
-    }
-    dydt[e->ie] = net->wf[i] * net->wdd[i];
-  }
-  return MRC_OK;
-}
+/* ---- screening ---------------------------------------------------------------------------- */
 
 /* What flat state index i holds, for messages ("v of node 3", "u of MRA element 2"). */
 static void describe_index(const mrc_net *net, size_t idx, char *buf, size_t cap) {
@@ -1180,14 +962,14 @@ int mrc_net_rhs_callback(double t, const double *y, double *dydt, void *user) {
 }
 
 /* The work arrays mrc_net_eval reports from, all finite (finite inputs may still overflow). The
- * per-node arrays wx, wv, wfs and the per-element ones wd, wdd, wf0, wc, wf are contiguous. */
+ * per-node arrays wx, wv, wfs and the per-element ones wd, wdd, wf are contiguous; a non-finite
+ * affine part f0 or c shows in the force. */
 static int screen_outputs(mrc_net *net, double t) {
   static const char *const node_what[] = {"position", "velocity", "force sum"};
-  static const char *const elem_what[] = {"compression", "compression rate", "force offset f0", "damping c",
-                                          "force"};
+  static const char *const elem_what[] = {"compression", "compression rate", "force"};
   const size_t nn = (size_t)net->nn, ne = (size_t)net->ne;
-  size_t i = first_nonfinite(net->wd, 5 * ne); /* the elements first: the node sums follow them */
-  if (i < 5 * ne)
+  size_t i = first_nonfinite(net->wd, 3 * ne); /* the elements first: the node sums follow them */
+  if (i < 3 * ne)
     return mrc__fail(net->err, MRC_ERR_VALUE, "mrc_net_eval: the %s of element %zu at t = %g s is not finite (the "
                      "state or a coefficient overflows)", elem_what[i / ne], i % ne, t);
   i = first_nonfinite(net->wx, 3 * nn);
