@@ -135,45 +135,54 @@ static void ev_count(const mrc_net *net, ev_counts *n, int *degree) {
   for (i = 0; i < net->nn; i++) n->ncn += degree[i] > 0;
 }
 
-/* The incidences of node i from `at` on, in element order; returns the end. */
-static int ev_incidences(ev_incidence *inc, int at, const mrc_net *net, int i) {
-  int k;
+/* The incidences of every node, node after node and in element order at each (a counting sort
+ * over the elements, so finalising a large network stays linear); pos has nn + 1 entries and
+ * ends with each node's first incidence. */
+static void ev_incidences(ev_incidence *inc, const mrc_net *net, int *pos) {
+  int i, k;
+  for (i = 0; i <= net->nn; i++) pos[i] = 0;
+  for (k = 0; k < net->ne; k++) {
+    pos[net->els[k].a + 1]++;
+    pos[net->els[k].b + 1]++;
+  }
+  for (i = 0; i < net->nn; i++) pos[i + 1] += pos[i];
   for (k = 0; k < net->ne; k++) {
     const mrc__element *e = &net->els[k];
-    int other;
-    if (e->a != i && e->b != i) continue;
-    other = e->a == i ? e->b : e->a;
-    inc[at].e = k;
-    inc[at].sign = e->a == i ? -1.0 : 1.0;
-    inc[at++].other = net->nodes[other].ml >= 0 ? -1 : other;
+    ev_incidence *ia = &inc[pos[e->a]++], *ib = &inc[pos[e->b]++];
+    ia->e = ib->e = k;
+    ia->sign = -1.0;
+    ib->sign = 1.0;
+    ia->other = net->nodes[e->b].ml >= 0 ? -1 : e->b;
+    ib->other = net->nodes[e->a].ml >= 0 ? -1 : e->a;
   }
-  return at;
+  for (i = net->nn; i > 0; i--) pos[i] = pos[i - 1];
+  pos[0] = 0;
 }
 
-/* The nodes: fixed, mass and massless lists with their incidences. */
-static void ev_place_nodes(mrc__eval *ev, const mrc_net *net, const int *degree) {
-  int i, nf = 0, nm = 0, nl = 0, ni = 0, slot = 0, start;
+/* The nodes: fixed, mass and massless lists with their incidences (pos: nn + 1 scratch). */
+static void ev_place_nodes(mrc__eval *ev, const mrc_net *net, const int *degree, int *pos) {
+  int i, nf = 0, nm = 0, nl = 0, slot = 0;
+  ev_incidences(ev->inc, net, pos);
   for (i = 0; i < net->nn; i++) {
     const mrc__node *nd = &net->nodes[i];
-    start = ni;
-    ni = ev_incidences(ev->inc, ni, net, i);
+    const int start = pos[i], end = pos[i + 1];
     if (nd->kind == MRC_NODE_FIXED) {
       ev_fixed *f = &ev->fix[nf++];
       f->node = i;
       f->inc0 = start;
-      f->inc1 = ni;
+      f->inc1 = end;
     } else if (nd->kind == MRC_NODE_MASS) {
       ev_mass *m = &ev->mass[nm++];
       m->node = i;
       m->inc0 = start;
-      m->inc1 = ni;
+      m->inc1 = end;
       m->ix = nd->ix;
       m->iv = nd->iv;
     } else {
       ev_massless *m = &ev->ml[nl++];
       m->node = i;
       m->inc0 = start;
-      m->inc1 = ni;
+      m->inc1 = end;
       m->ix = nd->ix;
       m->slot = degree[i] > 0 ? slot++ : -1;
       if (m->slot >= 0) ev->cn_node[m->slot] = i;
@@ -247,7 +256,7 @@ int mrc__eval_build(mrc_net *net) {
   int *degree, rc;
   char *mem;
   mrc__eval *ev;
-  degree = (int *)mrc__calloc(&net->alloc, (size_t)net->nn + 1, sizeof(int));
+  degree = (int *)mrc__calloc(&net->alloc, 2 * (size_t)net->nn + 2, sizeof(int)); /* and nn + 1 scratch */
   if (degree == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "network evaluator layout");
   ev_count(net, &n, degree);
   bytes = ev_region(1, sizeof *ev) + ev_region((size_t)n.nfix, sizeof(ev_fixed)) +
@@ -292,7 +301,7 @@ int mrc__eval_build(mrc_net *net) {
   ev->nmodal = n.nmodal;
   ev->ncn = n.ncn;
   ev->nedge = n.nedge;
-  ev_place_nodes(ev, net, degree);
+  ev_place_nodes(ev, net, degree, degree + net->nn + 1);
   ev_place_elements(ev, net);
   rc = ev_analyse_clusters(ev, net, degree);
   mrc__free(&net->alloc, degree);

@@ -16,7 +16,7 @@
 
 static const char *const kind_name[] = {"spring", "dashpot", "MRA", "contact", "crush"};
 
-/* While one of the network's own callbacks runs (a voltage controller inside voltages(), or a
+/* While one of the network's own callbacks runs (a voltage controller inside an evaluation, or a
  * run's monitor), net->busy is set: the caller up the stack is in the middle of an evaluation that
  * uses the work arrays and the elements, so every call that evaluates or changes the network is
  * refused instead of corrupting it. Reads of what was set stay allowed. */
