@@ -12,6 +12,7 @@
  * Illinois method. */
 #include "sim_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -73,21 +74,6 @@ static double builtin_value(const mrc__run *R, size_t k, const double *y) {
   }
 }
 
-int mrc__run_values(mrc__run *R, double t, const double *y, double *g) {
-  size_t k;
-  for (k = 0; k < R->nb; k++)
-    if (R->pending[k] >= 0) g[k] = builtin_value(R, k, y);
-  if (R->nm > 0) {
-    const int rc = mrc__run_monitor(R, t, y);
-    if (rc != MRC_OK) return rc;
-    for (k = 0; k < R->nm; k++) {
-      g[R->nb + 2 * k] = R->gm[k];
-      g[R->nb + 2 * k + 1] = -R->gm[k];
-    }
-  }
-  return MRC_OK;
-}
-
 /* The mrc_peak kind of built-in quantity k, and the network quantity (MRC__Q_*) and item it reads. */
 static int builtin_kind(const mrc__run *R, size_t k, int *q, int *item) {
   static const int node_q[MRC__MON_NODE] = {MRC__Q_NODE_X, MRC__Q_NODE_A, MRC__Q_NODE_V};
@@ -101,6 +87,44 @@ static int builtin_kind(const mrc__run *R, size_t k, int *q, int *item) {
   *q = elem_q[(k - nodes) % MRC__MON_ELEM];
   *item = (int)((k - nodes) / MRC__MON_ELEM);
   return MRC_PEAK_ELEM_MAX_ABS_F + (int)((k - nodes) % MRC__MON_ELEM);
+}
+
+/* A built-in value beyond double's range (f d of a force and a compression that are each finite)
+ * is no maximum: the run fails, as mrc_maximize does, instead of returning inf. The value was
+ * met at a step end or sample t (lo = hi = t) or inside [lo, hi] by the refinement. */
+static int builtin_nonfinite(mrc__run *R, size_t k, double lo, double hi) {
+  static const char *const names[] = {"max x", "max |a|", "max |v|", "max |f|", "max |d|", "max energy", "max f*d"};
+  int q, item;
+  const int kind = builtin_kind(R, k, &q, &item);
+  char *err = mrc__net_errbuf(R->net);
+  const char *what = kind >= MRC_PEAK_ELEM_MAX_ABS_F ? "element" : "node";
+  if (lo == hi)
+    return mrc__fail(err, MRC_ERR_NONFINITE, "peak %s of %s %d is beyond double's range at t = %.9g s", names[kind],
+                     what, item, lo);
+  return mrc__fail(err, MRC_ERR_NONFINITE, "peak %s of %s %d is beyond double's range between t = %.9g and %.9g s",
+                   names[kind], what, item, lo, hi);
+}
+
+int mrc__run_values(mrc__run *R, double t, const double *y, double *g) {
+  size_t k;
+  int bad = 0;
+  for (k = 0; k < R->nb; k++)
+    if (R->pending[k] >= 0) {
+      g[k] = builtin_value(R, k, y);
+      bad |= !(fabs(g[k]) <= DBL_MAX);
+    }
+  if (bad)
+    for (k = 0; k < R->nb; k++)
+      if (R->pending[k] >= 0 && !mrc__finite(g[k])) return builtin_nonfinite(R, k, t, t);
+  if (R->nm > 0) {
+    const int rc = mrc__run_monitor(R, t, y);
+    if (rc != MRC_OK) return rc;
+    for (k = 0; k < R->nm; k++) {
+      g[R->nb + 2 * k] = R->gm[k];
+      g[R->nb + 2 * k + 1] = -R->gm[k];
+    }
+  }
+  return MRC_OK;
 }
 
 /* ---- refinement of a fallen maximum ------------------------------------------------------------ */
@@ -175,9 +199,14 @@ static int settle(mrc__run *R, size_t k, int at_end) {
     p.local = mrc__form_stencil(R->form, p.q, p.item, &p.idx, &p.m);
   }
   if (hi > lo && tx >= lo && tx <= hi) {
-    if (mrc_maximize(probe_at, &p, lo, hi, tx, tol, &tx, &gx) == MRC_OK && gx > R->best[k]) {
+    const int rc = mrc_maximize(probe_at, &p, lo, hi, tx, tol, &tx, &gx);
+    if (rc == MRC_OK && gx > R->best[k]) {
       R->best[k] = gx;
       R->best_t[k] = tx;
+    } else if (rc == MRC_ERR_NONFINITE && k < R->nb) {
+      /* a trial point between finite step ends went beyond double's range: so does the maximum */
+      R->pending[k] = 0;
+      return builtin_nonfinite(R, k, lo, hi);
     }
   }
   R->pending[k] = 0;

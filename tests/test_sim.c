@@ -1314,6 +1314,42 @@ static void test_monitor_equals_builtin_through_massless(void **state) {
   mrc_mra_free(d);
 }
 
+/* A force and a compression each within double's range whose product f*d is not: a 1e300 kg mass
+ * held at x = 1e150 m by a spring of 1e150 N/m. Its force is 1e300 N, its acceleration 1 m/s^2 and
+ * every state and derivative of the run is finite, so the integrator accepts every step (RK4 at
+ * h = 8.4e-5 s to t_end = 1e-4 s: the run ends inside the second step), but f*d = 1e450 J. The
+ * run returned MRC_OK with an infinite MRC_PEAK_ELEM_MAX_FD; it must fail with MRC_ERR_NONFINITE
+ * naming the peak, leave the network usable, and run without that peak when it is not asked for. */
+static void test_peak_fd_overflow_is_an_error(void **state) {
+  mrc_net *net;
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  double v = 0.0, t = -1.0;
+  int m, w, e;
+  (void)state;
+  assert_ok(mrc_net_create(&net, NULL));
+  assert_ok(mrc_net_add_fixed(net, 0.0, &w));
+  assert_ok(mrc_net_add_mass(net, 1e300, 1e150, 0.0, &m));
+  assert_ok(mrc_net_add_spring(net, m, w, 1e150, 0.0, &e));
+  assert_ok(mrc_net_finalize(net));
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = MRC_METHOD_RK4;
+  o.ode.h = 8.4e-5;
+  o.t_end = 1.0e-4;
+  assert_status(mrc_sim_run(net, &o, &r), MRC_ERR_NONFINITE);
+  assert_null(r);
+  assert_net_msg(net, "peak max f*d of element 0 is beyond double's range");
+  /* the same run without that peak: every other value is finite and the network still runs */
+  o.peaks = MRC_PEAKS_ALL & ~((int64_t)1 << MRC_PEAK_ELEM_MAX_FD);
+  assert_ok(mrc_sim_run(net, &o, &r));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ABS_F, e, &v, &t));
+  /* |f| = k x is largest at the start, 1e300 N, and falls as the mass moves at 1 m/s^2 */
+  assert_close(v, 1e300, 1e-12, 0.0);
+  assert_close(t, 0.0, 0.0, 0.0);
+  mrc_result_free(r);
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
@@ -1327,6 +1363,7 @@ int main(void) {
       cmocka_unit_test(test_monitor_kelvin_voigt), cmocka_unit_test(test_monitor_rebound_time),
       cmocka_unit_test(test_monitor_errors),     cmocka_unit_test(test_work_energy_residual),
       cmocka_unit_test(test_monitor_equals_builtin_through_massless),
+      cmocka_unit_test(test_peak_fd_overflow_is_an_error),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
