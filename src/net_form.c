@@ -247,8 +247,30 @@ int mrc__form_rhs(mrc__form *f, double t, const double *y, double *dydt) {
   return MRC_OK;
 }
 
+void mrc__form_view_complete(mrc__form *f) { accelerations(f); }
+
 int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form) {
   return mrc__net_rhs(((mrc__form *)form)->net, t, y, dydt);
+}
+
+size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm) {
+  const mrc_net *net = f->net;
+  size_t k, outputs = 0;
+  int i;
+  for (k = 0; k < net->n_state; k++) in_norm[k] = 1;
+  /* the plain formulation keeps today's step control over every state (see net_run.h) */
+  if (f->kind != MRC_FORMULATION_HYSTERESIS) return 0;
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    in_norm[e->ie] = 0;
+    outputs++;
+    if (e->kind == MRC_ELEMENT_CRUSH) {
+      in_norm[e->is + MRC__CRUSH_DISS] = 0;
+      in_norm[e->is + MRC__CRUSH_STORED] = 0;
+      outputs += 2;
+    }
+  }
+  return outputs;
 }
 
 /* ---- the hysteresis formulation -------------------------------------------------------------- */
@@ -388,6 +410,16 @@ int mrc__form_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate)
     r[2] = mrc__bw_phase(&f->bw[j], r[0] * z);
   }
   return -1;
+}
+
+void mrc__form_closed_form(const mrc__form *f, double *y) {
+  const mrc_net *net = f->net;
+  size_t j;
+  for (j = 0; j < f->nhyst; j++) {
+    const int i = f->sw_elem[j];
+    const mrc__element *e = &net->els[i];
+    y[e->is + MRC_MRA_STATE_Z] = mrc__form_mra_z(f, i, rel_stroke(net, e, y));
+  }
 }
 
 size_t mrc__form_data_size(const mrc__form *f) { return REF * f->nhyst + MRC__MODE_DATA * (f->nsw - f->nhyst); }

@@ -74,8 +74,23 @@ int mrc__form_eval(mrc__form *f, double t, const double *y);
 /* The right-hand side at (t, y) into dydt, with everything mrc__form_eval fills and the commanded
  * voltages. */
 int mrc__form_rhs(mrc__form *f, double t, const double *y, double *dydt);
-/* The right-hand side as an mrc_rhs_fn, user = the formulation. */
+/* The right-hand side as an mrc_rhs_fn, user = the formulation. It leaves the view as
+ * mrc__form_rhs does except the node accelerations, which only mrc__form_view_complete fills. */
 int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form);
+/* Completes the view of the latest callback evaluation (the node accelerations), so that the
+ * view at a step end is read from the integrator's own evaluation there. */
+void mrc__form_view_complete(mrc__form *f);
+
+/* Which states enter the integrator's error norm (in_norm[i] = 1; n_state entries). In the
+ * hysteresis formulation every state but the bookkeeping quadratures, whose values nothing else
+ * reads back: each element's absorbed energy and the crush element's dissipated and stored
+ * energies. Each MRA's z stays in: the RHS uses its closed form, but its error test is what holds
+ * the relative stroke w = d - y (a small difference of large values) to the accuracy the steep
+ * closed form z(w) needs. The plain formulation keeps every state in the norm (docs/numerics.md
+ * says why). Returns the number of outputs. A run does not apply it today: with the energies out
+ * of the norm the steps grow faster than the peaks' accuracy allows (docs/numerics.md, "Step
+ * control in a crash run", has the measurement). */
+size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm);
 
 /* Checks that the run can start at (t, y) in this formulation and sets its per-step data there
  * (one evaluation). Errors: MRC_ERR_METHOD (an MRA whose law has no closed form), MRC_ERR_VALUE
@@ -90,6 +105,10 @@ void mrc__form_switches(const mrc__form *f, const double *y, double *g);
  * (mrc_element_event) with its element in *elem and its compression rate in *rate, or -1 (an MRA's
  * reversal, *elem = -1). */
 int mrc__form_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate);
+/* Writes into y the outputs the formulation knows in closed form at y, from the data in use: each
+ * MRA's z in the hysteresis formulation (the integrated z only follows it; what a run reports,
+ * and its monitors see, is the z its forces used). Nothing in the plain one. */
+void mrc__form_closed_form(const mrc__form *f, double *y);
 /* Doubles of per-step data; copies it out, in, or selects a saved copy (NULL = the formulation's
  * own, current data) for the evaluations that follow, without copying. */
 size_t mrc__form_data_size(const mrc__form *f);

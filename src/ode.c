@@ -106,10 +106,10 @@ static const mrc__ode_method *ode_method_of(int id) {
 }
 
 /* Bytes of the one block holding an integrator for n components with method m: the struct, then
- * y, y_prev, y_new, y_stage and two stage sets, then the method's work doubles and its indices
+ * y, y_prev, y_new, y_stage, the error mask's weights and two stage sets, then the method's work doubles and its indices
  * (size_t, last, so that every double array stays aligned). 0 if it would overflow. */
 static size_t ode_block_bytes(size_t n, const mrc__ode_method *m) {
-  const size_t arrays = 4 + 2 * m->stages;
+  const size_t arrays = 5 + 2 * m->stages;
   const size_t cap = ((size_t)-1 - sizeof(mrc_ode)) / 2;
   size_t doubles, extra_doubles = 0, indices = 0;
   if (n > cap / sizeof(double) / arrays) return 0;
@@ -143,7 +143,8 @@ static mrc_ode *ode_place(void *mem, size_t n, const mrc_ode_options *o, const m
   ode->y_prev = p + n;
   ode->y_new = p + 2 * n;
   ode->y_stage = p + 3 * n;
-  p += 4 * n;
+  ode->err_w = p + 4 * n;
+  p += 5 * n;
   for (s = 0; s < 2; ++s)
     for (j = 0; j < m->stages; ++j, p += n) ode->k[s][j] = p;
   if (m->work_size != NULL) (void)m->work_size(n, &extra, &indices);
@@ -435,33 +436,38 @@ static int ode_step_loop(mrc_ode *ode, double t_stop) {
 }
 
 /* ---- the first step ------------------------------------------------------------------------ */
+/* Whether component i enters the error norm (every one unless a mask is set). */
+static inline int ode_in_norm(const mrc_ode *ode, size_t i) { return !ode->err_masked || ode->err_w[i] != 0.0; }
+
 /* The RMS norm sqrt((1/n) sum (x_i/sc_i)^2), sc_i = atol + rtol |y0_i| (a zero scale gives no
- * length information: skipped), and in *ln its logarithm, which stays finite when the norm
+ * length information: skipped; with an error mask, over the controlled components only), and in *ln its logarithm, which stays finite when the norm
  * overflows (|f|/tol beyond 1e154): each term is then taken relative to the largest, in
  * logarithms. *ln is -inf when every term is 0. */
 static double ode_norm(const mrc_ode *ode, const double *x, const double *y0, double *ln) {
   const size_t n = ode->n;
   double sum = 0.0, lmax = -HUGE_VAL;
   size_t i;
+  const double count = ode->err_masked ? ode->err_count : (double)n;
   for (i = 0; i < n; ++i) {
     const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
-    if (sc > 0.0) sum += (x[i] / sc) * (x[i] / sc);
+    if (sc > 0.0 && ode_in_norm(ode, i)) sum += (x[i] / sc) * (x[i] / sc);
   }
   if (sum <= DBL_MAX) {
-    const double norm = sqrt(sum / (double)n);
+    const double norm = sqrt(sum / count);
     *ln = log(norm);
     return norm;
   }
   for (i = 0; i < n; ++i) {
     const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
-    if (sc > 0.0 && x[i] != 0.0 && log(fabs(x[i])) - log(sc) > lmax) lmax = log(fabs(x[i])) - log(sc);
+    if (sc > 0.0 && x[i] != 0.0 && ode_in_norm(ode, i) && log(fabs(x[i])) - log(sc) > lmax)
+      lmax = log(fabs(x[i])) - log(sc);
   }
   sum = 0.0;
   for (i = 0; i < n; ++i) {
     const double sc = ode->opt.atol + ode->opt.rtol * fabs(y0[i]);
-    if (sc > 0.0 && x[i] != 0.0) sum += exp(2.0 * (log(fabs(x[i])) - log(sc) - lmax));
+    if (sc > 0.0 && x[i] != 0.0 && ode_in_norm(ode, i)) sum += exp(2.0 * (log(fabs(x[i])) - log(sc) - lmax));
   }
-  *ln = lmax + 0.5 * log(sum / (double)n);
+  *ln = lmax + 0.5 * log(sum / count);
   return HUGE_VAL;
 }
 
@@ -610,6 +616,58 @@ int mrc__ode_restart(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
   rc = ode_start(ode, f, user, t0, y0, h0, hmin);
   ode->busy = 0;
   return rc;
+}
+
+int mrc__ode_resume(mrc_ode *ode, double t, const double *y) {
+  size_t i;
+  int out;
+  char why[160];
+  if (ode == NULL || y == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "a resume");
+  if (!ode->ready) return mrc__fail(ode->err, MRC_ERR_STATE, "mrc_ode_init has not succeeded");
+  if (!mrc__finite(t)) return mrc__fail(ode->err, MRC_ERR_VALUE, "resume time t = %g is not finite", t);
+  for (i = 0; i < ode->n; ++i)
+    if (!mrc__finite(y[i]))
+      return mrc__fail(ode->err, MRC_ERR_VALUE, "resumed state component %zu = %g is not finite", i, y[i]);
+  ode->busy = 1;
+  ode->has_step = 0;
+  ode->t = t;
+  ode->t_prev = t;
+  ode->h_last = 0.0;
+  ode->grid_t0 = t;
+  ode->grid_k = 0;
+  memcpy(ode->y, y, ode->n * sizeof(double));
+  memcpy(ode->y_prev, y, ode->n * sizeof(double));
+  /* the one evaluation: the next step's first stage (and the current derivative) */
+  out = mrc__ode_eval(ode, t, ode->y, ode->k[ode->cur][ode->kend]);
+  if (out != OUT_OK) {
+    ode->ready = 0;
+    ode->busy = 0;
+    ode_why_text(ode, why, sizeof why);
+    return mrc__fail(ode->err, out == OUT_NONFINITE ? MRC_ERR_NONFINITE : MRC_ERR_CALLBACK,
+                     "%s, evaluating the derivative at the resumed state at t = %.12g", why, t);
+  }
+  memcpy(ode->k[ode->cur ^ 1][0], ode->k[ode->cur][ode->kend], ode->n * sizeof(double));
+  if (ode->method->start != NULL) ode->method->start(ode);
+  if (ode->adaptive && ode->h > ode->hmax) ode->h = ode->hmax;
+  ode->busy = 0;
+  return MRC_OK;
+}
+
+int mrc__ode_set_error_mask(mrc_ode *ode, const unsigned char *in_norm) {
+  size_t i, count = 0;
+  if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "setting the error mask");
+  if (in_norm == NULL) {
+    ode->err_masked = 0;
+    return MRC_OK;
+  }
+  for (i = 0; i < ode->n; ++i) count += in_norm[i] != 0;
+  if (count == 0) return mrc__fail(ode->err, MRC_ERR_VALUE, "the error mask leaves no component in the error norm");
+  for (i = 0; i < ode->n; ++i) ode->err_w[i] = in_norm[i] != 0 ? 1.0 : 0.0;
+  ode->err_count = (double)count;
+  ode->err_masked = count < ode->n;
+  return MRC_OK;
 }
 
 int mrc_ode_step(mrc_ode *ode, double t_stop) {

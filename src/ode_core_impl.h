@@ -126,6 +126,13 @@ struct mrc_ode {
   double *colscale; /* n, magnitudes that make up each column of the stage matrix */
   size_t *piv;   /* n, row permutation of the factors */
   char err[MRC_ERRMSG_CAP];
+  /* Components of the error norm (mrc__ode_set_error_mask): err_w[i] = 1 for a component whose
+   * error the steps control, 0 for an output carried along (a quadrature, a closed form). The
+   * norm's mean runs over the err_count controlled components. err_masked = 0: every component,
+   * the public behaviour, evaluated without reading err_w. */
+  double *err_w; /* n */
+  double err_count;
+  int err_masked;
 };
 
 /* Index of the first non-finite entry, or n. The screening pass has no early exit, so that it
@@ -175,12 +182,23 @@ static inline int mrc__ode_check_state(mrc_ode *ode, const double *y, double t) 
 }
 
 /* The RMS norm of the error test, err = sqrt((1/n) sum (e_i/sc_i)^2) with
- * sc_i = atol + rtol*max(|y_i|, |y_new,i|). A component with sc_i = 0 (atol = 0 and 0 at both
+ * sc_i = atol + rtol*max(|y_i|, |y_new,i|), over the controlled components only when a mask is
+ * set (the sum weighted by err_w, the mean over err_count). A component with sc_i = 0 (atol = 0 and 0 at both
  * ends) contributes 0 if its error is 0 and rejects the step otherwise. */
 static inline double mrc__ode_error_norm(const mrc_ode *ode, const double *y, const double *yn, const double *e) {
   const double rtol = ode->opt.rtol, atol = ode->opt.atol;
   double sum = 0.0;
   size_t i;
+  if (ode->err_masked) {
+    const double *w = ode->err_w;
+    for (i = 0; i < ode->n; ++i) {
+      const double ay = fabs(y[i]), an = fabs(yn[i]);
+      const double sc = atol + rtol * (ay > an ? ay : an);
+      const double q = sc > 0.0 ? e[i] / sc : (e[i] == 0.0 ? 0.0 : HUGE_VAL);
+      sum += w[i] != 0.0 ? q * q : 0.0; /* an output may have sc = 0: never 0 * inf */
+    }
+    return sqrt(sum / ode->err_count);
+  }
   for (i = 0; i < ode->n; ++i) {
     const double ay = fabs(y[i]), an = fabs(yn[i]);
     const double sc = atol + rtol * (ay > an ? ay : an);

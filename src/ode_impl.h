@@ -27,6 +27,28 @@ void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t,
    (after it, f(t0, y0), which mrc_ode_init evaluates) */
 const double *mrc__ode_current_deriv(const mrc_ode *ode);
 
+/* After mrc_ode_step returns MRC_OK, the last right-hand side evaluation of every method was
+   f(t, y) at the new time and state (RK45: the FSAL stage; RK4 and RODAS: the end derivative):
+   a caller whose callback leaves outputs behind (the network's view) may read them for the step
+   end without evaluating again. test_ode checks it for every method. */
+
+/* Continues the integration from (t, y), a state the caller has changed (an event's switch at t,
+   inside or at the end of the last step), without a restart: the controller keeps its proposed
+   step, its PI memory and the statistics (RK4: its fixed step, the grid restarts at t); the one
+   evaluation f(t, y) becomes the next step's first stage. Dense output is undefined until the
+   next step. Errors: MRC_ERR_STATE (not initialised, or busy), MRC_ERR_VALUE (t or y not finite),
+   MRC_ERR_CALLBACK / MRC_ERR_NONFINITE from that evaluation (the integrator then needs
+   mrc_ode_init). */
+int mrc__ode_resume(mrc_ode *ode, double t, const double *y);
+
+/* Which components enter the error norm: in_norm[i] != 0 for a state whose error the steps
+   control, 0 for an output the integration carries along (a quadrature such as an absorbed
+   energy, a value known in closed form), whose error then follows from the others' and is not
+   tested. The norm's mean runs over the controlled components; Hairer's starting step uses the
+   same norm. NULL (the default) puts every component in, the public behaviour. Kept across
+   mrc_ode_init. Errors: MRC_ERR_VALUE (no component left in), MRC_ERR_STATE (busy). */
+int mrc__ode_set_error_mask(mrc_ode *ode, const unsigned char *in_norm);
+
 /* validates an options struct as mrc_ode_create does, with the reason in err (MRC_ERRMSG_CAP
    bytes, may be NULL), so that a caller can report why its integrator could not be created */
 int mrc__ode_check_options(const mrc_ode_options *opt, char *err);

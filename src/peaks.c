@@ -167,6 +167,7 @@ static int probe_at(double t, double *value, void *user) {
     *value = builtin_value(R, p->k, R->ytmp);
     return 0;
   }
+  mrc__form_closed_form(R->form, R->ytmp); /* the monitor sees the z the run reports */
   p->rc = mrc__run_monitor(R, t, R->ytmp);
   if (p->rc != MRC_OK) return 1;
   {
@@ -302,6 +303,7 @@ static int monitor_at(mrc__run *R, size_t k, double t, double *value) {
   mrc__run_dense(R, t, R->ytmp);
   rc = mrc__form_eval(R->form, t, R->ytmp);
   if (rc != MRC_OK) return rc;
+  mrc__form_closed_form(R->form, R->ytmp);
   rc = mrc__run_monitor(R, t, R->ytmp);
   if (rc != MRC_OK) return rc;
   *value = R->gm[k];

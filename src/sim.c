@@ -295,6 +295,7 @@ static int step_samples(mrc__run *R, int *fresh) {
       mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, ts, R->ytmp);
     rc = mrc__form_rhs(R->form, ts, R->ytmp, R->dtmp);
     if (rc != MRC_OK) return rc;
+    mrc__form_closed_form(R->form, R->ytmp);
     mrc__result_store(R->res, R->view, R->next, ts, R->ytmp);
     rc = mrc__run_values(R, ts, R->ytmp, R->gs);
     if (rc != MRC_OK) return rc;
@@ -313,6 +314,7 @@ static int step_values(mrc__run *R, int fresh) {
     if (rc != MRC_OK) return rc;
   }
   work_energy_check(R, R->y);
+  if (R->nm > 0) mrc__form_closed_form(R->form, R->y); /* the monitors see the z the run reports */
   rc = mrc__run_values(R, R->t1, R->y, R->g);
   if (rc != MRC_OK) return rc;
   rc = mrc__crossings_step(R);
@@ -329,18 +331,15 @@ static void add_stats(mrc__run *R) {
   }
 }
 
-/* After an event: the switch applied to the state, the integrator restarted there. */
+/* After an event: the switch applied to the state, and the integration continues there with the
+ * controller's step and memory (one evaluation at the switched state, no restart). */
 static int step_restart(mrc__run *R, size_t which) {
   int rc, elem;
   double rate;
   const int kind = mrc__form_switch(R->form, which, R->y, &elem, &rate);
   if (kind >= 0 && mrc__result_add_event(R->res, elem, kind, R->t1, rate) != MRC_OK)
     return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_NOMEM, "run result (element events)");
-  add_stats(R);
-  if (R->stats[MRC_STAT_STEPS] >= R->o.ode.max_steps)
-    return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_MAX_STEPS, "run stopped at t = %.9g s after %lld steps",
-                     R->t1, (long long)R->stats[MRC_STAT_STEPS]);
-  rc = mrc_ode_init(R->ode, mrc__form_rhs_callback, R->form, R->t1, R->y);
+  rc = mrc__ode_resume(R->ode, R->t1, R->y);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
   return MRC_OK;
 }
@@ -351,8 +350,8 @@ static int run_step(mrc__run *R, int *done) {
   int fresh = 1, rc;
   rc = step_integrate(R);
   if (rc != MRC_OK) return rc;
-  rc = mrc__form_eval(R->form, R->t1, R->y);
-  if (rc != MRC_OK) return rc;
+  /* the view holds the step end: every method's last evaluation was there (ode_impl.h) */
+  mrc__form_view_complete(R->form);
   rc = step_events(R, &which, &fresh);
   if (rc != MRC_OK) return rc;
   rc = step_samples(R, &fresh);
@@ -383,6 +382,7 @@ static int run_finish(mrc__run *R) {
     res->mon_t[2 * k + 1] = R->best_t[R->nb + 2 * k + 1];
   }
   memcpy(res->y_end, R->y, R->n * sizeof(double));
+  mrc__form_closed_form(R->form, res->y_end);
   add_stats(R);
   memcpy(res->stats, R->stats, sizeof res->stats);
   res->res_max = R->res_max;

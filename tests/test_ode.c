@@ -2011,6 +2011,149 @@ static void test_rtol_at_least_one_refused(void **state) {
   mrc_ode_free(ode);
 }
 
+/* ---- private contracts for the crash-run layer (ode_impl.h) ---------------------------------- */
+/* An oscillator that remembers where it was last evaluated. */
+typedef struct {
+  double t, y[2];
+  long calls;
+} last_ctx;
+
+static int rhs_oscillator_last(double t, const double *y, double *dydt, void *user) {
+  last_ctx *c = (last_ctx *)user;
+  c->t = t;
+  c->y[0] = y[0];
+  c->y[1] = y[1];
+  c->calls++;
+  dydt[0] = y[1];
+  dydt[1] = -4.0 * y[0];
+  return 0;
+}
+
+static mrc_ode *make_ode(int method, size_t n, double rtol, double h) {
+  mrc_ode_options o;
+  mrc_ode *ode = NULL;
+  assert_ok(mrc_ode_options_init(&o, sizeof o));
+  o.method = method;
+  o.rtol = rtol;
+  o.atol = rtol * 1e-3;
+  o.h = h;
+  assert_ok(mrc_ode_create(&ode, n, &o, NULL));
+  return ode;
+}
+
+/* The crash run reads the network's outputs at a step end from the integrator's own last
+ * evaluation: after every accepted step of every method that evaluation was f(t, y) at the new
+ * time and state, bit for bit. */
+static void test_last_evaluation_at_step_end(void **state) {
+  static const int methods[3] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int k;
+  (void)state;
+  for (k = 0; k < 3; k++) {
+    const double y0[2] = {1.0, 0.0};
+    last_ctx c;
+    mrc_ode *ode = make_ode(methods[k], 2, 1e-6, methods[k] == MRC_METHOD_RK4 ? 0.01 : 0.0);
+    int steps = 0;
+    double t = 0.0, y[2];
+    memset(&c, 0, sizeof c);
+    assert_ok(mrc_ode_init(ode, rhs_oscillator_last, &c, 0.0, y0));
+    while (t < 2.0) {
+      assert_ok(mrc_ode_step(ode, 2.0));
+      assert_ok(mrc_ode_time(ode, &t));
+      assert_ok(mrc_ode_state(ode, y));
+      assert_close(c.t, t, 0.0, 0.0);
+      assert_close(c.y[0], y[0], 0.0, 0.0);
+      assert_close(c.y[1], y[1], 0.0, 0.0);
+      steps++;
+    }
+    assert_gt(steps, 5);
+    mrc_ode_free(ode);
+  }
+}
+
+/* A resume continues with the controller's state: the proposed step is kept (not a fresh
+ * starting-step estimate), the statistics go on, and it costs one evaluation. Resuming at the
+ * current state changes nothing in the solution: x = cos 2t still holds to the tolerance. RK4
+ * keeps its fixed step, its grid restarting at the resume time. */
+static void test_resume_keeps_controller(void **state) {
+  static const int methods[3] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  int k;
+  (void)state;
+  for (k = 0; k < 3; k++) {
+    const double y0[2] = {1.0, 0.0};
+    last_ctx c;
+    mrc_ode *ode = make_ode(methods[k], 2, 1e-8, methods[k] == MRC_METHOD_RK4 ? 1e-3 : 0.0);
+    double t, y[2], h_before, h_after, t_prev;
+    int64_t steps_before, steps_after;
+    long calls;
+    int i;
+    memset(&c, 0, sizeof c);
+    assert_ok(mrc_ode_init(ode, rhs_oscillator_last, &c, 0.0, y0));
+    for (i = 0; i < 20; i++) assert_ok(mrc_ode_step(ode, 3.0));
+    assert_ok(mrc_ode_time(ode, &t));
+    assert_ok(mrc_ode_state(ode, y));
+    assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
+    assert_ok(mrc_ode_stat(ode, MRC_STAT_STEPS, &steps_before));
+    calls = c.calls;
+    assert_ok(mrc__ode_resume(ode, t, y));
+    assert_int_equal(c.calls - calls, 1);
+    assert_ok(mrc_ode_last_step(ode, &t_prev, NULL, &h_after));
+    assert_close(h_after, h_before, 0.0, 0.0);
+    assert_close(t_prev, t, 0.0, 0.0);
+    assert_ok(mrc_ode_stat(ode, MRC_STAT_STEPS, &steps_after));
+    assert_int_equal(steps_after, steps_before);
+    assert_status(mrc_ode_dense(ode, t, y), MRC_ERR_STATE); /* no step since the resume */
+    assert_ok(mrc_ode_evolve(ode, 3.0, y));
+    assert_close(y[0], cos(6.0), 0.0, 1e-6);
+    assert_close(y[1], -2.0 * sin(6.0), 0.0, 2e-6);
+    assert_status(mrc__ode_resume(ode, NAN, y), MRC_ERR_VALUE);
+    assert_status(mrc__ode_resume(ode, 3.0, NULL), MRC_ERR_NULL);
+    mrc_ode_free(ode);
+  }
+}
+
+/* y0' = -y0 (controlled), y1' = y0^2 (a quadrature of it, y1 = (1 - exp(-2t))/2). With y1 out
+ * of the norm the steps follow y0 alone, y1 still meets the tolerance, a mask of nothing is
+ * refused and NULL gives back today's steps exactly. */
+static int rhs_decay_quadrature(double t, const double *y, double *dydt, void *user) {
+  (void)t;
+  (void)user;
+  dydt[0] = -y[0];
+  dydt[1] = y[0] * y[0];
+  return 0;
+}
+
+static int64_t run_decay(mrc_ode *ode, double *y) {
+  const double y0[2] = {1.0, 0.0};
+  int64_t steps;
+  assert_ok(mrc_ode_init(ode, rhs_decay_quadrature, NULL, 0.0, y0));
+  assert_ok(mrc_ode_evolve(ode, 5.0, y));
+  assert_ok(mrc_ode_stat(ode, MRC_STAT_ACCEPTED, &steps));
+  return steps;
+}
+
+static void test_error_mask(void **state) {
+  static const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_RODAS};
+  const unsigned char only_y0[2] = {1, 0}, none[2] = {0, 0};
+  int k;
+  (void)state;
+  for (k = 0; k < 2; k++) {
+    mrc_ode *ode = make_ode(methods[k], 2, 1e-7, 0.0);
+    double y[2];
+    const int64_t all = run_decay(ode, y);
+    int64_t masked, again;
+    assert_status(mrc__ode_set_error_mask(ode, none), MRC_ERR_VALUE);
+    assert_ok(mrc__ode_set_error_mask(ode, only_y0));
+    masked = run_decay(ode, y);
+    assert_close(y[0], exp(-5.0), 1e-6, 0.0);
+    assert_close(y[1], 0.5 * (1.0 - exp(-10.0)), 1e-6, 0.0);
+    assert_true(masked != all);
+    assert_ok(mrc__ode_set_error_mask(ode, NULL));
+    again = run_decay(ode, y);
+    assert_int_equal(again, all);
+    mrc_ode_free(ode);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_options_defaults_and_versioning),
@@ -2062,6 +2205,9 @@ int main(void) {
       cmocka_unit_test(test_step_floor_near_t0_zero),
       cmocka_unit_test(test_dense_finite_near_dbl_max),
       cmocka_unit_test(test_rtol_at_least_one_refused),
+      cmocka_unit_test(test_last_evaluation_at_step_end),
+      cmocka_unit_test(test_resume_keeps_controller),
+      cmocka_unit_test(test_error_mask),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
