@@ -16,15 +16,23 @@
 #include <math.h>
 #include <string.h>
 
+/* The slot of the saved step covering t: the previous step only when it was built (it is when a
+ * candidate extremum was left at its end; settle searches it only then). */
+static int run_slot(mrc__run *R, double t) {
+  if (R->nsteps > 1 && t < R->ring_t[R->cur][0] && R->built[1 - R->cur]) return 1 - R->cur;
+  mrc__run_need_dense(R);
+  return R->cur;
+}
+
 void mrc__run_dense(mrc__run *R, double t, double *y) {
-  const int slot = (R->nsteps > 1 && t < R->ring_t[R->cur][0]) ? 1 - R->cur : R->cur;
+  const int slot = run_slot(R, t);
   mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)slot * R->dsize, t, y);
   mrc__form_use(R->form, R->data[slot]);
 }
 
 /* As mrc__run_dense for the components idx[0..m) only. */
 static void run_dense_some(mrc__run *R, double t, const size_t *idx, size_t m, double *y) {
-  const int slot = (R->nsteps > 1 && t < R->ring_t[R->cur][0]) ? 1 - R->cur : R->cur;
+  const int slot = run_slot(R, t);
   mrc__ode_dense_eval_some(R->method, R->n, R->ring + (size_t)slot * R->dsize, t, idx, m, y);
   mrc__form_use(R->form, R->data[slot]);
 }
@@ -184,7 +192,7 @@ static int probe_at(double t, double *value, void *user) {
  * point seen and keeps it unless it finds better. */
 static int settle(mrc__run *R, size_t k, int at_end) {
   const int prev = 1 - R->cur;
-  const double lo = (!at_end && R->nsteps >= 2) ? R->ring_t[prev][0] : R->ring_t[R->cur][0];
+  const double lo = (!at_end && R->nsteps >= 2 && R->built[prev]) ? R->ring_t[prev][0] : R->ring_t[R->cur][0];
   const double hi = R->ring_t[R->cur][1];
   /* The value is flat at its maximum: a time tolerance of 1e-7 of the bracket leaves an error of
    * order 1e-14 of the value's variation across the bracket. */
@@ -245,7 +253,7 @@ void mrc__peaks_sample(mrc__run *R, double ts) {
 
 int mrc__peaks_step(mrc__run *R) {
   size_t k;
-  int rc = MRC_OK;
+  int rc = MRC_OK, candidate = 0;
   for (k = 0; k < R->nq && rc == MRC_OK; k++) {
     if (R->pending[k] < 0) continue;
     if (R->g[k] > R->best[k]) {
@@ -255,7 +263,10 @@ int mrc__peaks_step(mrc__run *R) {
     } else if (R->pending[k]) {
       rc = settle(R, k, 0);
     }
+    candidate |= R->pending[k] == 1;
   }
+  /* a maximum left pending here may be refined over this step and the next: keep this one's */
+  if (candidate && rc == MRC_OK) mrc__run_need_dense(R);
   mrc__form_use(R->form, NULL); /* refinement may have visited the step before */
   return rc;
 }

@@ -223,14 +223,21 @@ static int run_start(mrc__run *R) {
   return MRC_OK;
 }
 
-/* One accepted step of the integrator, saved with its dense output and formulation data. */
+void mrc__run_need_dense(mrc__run *R) {
+  if (R->built[R->cur]) return;
+  mrc__ode_dense_save(R->ode, R->ring + (size_t)R->cur * R->dsize);
+  R->built[R->cur] = 1;
+}
+
+/* One accepted step of the integrator, recorded with its formulation data (its dense output only
+ * when something searches it). */
 static int step_integrate(mrc__run *R) {
   const int rc = mrc_ode_step(R->ode, R->o.t_end);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
   mrc_ode_last_step(R->ode, &R->t0, &R->t1, NULL);
   mrc_ode_state(R->ode, R->y);
   R->cur = R->nsteps == 0 ? 0 : 1 - R->cur;
-  mrc__ode_dense_save(R->ode, R->ring + (size_t)R->cur * R->dsize);
+  R->built[R->cur] = 0; /* mrc__run_need_dense builds it if the step is searched */
   mrc__form_save(R->form, R->data[R->cur]);
   R->ring_t[R->cur][0] = R->t0;
   R->ring_t[R->cur][1] = R->t1;
@@ -265,6 +272,7 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
     int rc;
     if (!(g1[j] < 0.0)) continue;
     *fresh = 0;
+    mrc__run_need_dense(R);
     rc = switch_at(R, j, R->t0, &glo);
     if (rc != MRC_OK) continue;
     if (glo < 0.0) glo = 0.0; /* started on the switch itself */
@@ -291,8 +299,10 @@ static int step_samples(mrc__run *R, int *fresh) {
     int rc;
     if (ts == R->t1)
       memcpy(R->ytmp, R->y, R->n * sizeof(double));
-    else
+    else {
+      mrc__run_need_dense(R);
       mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, ts, R->ytmp);
+    }
     rc = mrc__form_rhs(R->form, ts, R->ytmp, R->dtmp);
     if (rc != MRC_OK) return rc;
     mrc__form_closed_form(R->form, R->ytmp);
@@ -394,6 +404,7 @@ static int run_finish(mrc__run *R) {
 static void run_reset(mrc__run *R) {
   R->next = 0;
   R->cur = 0;
+  R->built[0] = R->built[1] = 0;
   R->nsteps = 0;
   R->t0 = R->t1 = 0.0;
   memset(R->stats, 0, sizeof R->stats);

@@ -69,6 +69,8 @@ typedef struct mrc__run {
   double ring_t[2][2];
   double *data[2];   /* the formulation's per-step data of each saved step */
   int cur;           /* ring slot of the latest step */
+  int built[2];      /* the slot holds its step's dense output: built on first need only (a step
+                        with no sample, event, crossing or candidate extremum needs none) */
   int nsteps;        /* accepted steps since the start */
   double *g;         /* watched values at the latest step end (or sample) */
   double *gs;        /* watched values at a sample */
@@ -97,6 +99,10 @@ int mrc__run_exec(mrc__run *R);
 /* Releases what mrc__run_open took, the result too unless it was handed over (R->res = NULL);
  * safe after a failed open. */
 void mrc__run_close(mrc__run *R);
+
+/* Builds the latest step's dense output in its ring slot if it is not there yet. Valid while the
+ * integrator still holds that step (before an event's resume). */
+void mrc__run_need_dense(mrc__run *R);
 
 /* ---- peaks.c ---------------------------------------------------------------------------------- */
 /* The dense output at time t (from whichever saved step covers it) into y, with the formulation's
