@@ -373,6 +373,20 @@ void mrc__form_switches(const mrc__form *f, const double *y, double *g) {
   }
 }
 
+size_t mrc__form_switch_linear(const mrc__form *f, size_t j, size_t *idx, double *coef) {
+  const mrc_net *net = f->net;
+  const mrc__element *e;
+  const double s = f->active[REF * j];
+  size_t m = 0;
+  if (j >= f->nhyst) return 0;
+  e = &net->els[f->sw_elem[j]];
+  /* s wdot = s (xdot_a - xdot_b - ydot); a fixed node's x is no state and has no rate */
+  if (net->nodes[e->a].ix != MRC__NONE) idx[m] = net->nodes[e->a].ix, coef[m++] = s;
+  if (net->nodes[e->b].ix != MRC__NONE) idx[m] = net->nodes[e->b].ix, coef[m++] = -s;
+  idx[m] = e->is + MRC_MRA_STATE_Y, coef[m++] = -s;
+  return m;
+}
+
 /* The switch of an element with modes: its new mode from the kinematics at y. */
 static int mode_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate) {
   mrc_net *net = f->net;

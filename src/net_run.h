@@ -100,6 +100,11 @@ int mrc__form_start(mrc__form *f, double t, const double *y);
 size_t mrc__form_switch_count(const mrc__form *f);
 /* Values g[j] of every switching function after an evaluation (mrc__form_eval or _rhs) at y. */
 void mrc__form_switches(const mrc__form *f, const double *y, double *g);
+/* Switching function j as the rate of a quantity linear in the state, g_j = d/dt sum_i coef[i]
+ * y[idx[i]] (at most 3 terms): an MRA's s wdot = s (xdot_a - xdot_b - ydot) in the hysteresis
+ * formulation, with s from the data in use. Returns the number of terms, or 0 where g_j needs
+ * the network (contact and crush elements). */
+size_t mrc__form_switch_linear(const mrc__form *f, size_t j, size_t *idx, double *coef);
 /* Applies the switch of function j at state y (the time where g_j has just become negative):
  * writes the restart state into y and updates the per-step data. Returns the element event
  * (mrc_element_event) with its element in *elem and its compression rate in *rate, or -1 (an MRA's

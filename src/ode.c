@@ -816,6 +816,28 @@ void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t,
   }
 }
 
+double mrc__ode_dense_rate(int method, size_t n, const double *buf, double t, const size_t *idx, const double *coef,
+                           size_t m) {
+  const double span = buf[1] - buf[0];
+  const double th = dense_theta(buf[0], buf[1], t), th1 = 1.0 - th;
+  const double *r2 = buf + 2 + n, *r3 = r2 + n, *r4 = r3 + n, *r5 = r4 + n;
+  const mrc__ode_method *me = ode_method_of(method);
+  const int five = me != NULL && me->dense_blocks == 5;
+  double sum = 0.0;
+  size_t j;
+  if (!(span > 0.0)) return 0.0;
+  for (j = 0; j < m; ++j) {
+    const size_t i = idx[j];
+    /* d/dtheta of r1 + th (r2 + th1 (r3 + th (r4 + th1 r5))), inside out */
+    const double c5 = five ? r5[i] : 0.0;
+    const double C = r4[i] + th1 * c5, dC = -c5;
+    const double B = r3[i] + th * C, dB = C + th * dC;
+    const double A = r2[i] + th1 * B, dA = -B + th1 * dB;
+    sum += coef[j] * (A + th * dA);
+  }
+  return sum / span;
+}
+
 const double *mrc__ode_current_deriv(const mrc_ode *ode) {
   if (ode == NULL || !ode->ready) return NULL;
   return ode->k[ode->cur][ode->kend];

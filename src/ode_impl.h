@@ -22,6 +22,12 @@ void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, doub
    mrc__ode_dense_eval, bit for bit. */
 void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t, const size_t *idx, size_t m,
                               double *y);
+/* The time derivative of sum_j coef[j] y[idx[j]] on a saved step's dense output at t: the rate of
+   a quantity linear in the state, without evaluating the right-hand side. At the step's ends it is
+   the derivative the explicit methods interpolate (RK4, RK45: f there, to rounding); RODAS's
+   continuous extension need not match f at the ends. 0 for a degenerate step. */
+double mrc__ode_dense_rate(int method, size_t n, const double *buf, double t, const size_t *idx, const double *coef,
+                           size_t m);
 /* the derivative f(t, y) at the current time and state (RK45: FSAL stage; RK4 and RODAS: the end
    derivative already computed); pointer valid until the next step; NULL before mrc_ode_init
    (after it, f(t0, y0), which mrc_ode_init evaluates) */

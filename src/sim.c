@@ -256,6 +256,45 @@ static int switch_at(mrc__run *R, size_t j, double t, double *value) {
   return MRC_OK;
 }
 
+/* Switching function j at time t of the latest step as the rate of its linear quantity on the
+ * dense output (R->sw_*): no evaluation of the network. */
+static int switch_rate_at(mrc__run *R, size_t j, double t, double *value) {
+  (void)j;
+  *value = mrc__ode_dense_rate(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, t, R->sw_idx, R->sw_coef,
+                               R->sw_m);
+  return MRC_OK;
+}
+
+/* Locates where switching function j (negative at the step end, g1) turned negative in the
+ * latest step, into *te. An MRA reversal is the sign change of the relative stroke rate, the
+ * derivative of a quantity linear in the state: it is found on the derivative of the dense
+ * polynomial, when that agrees on the sign change (the explicit methods' interpolants take f at
+ * the ends; RODAS's need not); otherwise, and for contact and crush events, on the network's
+ * evaluation along the dense output. *evaluated: 0 the network was not evaluated, 1 it was, 2 it
+ * failed at the step's start. */
+static int locate_switch(mrc__run *R, size_t j, double g1, double *te, int *evaluated) {
+  double glo, ghi;
+  int rc;
+  *evaluated = 0;
+  R->sw_m = mrc__form_switch_linear(R->form, j, R->sw_idx, R->sw_coef);
+  if (R->sw_m > 0) {
+    (void)switch_rate_at(R, j, R->t1, &ghi);
+    if (ghi < 0.0) {
+      (void)switch_rate_at(R, j, R->t0, &glo);
+      if (glo < 0.0) glo = 0.0; /* started on the switch itself */
+      return mrc__locate_root(R, switch_rate_at, j, R->t0, R->t1, glo, ghi, te);
+    }
+  }
+  *evaluated = 1;
+  rc = switch_at(R, j, R->t0, &glo);
+  if (rc != MRC_OK) {
+    *evaluated = 2; /* the network failed at the step's start */
+    return rc;
+  }
+  if (glo < 0.0) glo = 0.0; /* started on the switch itself */
+  return mrc__locate_root(R, switch_at, j, R->t0, R->t1, glo, g1, te);
+}
+
 /* Events: the earliest switching function that turned negative inside the latest step, located
  * on its dense output to where the new mode has begun. The step then ends there. *which gets the
  * function (or stays (size_t)-1); *fresh tells whether the view still holds the step end. */
@@ -268,16 +307,16 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   mrc__form_switches(R->form, R->y, R->gsw);
   memcpy(g1, R->gsw, R->nsw * sizeof(double));
   for (j = 0; j < R->nsw; j++) {
-    double glo, te = R->t1;
-    int rc;
+    double te = R->t1;
+    int rc, evaluated;
     if (!(g1[j] < 0.0)) continue;
-    *fresh = 0;
     mrc__run_need_dense(R);
-    rc = switch_at(R, j, R->t0, &glo);
-    if (rc != MRC_OK) continue;
-    if (glo < 0.0) glo = 0.0; /* started on the switch itself */
-    rc = mrc__locate_root(R, switch_at, j, R->t0, R->t1, glo, g1[j], &te);
-    if (rc != MRC_OK) return rc;
+    rc = locate_switch(R, j, g1[j], &te, &evaluated);
+    if (evaluated) *fresh = 0;
+    if (rc != MRC_OK) {
+      if (evaluated == 2) continue; /* the network failed at the step's start: no event */
+      return rc;
+    }
     if (te < best || *which == (size_t)-1) {
       best = te;
       *which = j;
@@ -285,6 +324,7 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   }
   if (*which != (size_t)-1) {
     /* the step ends at the switch: the dense output before it is the solution */
+    *fresh = 0;
     R->t1 = best;
     R->ring_t[R->cur][1] = best;
     mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, best, R->y);

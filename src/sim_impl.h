@@ -77,6 +77,9 @@ typedef struct mrc__run {
   double *best, *best_t;
   int *pending;      /* 1: maximum set at the latest step end, not yet refined; -1: not watched */
   double *gsw;       /* switching functions */
+  size_t sw_idx[3];  /* the switching function being located as a rate of the state (its terms) */
+  double sw_coef[3];
+  size_t sw_m;
   double *gm;        /* user monitor values (callback output) */
   double *gm_prev;   /* user monitor values at the previous step end */
   double t0, t1;     /* the latest step */

@@ -2154,6 +2154,48 @@ static void test_error_mask(void **state) {
   }
 }
 
+/* The rate of a linear quantity on a saved step's dense output (MRA reversals are located on it):
+ * for x = cos 2t, v = -2 sin 2t, the rate of x - v/2 is v + 2x. At RK4's and RK45's step ends it
+ * is f there to rounding; inside it is the derivative of the interpolant, within the method's
+ * dense accuracy (one order below the interpolant's) of the true rate. */
+static void test_dense_rate(void **state) {
+  static const int methods[2] = {MRC_METHOD_RK4, MRC_METHOD_RK45};
+  const size_t idx[2] = {0, 1};
+  const double coef[2] = {1.0, -0.5};
+  int k;
+  (void)state;
+  for (k = 0; k < 2; k++) {
+    const double y0[2] = {1.0, 0.0};
+    last_ctx c;
+    mrc_ode *ode = make_ode(methods[k], 2, 1e-8, methods[k] == MRC_METHOD_RK4 ? 0.01 : 0.0);
+    double *buf = (double *)malloc(mrc__ode_dense_size(ode) * sizeof(double));
+    int i;
+    assert_non_null(buf);
+    memset(&c, 0, sizeof c);
+    assert_ok(mrc_ode_init(ode, rhs_oscillator_last, &c, 0.0, y0));
+    for (i = 0; i < 10; i++) {
+      const double *f;
+      double t0, t1, y[2], worst = 0.0;
+      int q;
+      assert_ok(mrc_ode_step(ode, 3.0));
+      mrc__ode_dense_save(ode, buf);
+      assert_ok(mrc_ode_last_step(ode, &t0, &t1, NULL));
+      assert_ok(mrc_ode_state(ode, y));
+      f = mrc__ode_current_deriv(ode);
+      assert_close(mrc__ode_dense_rate(methods[k], 2, buf, t1, idx, coef, 2), f[0] - 0.5 * f[1], 1e-12, 1e-12);
+      for (q = 0; q <= 8; q++) {
+        const double t = t0 + (t1 - t0) * q / 8.0;
+        const double exact = -2.0 * sin(2.0 * t) + 2.0 * cos(2.0 * t);
+        const double e = fabs(mrc__ode_dense_rate(methods[k], 2, buf, t, idx, coef, 2) - exact);
+        if (e > worst) worst = e;
+      }
+      assert_le(worst, 1e-5);
+    }
+    free(buf);
+    mrc_ode_free(ode);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_options_defaults_and_versioning),
@@ -2208,6 +2250,7 @@ int main(void) {
       cmocka_unit_test(test_last_evaluation_at_step_end),
       cmocka_unit_test(test_resume_keeps_controller),
       cmocka_unit_test(test_error_mask),
+      cmocka_unit_test(test_dense_rate),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
