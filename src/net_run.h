@@ -9,7 +9,7 @@
  * its element stays in its current mode (a hysteresis stretch of one direction; later a contact
  * open or closed, a crush element loading or unloading); the mode ends where g_j becomes
  * negative. The run locates that time on the integrator's dense output, applies the switch of j
- * there (which may change the state: restart data) and restarts the integrator, so no step ever
+ * there (which may change the state: restart data) and continues the integration, so no step ever
  * straddles a kink. The per-step data of the formulation (for the hysteresis: each MRA's turning
  * reference) is saved into caller-provided buffers, so that a run can evaluate the dense output
  * of a step it has already left with the data that was valid in it. */

@@ -1,10 +1,11 @@
 /* sim.c -- a crash run of a finalised network, as a handful of stages: open (options read by the
  * one options helper, the formulation, the integrator, the working set and the result), start
- * (initial state and values), step (one accepted step of the integrator, saved with its dense
- * output), events (the formulation's switching functions located on the dense output; the step
- * ends there and the integrator restarts), samples (stored from the dense output), peaks and
- * monitors (peaks.c), the work-energy check, and finish (results). The network is seen only
- * through its run interface (net_run.h) and the integrator through ode_impl.h. */
+ * (initial state and values), step (one accepted step of the integrator, its step-end values read
+ * from the integrator's own last evaluation, its dense output built only if the step is searched),
+ * events (the formulation's switching functions located on the dense output; the step ends there
+ * and the integration continues from the switched state), samples (stored from the dense output),
+ * peaks and monitors (peaks.c), the work-energy check, and finish (results). The network is seen
+ * only through its run interface (net_run.h) and the integrator through ode_impl.h. */
 #include "sim_impl.h"
 
 #include <stdio.h>
