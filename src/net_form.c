@@ -251,8 +251,30 @@ int mrc__form_rhs(mrc__form *f, double t, const double *y, double *dydt) {
   return MRC_OK;
 }
 
+void mrc__form_view_complete(mrc__form *f) { accelerations(f); }
+
 int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form) {
   return mrc__net_rhs(((mrc__form *)form)->net, t, y, dydt);
+}
+
+size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm) {
+  const mrc_net *net = f->net;
+  size_t k, outputs = 0;
+  int i;
+  for (k = 0; k < net->n_state; k++) in_norm[k] = 1;
+  /* the plain formulation keeps today's step control over every state (see net_run.h) */
+  if (f->kind != MRC_FORMULATION_HYSTERESIS) return 0;
+  for (i = 0; i < net->ne; i++) {
+    const mrc__element *e = &net->els[i];
+    in_norm[e->ie] = 0;
+    outputs++;
+    if (e->kind == MRC_ELEMENT_CRUSH) {
+      in_norm[e->is + MRC__CRUSH_DISS] = 0;
+      in_norm[e->is + MRC__CRUSH_STORED] = 0;
+      outputs += 2;
+    }
+  }
+  return outputs;
 }
 
 /* ---- the hysteresis formulation -------------------------------------------------------------- */
@@ -355,6 +377,20 @@ void mrc__form_switches(const mrc__form *f, const double *y, double *g) {
   }
 }
 
+size_t mrc__form_switch_linear(const mrc__form *f, size_t j, size_t *idx, double *coef) {
+  const mrc_net *net = f->net;
+  const mrc__element *e;
+  const double s = f->active[REF * j];
+  size_t m = 0;
+  if (j >= f->nhyst) return 0;
+  e = &net->els[f->sw_elem[j]];
+  /* s wdot = s (xdot_a - xdot_b - ydot); a fixed node's x is no state and has no rate */
+  if (net->nodes[e->a].ix != MRC__NONE) idx[m] = net->nodes[e->a].ix, coef[m++] = s;
+  if (net->nodes[e->b].ix != MRC__NONE) idx[m] = net->nodes[e->b].ix, coef[m++] = -s;
+  idx[m] = e->is + MRC_MRA_STATE_Y, coef[m++] = -s;
+  return m;
+}
+
 /* The switch of an element with modes: its new mode from the kinematics at y. */
 static int mode_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate) {
   mrc_net *net = f->net;
@@ -392,6 +428,16 @@ int mrc__form_switch(mrc__form *f, size_t j, double *y, int *elem, double *rate)
     r[2] = mrc__bw_phase(&f->bw[j], r[0] * z);
   }
   return -1;
+}
+
+void mrc__form_closed_form(const mrc__form *f, double *y) {
+  const mrc_net *net = f->net;
+  size_t j;
+  for (j = 0; j < f->nhyst; j++) {
+    const int i = f->sw_elem[j];
+    const mrc__element *e = &net->els[i];
+    y[e->is + MRC_MRA_STATE_Z] = mrc__form_mra_z(f, i, rel_stroke(net, e, y));
+  }
 }
 
 size_t mrc__form_data_size(const mrc__form *f) { return REF * f->nhyst + MRC__MODE_DATA * (f->nsw - f->nhyst); }

@@ -12,18 +12,27 @@
  * Illinois method. */
 #include "sim_impl.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
+/* The slot of the saved step covering t: the previous step only when it was built (it is when a
+ * candidate extremum was left at its end; settle searches it only then). */
+static int run_slot(mrc__run *R, double t) {
+  if (R->nsteps > 1 && t < R->ring_t[R->cur][0] && R->built[1 - R->cur]) return 1 - R->cur;
+  mrc__run_need_dense(R);
+  return R->cur;
+}
+
 void mrc__run_dense(mrc__run *R, double t, double *y) {
-  const int slot = (R->nsteps > 1 && t < R->ring_t[R->cur][0]) ? 1 - R->cur : R->cur;
+  const int slot = run_slot(R, t);
   mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)slot * R->dsize, t, y);
   mrc__form_use(R->form, R->data[slot]);
 }
 
 /* As mrc__run_dense for the components idx[0..m) only. */
 static void run_dense_some(mrc__run *R, double t, const size_t *idx, size_t m, double *y) {
-  const int slot = (R->nsteps > 1 && t < R->ring_t[R->cur][0]) ? 1 - R->cur : R->cur;
+  const int slot = run_slot(R, t);
   mrc__ode_dense_eval_some(R->method, R->n, R->ring + (size_t)slot * R->dsize, t, idx, m, y);
   mrc__form_use(R->form, R->data[slot]);
 }
@@ -73,21 +82,6 @@ static double builtin_value(const mrc__run *R, size_t k, const double *y) {
   }
 }
 
-int mrc__run_values(mrc__run *R, double t, const double *y, double *g) {
-  size_t k;
-  for (k = 0; k < R->nb; k++)
-    if (R->pending[k] >= 0) g[k] = builtin_value(R, k, y);
-  if (R->nm > 0) {
-    const int rc = mrc__run_monitor(R, t, y);
-    if (rc != MRC_OK) return rc;
-    for (k = 0; k < R->nm; k++) {
-      g[R->nb + 2 * k] = R->gm[k];
-      g[R->nb + 2 * k + 1] = -R->gm[k];
-    }
-  }
-  return MRC_OK;
-}
-
 /* The mrc_peak kind of built-in quantity k, and the network quantity (MRC__Q_*) and item it reads. */
 static int builtin_kind(const mrc__run *R, size_t k, int *q, int *item) {
   static const int node_q[MRC__MON_NODE] = {MRC__Q_NODE_X, MRC__Q_NODE_A, MRC__Q_NODE_V};
@@ -101,6 +95,44 @@ static int builtin_kind(const mrc__run *R, size_t k, int *q, int *item) {
   *q = elem_q[(k - nodes) % MRC__MON_ELEM];
   *item = (int)((k - nodes) / MRC__MON_ELEM);
   return MRC_PEAK_ELEM_MAX_ABS_F + (int)((k - nodes) % MRC__MON_ELEM);
+}
+
+/* A built-in value beyond double's range (f d of a force and a compression that are each finite)
+ * is no maximum: the run fails, as mrc_maximize does, instead of returning inf. The value was
+ * met at a step end or sample t (lo = hi = t) or inside [lo, hi] by the refinement. */
+static int builtin_nonfinite(mrc__run *R, size_t k, double lo, double hi) {
+  static const char *const names[] = {"max x", "max |a|", "max |v|", "max |f|", "max |d|", "max energy", "max f*d"};
+  int q, item;
+  const int kind = builtin_kind(R, k, &q, &item);
+  char *err = mrc__net_errbuf(R->net);
+  const char *what = kind >= MRC_PEAK_ELEM_MAX_ABS_F ? "element" : "node";
+  if (lo == hi)
+    return mrc__fail(err, MRC_ERR_NONFINITE, "peak %s of %s %d is beyond double's range at t = %.9g s", names[kind],
+                     what, item, lo);
+  return mrc__fail(err, MRC_ERR_NONFINITE, "peak %s of %s %d is beyond double's range between t = %.9g and %.9g s",
+                   names[kind], what, item, lo, hi);
+}
+
+int mrc__run_values(mrc__run *R, double t, const double *y, double *g) {
+  size_t k;
+  int bad = 0;
+  for (k = 0; k < R->nb; k++)
+    if (R->pending[k] >= 0) {
+      g[k] = builtin_value(R, k, y);
+      bad |= !(fabs(g[k]) <= DBL_MAX);
+    }
+  if (bad)
+    for (k = 0; k < R->nb; k++)
+      if (R->pending[k] >= 0 && !mrc__finite(g[k])) return builtin_nonfinite(R, k, t, t);
+  if (R->nm > 0) {
+    const int rc = mrc__run_monitor(R, t, y);
+    if (rc != MRC_OK) return rc;
+    for (k = 0; k < R->nm; k++) {
+      g[R->nb + 2 * k] = R->gm[k];
+      g[R->nb + 2 * k + 1] = -R->gm[k];
+    }
+  }
+  return MRC_OK;
 }
 
 /* ---- refinement of a fallen maximum ------------------------------------------------------------ */
@@ -143,6 +175,7 @@ static int probe_at(double t, double *value, void *user) {
     *value = builtin_value(R, p->k, R->ytmp);
     return 0;
   }
+  mrc__form_closed_form(R->form, R->ytmp); /* the monitor sees the z the run reports */
   p->rc = mrc__run_monitor(R, t, R->ytmp);
   if (p->rc != MRC_OK) return 1;
   {
@@ -159,7 +192,7 @@ static int probe_at(double t, double *value, void *user) {
  * point seen and keeps it unless it finds better. */
 static int settle(mrc__run *R, size_t k, int at_end) {
   const int prev = 1 - R->cur;
-  const double lo = (!at_end && R->nsteps >= 2) ? R->ring_t[prev][0] : R->ring_t[R->cur][0];
+  const double lo = (!at_end && R->nsteps >= 2 && R->built[prev]) ? R->ring_t[prev][0] : R->ring_t[R->cur][0];
   const double hi = R->ring_t[R->cur][1];
   /* The value is flat at its maximum: a time tolerance of 1e-7 of the bracket leaves an error of
    * order 1e-14 of the value's variation across the bracket. */
@@ -175,9 +208,14 @@ static int settle(mrc__run *R, size_t k, int at_end) {
     p.local = mrc__form_stencil(R->form, p.q, p.item, &p.idx, &p.m);
   }
   if (hi > lo && tx >= lo && tx <= hi) {
-    if (mrc_maximize(probe_at, &p, lo, hi, tx, tol, &tx, &gx) == MRC_OK && gx > R->best[k]) {
+    const int rc = mrc_maximize(probe_at, &p, lo, hi, tx, tol, &tx, &gx);
+    if (rc == MRC_OK && gx > R->best[k]) {
       R->best[k] = gx;
       R->best_t[k] = tx;
+    } else if (rc == MRC_ERR_NONFINITE && k < R->nb) {
+      /* a trial point between finite step ends went beyond double's range: so does the maximum */
+      R->pending[k] = 0;
+      return builtin_nonfinite(R, k, lo, hi);
     }
   }
   R->pending[k] = 0;
@@ -215,7 +253,7 @@ void mrc__peaks_sample(mrc__run *R, double ts) {
 
 int mrc__peaks_step(mrc__run *R) {
   size_t k;
-  int rc = MRC_OK;
+  int rc = MRC_OK, candidate = 0;
   for (k = 0; k < R->nq && rc == MRC_OK; k++) {
     if (R->pending[k] < 0) continue;
     if (R->g[k] > R->best[k]) {
@@ -225,7 +263,10 @@ int mrc__peaks_step(mrc__run *R) {
     } else if (R->pending[k]) {
       rc = settle(R, k, 0);
     }
+    candidate |= R->pending[k] == 1;
   }
+  /* a maximum left pending here may be refined over this step and the next: keep this one's */
+  if (candidate && rc == MRC_OK) mrc__run_need_dense(R);
   mrc__form_use(R->form, NULL); /* refinement may have visited the step before */
   return rc;
 }
@@ -273,6 +314,7 @@ static int monitor_at(mrc__run *R, size_t k, double t, double *value) {
   mrc__run_dense(R, t, R->ytmp);
   rc = mrc__form_eval(R->form, t, R->ytmp);
   if (rc != MRC_OK) return rc;
+  mrc__form_closed_form(R->form, R->ytmp);
   rc = mrc__run_monitor(R, t, R->ytmp);
   if (rc != MRC_OK) return rc;
   *value = R->gm[k];

@@ -1,10 +1,11 @@
 /* sim.c -- a crash run of a finalised network, as a handful of stages: open (options read by the
  * one options helper, the formulation, the integrator, the working set and the result), start
- * (initial state and values), step (one accepted step of the integrator, saved with its dense
- * output), events (the formulation's switching functions located on the dense output; the step
- * ends there and the integrator restarts), samples (stored from the dense output), peaks and
- * monitors (peaks.c), the work-energy check, and finish (results). The network is seen only
- * through its run interface (net_run.h) and the integrator through ode_impl.h. */
+ * (initial state and values), step (one accepted step of the integrator, its step-end values read
+ * from the integrator's own last evaluation, its dense output built only if the step is searched),
+ * events (the formulation's switching functions located on the dense output; the step ends there
+ * and the integration continues from the switched state), samples (stored from the dense output),
+ * peaks and monitors (peaks.c), the work-energy check, and finish (results). The network is seen
+ * only through its run interface (net_run.h) and the integrator through ode_impl.h. */
 #include "sim_impl.h"
 
 #include <stdio.h>
@@ -223,14 +224,21 @@ static int run_start(mrc__run *R) {
   return MRC_OK;
 }
 
-/* One accepted step of the integrator, saved with its dense output and formulation data. */
+void mrc__run_need_dense(mrc__run *R) {
+  if (R->built[R->cur]) return;
+  mrc__ode_dense_save(R->ode, R->ring + (size_t)R->cur * R->dsize);
+  R->built[R->cur] = 1;
+}
+
+/* One accepted step of the integrator, recorded with its formulation data (its dense output only
+ * when something searches it). */
 static int step_integrate(mrc__run *R) {
   const int rc = mrc_ode_step(R->ode, R->o.t_end);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
   mrc_ode_last_step(R->ode, &R->t0, &R->t1, NULL);
   mrc_ode_state(R->ode, R->y);
   R->cur = R->nsteps == 0 ? 0 : 1 - R->cur;
-  mrc__ode_dense_save(R->ode, R->ring + (size_t)R->cur * R->dsize);
+  R->built[R->cur] = 0; /* mrc__run_need_dense builds it if the step is searched */
   mrc__form_save(R->form, R->data[R->cur]);
   R->ring_t[R->cur][0] = R->t0;
   R->ring_t[R->cur][1] = R->t1;
@@ -249,6 +257,45 @@ static int switch_at(mrc__run *R, size_t j, double t, double *value) {
   return MRC_OK;
 }
 
+/* Switching function j at time t of the latest step as the rate of its linear quantity on the
+ * dense output (R->sw_*): no evaluation of the network. */
+static int switch_rate_at(mrc__run *R, size_t j, double t, double *value) {
+  (void)j;
+  *value = mrc__ode_dense_rate(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, t, R->sw_idx, R->sw_coef,
+                               R->sw_m);
+  return MRC_OK;
+}
+
+/* Locates where switching function j (negative at the step end, g1) turned negative in the
+ * latest step, into *te. An MRA reversal is the sign change of the relative stroke rate, the
+ * derivative of a quantity linear in the state: it is found on the derivative of the dense
+ * polynomial, when that agrees on the sign change (the explicit methods' interpolants take f at
+ * the ends; RODAS's need not); otherwise, and for contact and crush events, on the network's
+ * evaluation along the dense output. *evaluated: 0 the network was not evaluated, 1 it was, 2 it
+ * failed at the step's start. */
+static int locate_switch(mrc__run *R, size_t j, double g1, double *te, int *evaluated) {
+  double glo, ghi;
+  int rc;
+  *evaluated = 0;
+  R->sw_m = mrc__form_switch_linear(R->form, j, R->sw_idx, R->sw_coef);
+  if (R->sw_m > 0) {
+    (void)switch_rate_at(R, j, R->t1, &ghi);
+    if (ghi < 0.0) {
+      (void)switch_rate_at(R, j, R->t0, &glo);
+      if (glo < 0.0) glo = 0.0; /* started on the switch itself */
+      return mrc__locate_root(R, switch_rate_at, j, R->t0, R->t1, glo, ghi, te);
+    }
+  }
+  *evaluated = 1;
+  rc = switch_at(R, j, R->t0, &glo);
+  if (rc != MRC_OK) {
+    *evaluated = 2; /* the network failed at the step's start */
+    return rc;
+  }
+  if (glo < 0.0) glo = 0.0; /* started on the switch itself */
+  return mrc__locate_root(R, switch_at, j, R->t0, R->t1, glo, g1, te);
+}
+
 /* Events: the earliest switching function that turned negative inside the latest step, located
  * on its dense output to where the new mode has begun. The step then ends there. *which gets the
  * function (or stays (size_t)-1); *fresh tells whether the view still holds the step end. */
@@ -261,15 +308,16 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   mrc__form_switches(R->form, R->y, R->gsw);
   memcpy(g1, R->gsw, R->nsw * sizeof(double));
   for (j = 0; j < R->nsw; j++) {
-    double glo, te = R->t1;
-    int rc;
+    double te = R->t1;
+    int rc, evaluated;
     if (!(g1[j] < 0.0)) continue;
-    *fresh = 0;
-    rc = switch_at(R, j, R->t0, &glo);
-    if (rc != MRC_OK) continue;
-    if (glo < 0.0) glo = 0.0; /* started on the switch itself */
-    rc = mrc__locate_root(R, switch_at, j, R->t0, R->t1, glo, g1[j], &te);
-    if (rc != MRC_OK) return rc;
+    mrc__run_need_dense(R);
+    rc = locate_switch(R, j, g1[j], &te, &evaluated);
+    if (evaluated) *fresh = 0;
+    if (rc != MRC_OK) {
+      if (evaluated == 2) continue; /* the network failed at the step's start: no event */
+      return rc;
+    }
     if (te < best || *which == (size_t)-1) {
       best = te;
       *which = j;
@@ -277,6 +325,7 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   }
   if (*which != (size_t)-1) {
     /* the step ends at the switch: the dense output before it is the solution */
+    *fresh = 0;
     R->t1 = best;
     R->ring_t[R->cur][1] = best;
     mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, best, R->y);
@@ -291,10 +340,13 @@ static int step_samples(mrc__run *R, int *fresh) {
     int rc;
     if (ts == R->t1)
       memcpy(R->ytmp, R->y, R->n * sizeof(double));
-    else
+    else {
+      mrc__run_need_dense(R);
       mrc__ode_dense_eval(R->method, R->n, R->ring + (size_t)R->cur * R->dsize, ts, R->ytmp);
+    }
     rc = mrc__form_rhs(R->form, ts, R->ytmp, R->dtmp);
     if (rc != MRC_OK) return rc;
+    mrc__form_closed_form(R->form, R->ytmp);
     mrc__result_store(R->res, R->view, R->next, ts, R->ytmp);
     rc = mrc__run_values(R, ts, R->ytmp, R->gs);
     if (rc != MRC_OK) return rc;
@@ -313,6 +365,7 @@ static int step_values(mrc__run *R, int fresh) {
     if (rc != MRC_OK) return rc;
   }
   work_energy_check(R, R->y);
+  if (R->nm > 0) mrc__form_closed_form(R->form, R->y); /* the monitors see the z the run reports */
   rc = mrc__run_values(R, R->t1, R->y, R->g);
   if (rc != MRC_OK) return rc;
   rc = mrc__crossings_step(R);
@@ -329,18 +382,15 @@ static void add_stats(mrc__run *R) {
   }
 }
 
-/* After an event: the switch applied to the state, the integrator restarted there. */
+/* After an event: the switch applied to the state, and the integration continues there with the
+ * controller's step and memory (one evaluation at the switched state, no restart). */
 static int step_restart(mrc__run *R, size_t which) {
   int rc, elem;
   double rate;
   const int kind = mrc__form_switch(R->form, which, R->y, &elem, &rate);
   if (kind >= 0 && mrc__result_add_event(R->res, elem, kind, R->t1, rate) != MRC_OK)
     return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_NOMEM, "run result (element events)");
-  add_stats(R);
-  if (R->stats[MRC_STAT_STEPS] >= R->o.ode.max_steps)
-    return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_MAX_STEPS, "run stopped at t = %.9g s after %lld steps",
-                     R->t1, (long long)R->stats[MRC_STAT_STEPS]);
-  rc = mrc_ode_init(R->ode, mrc__form_rhs_callback, R->form, R->t1, R->y);
+  rc = mrc__ode_resume(R->ode, R->t1, R->y);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
   return MRC_OK;
 }
@@ -351,8 +401,8 @@ static int run_step(mrc__run *R, int *done) {
   int fresh = 1, rc;
   rc = step_integrate(R);
   if (rc != MRC_OK) return rc;
-  rc = mrc__form_eval(R->form, R->t1, R->y);
-  if (rc != MRC_OK) return rc;
+  /* the view holds the step end: every method's last evaluation was there (ode_impl.h) */
+  mrc__form_view_complete(R->form);
   rc = step_events(R, &which, &fresh);
   if (rc != MRC_OK) return rc;
   rc = step_samples(R, &fresh);
@@ -383,6 +433,7 @@ static int run_finish(mrc__run *R) {
     res->mon_t[2 * k + 1] = R->best_t[R->nb + 2 * k + 1];
   }
   memcpy(res->y_end, R->y, R->n * sizeof(double));
+  mrc__form_closed_form(R->form, res->y_end);
   add_stats(R);
   memcpy(res->stats, R->stats, sizeof res->stats);
   res->res_max = R->res_max;
@@ -394,6 +445,7 @@ static int run_finish(mrc__run *R) {
 static void run_reset(mrc__run *R) {
   R->next = 0;
   R->cur = 0;
+  R->built[0] = R->built[1] = 0;
   R->nsteps = 0;
   R->t0 = R->t1 = 0.0;
   memset(R->stats, 0, sizeof R->stats);
