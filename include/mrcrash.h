@@ -464,7 +464,18 @@ typedef enum mrc_method {
    * included). Same tolerances, step control, limits and statuses as RK45; a singular W is
    * retried with a smaller step, then fails with MRC_ERR_SINGULAR. Any system size; the work per
    * step grows as n^3. See docs/numerics.md. */
-  MRC_METHOD_RODAS = 4
+  MRC_METHOD_RODAS = 4,
+  /* Stiffness switching (the LSODA idea): Dormand-Prince (RK45) while the problem is non-stiff,
+   * RODAS in stiff phases. The explicit method tests for stiffness as Hairer's dopri5 does
+   * (h*|lambda| estimated from its last two stages, above 3.25 on 15 accepted steps); the
+   * implicit one switches back when h*rho(J) (rho: a power-iteration estimate of the spectral
+   * radius of its Jacobian) stays below 1.6 on 5 accepted steps, i.e. when the explicit method
+   * could take the same step stably. Same tolerances, options, statuses and dense output as the
+   * two methods (each step's dense output is that of the method that took it); MRC_STAT_JACOBIANS
+   * and MRC_STAT_LU count the stiff steps' work, MRC_STAT_METHOD_SWITCHES the switches. The
+   * Jacobian is the callback of mrc_ode_set_jacobian, else central differences; crash runs pass
+   * the network's analytic one. See docs/numerics.md ("Stiffness switching"). */
+  MRC_METHOD_AUTO = 5
 } mrc_method;
 
 typedef struct mrc_ode_options {
@@ -543,10 +554,12 @@ typedef enum mrc_stat {
   MRC_STAT_RHS_CALLS = 3, /* right-hand side evaluations (with those of difference Jacobians) */
   MRC_STAT_JACOBIANS = 4, /* Jacobian evaluations (RODAS: callback or differences; else 0) */
   MRC_STAT_LU = 5,        /* LU factorisations of the stage matrix (RODAS; else 0) */
+  MRC_STAT_METHOD_SWITCHES = 6, /* switches between the explicit and the implicit method (AUTO;
+                                   else 0) */
   /* Number of keys in this version of the header: a loop bound and array size for code compiled
    * against it; it grows when keys are appended, so never store or exchange it. A library older
    * than the header answers a key it does not know with MRC_ERR_KEY. */
-  MRC_STAT_COUNT = 6
+  MRC_STAT_COUNT = 7
 } mrc_stat;
 MRC_API int mrc_ode_stat(const mrc_ode *ode, int key, int64_t *value);
 

@@ -13,7 +13,7 @@ function r = mrc_sim_run(net, varargin)
 %   r.peaks.<name>.value and .time (1 x nodes or 1 x elements; NaN where not located) for
 %     node_max_x, node_max_abs_a, node_max_abs_v, elem_max_abs_f, elem_max_abs_d,
 %     elem_max_energy, elem_max_fd: extrema located on the integrator's continuous extension;
-%   r.stats (steps, accepted, rejected, rhs_calls, jacobians, lu) and r.final_state.
+%   r.stats (steps, accepted, rejected, rhs_calls, jacobians, lu, method_switches) and r.final_state.
 %   A voltage controller (mrc_net_set_voltage with a function handle) that raises an error ends
 %   the run with mrcrash:MRC_ERR_CALLBACK, its message included. The network is busy during the
 %   run: a controller that calls mrcrash on it gets mrcrash:MRC_ERR_STATE.

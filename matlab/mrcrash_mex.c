@@ -1015,7 +1015,8 @@ static mxArray *peaks_struct(const mrc_result *r, int nn, int ne) {
 }
 
 static mxArray *stats_struct(const mrc_result *r) {
-  static const char *names[MRC_STAT_COUNT] = {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu"};
+  static const char *names[MRC_STAT_COUNT] = {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu",
+                                              "method_switches"};
   mxArray *s = mxCreateStructMatrix(1, 1, MRC_STAT_COUNT, names);
   int k;
   for (k = 0; k < MRC_STAT_COUNT; k++) {

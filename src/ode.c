@@ -98,7 +98,8 @@ int mrc__ode_check_options(const mrc_ode_options *opt, char *err) {
 /* ---- lifetime ------------------------------------------------------------------------------ */
 /* The stepper of a method id; NULL for an id that is not an integration method. */
 static const mrc__ode_method *ode_method_of(int id) {
-  static const mrc__ode_method *const table[] = {&mrc__rk4_method, &mrc__dopri5_method, &mrc__rodas_method};
+  static const mrc__ode_method *const table[] = {&mrc__rk4_method, &mrc__dopri5_method, &mrc__rodas_method,
+                                                        &mrc__auto_method};
   size_t i;
   for (i = 0; i < sizeof table / sizeof table[0]; ++i)
     if (table[i]->id == id) return table[i];

@@ -72,6 +72,7 @@ struct mrc__ode_method {
 extern const mrc__ode_method mrc__rk4_method;
 extern const mrc__ode_method mrc__dopri5_method;
 extern const mrc__ode_method mrc__rodas_method;
+extern const mrc__ode_method mrc__auto_method; /* auto.c: switches between the two above */
 
 struct mrc_ode {
   mrc_allocator alloc;
@@ -126,6 +127,12 @@ struct mrc_ode {
   double *colscale; /* n, magnitudes that make up each column of the stage matrix */
   size_t *piv;   /* n, row permutation of the factors */
   char err[MRC_ERRMSG_CAP];
+  /* AUTO only (auto.c): which method takes the next attempt and which took the last accepted
+   * step (its dense output), the counters of the switching tests, the explicit method's latest
+   * h*|lambda|, the controller exponents of the two methods and the span of the last accepted
+   * step (a restart inside it continues in the current mode) */
+  int sw_stiff, sw_dense_stiff, sw_hits, sw_misses;
+  double sw_hlamb, sw_alpha_explicit, sw_alpha_implicit, sw_t0, sw_t1;
 };
 
 /* Index of the first non-finite entry, or n. The screening pass has no early exit, so that it

@@ -208,7 +208,7 @@ static void test_create_rejects_bad_options(void **state) {
   } cases[] = {
       {"unknown method 0", 0, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
       {"RK45_HYST, a crash-run method only", MRC_METHOD_RK45_HYST, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
-      {"unknown method 5", 5, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
+      {"unknown method 6", 6, 1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_METHOD},
       {"rtol < 0", MRC_METHOD_RK45, -1e-6, 1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"atol < 0", MRC_METHOD_RK45, 1e-6, -1e-9, 0, 0, 0, 10, MRC_ERR_VALUE},
       {"both tolerances 0", MRC_METHOD_RK45, 0, 0, 0, 0, 0, 10, MRC_ERR_VALUE},

@@ -191,6 +191,7 @@ class Method(enum.IntEnum):
     RK45 = 2
     RK45_HYST = 3  # crash runs only: RK45 with Formulation.HYSTERESIS (compatible alias)
     RODAS = 4  # Rosenbrock 4(3), L-stable, for stiff systems (Jacobian: callback or differences)
+    AUTO = 5  # stiffness switching: RK45 in non-stiff phases, RODAS in stiff ones
 
 
 class Interp(enum.IntEnum):
@@ -247,6 +248,7 @@ class Stat(enum.IntEnum):
     RHS_CALLS = 3
     JACOBIANS = 4
     LU = 5
+    METHOD_SWITCHES = 6
 
 
 class Series(enum.IntEnum):

@@ -272,7 +272,7 @@ class CoSimulation(Case):
     def test_integrator_counters(self):
         with MRA(voltage=1.0) as m:
             self.assertEqual(m.stats, {"steps": 0, "accepted": 0, "rejected": 0, "rhs_calls": 0,
-                                       "jacobians": 0, "lu": 0})
+                                       "jacobians": 0, "lu": 0, "method_switches": 0})
             m.set_stroke(0.0, 0.2)
             m.advance(0.01, 0.002, 0.2)
             stats = m.stats

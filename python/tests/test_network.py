@@ -137,7 +137,7 @@ class KelvinVoigt(Case):
         self.assertClose(y[iv], v, 0, 1e-7)
         stats = self.res.stats
         self.assertEqual(set(stats),
-                         {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu"})
+                         {"steps", "accepted", "rejected", "rhs_calls", "jacobians", "lu", "method_switches"})
         self.assertGreater(stats["accepted"], 10)
         self.assertEqual(stats["steps"], stats["accepted"] + stats["rejected"])
         self.assertEqual(self.res.stat(mrcrash.Stat.ACCEPTED), stats["accepted"])

@@ -1,0 +1,186 @@
+/* auto.c -- the stepper behind MRC_METHOD_AUTO: stiffness switching in the manner of LSODA, with
+ * Dormand-Prince 5(4) (dopri5.c) in non-stiff phases and the L-stable Rosenbrock method RODAS
+ * (rodas.c) in stiff ones. Both are used through their own table entries, so this file holds only
+ * the decision: the explicit method's stiffness test (Hairer's dopri5: h*|lambda| estimated from
+ * its two stages at the end of the step), the implicit method's test for the end of stiffness (h
+ * times a power-iteration estimate of the spectral radius of the Jacobian it has already formed),
+ * both with hysteresis, and what a switch changes (the controller's exponent, the Jacobian's
+ * validity, the counter). The integrator's arrays are laid out for the larger of the two (RODAS's
+ * eight stage arrays and work, Dormand-Prince's five dense blocks), and each accepted step's dense
+ * output is that of the method that took it. The method and its thresholds are described in
+ * docs/numerics.md ("Stiffness switching"). */
+#include "ode_core_impl.h"
+
+#include <string.h>
+
+/* Hairer's dopri5: a step is suspect when h*|lambda| > 3.25 (the real stability boundary of
+ * Dormand-Prince is about 3.3), stiffness is declared after 15 suspect accepted steps, and 6
+ * unsuspect ones in a row clear the count. */
+static const double AUTO_STIFF_HLAMB = 3.25;
+static const int AUTO_STIFF_HITS = 15;
+static const int AUTO_STIFF_CLEAR = 6;
+/* Back to the explicit method when RODAS's accepted steps satisfy h*rho(J) < 1.6, half the
+ * explicit method's boundary (the margin lets its controller grow the step without running into
+ * the stability limit at once), on 5 accepted steps in a row. */
+static const double AUTO_NONSTIFF_HRHO = 1.6;
+static const int AUTO_NONSTIFF_HITS = 5;
+/* Power iteration: warm-up products, then the measured ones (geometric mean of their growth). */
+enum { AUTO_POWER_WARM = 4, AUTO_POWER_MEASURE = 8 };
+
+static int auto_work_size(size_t n, size_t *doubles, size_t *indices) {
+  return mrc__rodas_method.work_size(n, doubles, indices);
+}
+
+/* The controller's exponents 1/(q+1) - 0.75 beta of the two methods: the loop has set the one of
+ * this table's error order (Dormand-Prince's, q = 4) before the work is placed. */
+static void auto_place(mrc_ode *ode, double *work, size_t *indices) {
+  mrc__rodas_method.place(ode, work, indices);
+  ode->sw_alpha_explicit = ode->ctrl_alpha;
+  ode->sw_alpha_implicit =
+      ode->ctrl_alpha + 1.0 / (double)(mrc__rodas_method.error_order + 1) -
+      1.0 / (double)(mrc__dopri5_method.error_order + 1);
+}
+
+static void auto_set_mode(mrc_ode *ode, int stiff) {
+  ode->sw_stiff = stiff;
+  ode->sw_hits = 0;
+  ode->sw_misses = 0;
+  ode->ctrl_alpha = stiff ? ode->sw_alpha_implicit : ode->sw_alpha_explicit;
+  ode->jac_valid = 0;
+}
+
+/* A run starts in the explicit method; a restart at a time inside the last accepted step (a crash
+ * run's event) continues the phase it interrupts, so that a stiff tail with events in it is not
+ * detected anew after each of them. */
+static void auto_start(mrc_ode *ode) {
+  const int cont = ode->sw_t1 > ode->sw_t0 && ode->t >= ode->sw_t0 && ode->t <= ode->sw_t1;
+  auto_set_mode(ode, cont ? ode->sw_stiff : 0);
+  ode->sw_dense_stiff = ode->sw_stiff;
+  ode->sw_hlamb = 0.0;
+}
+
+/* Dormand-Prince, with the end derivative moved to this table's last stage, and Hairer's estimate
+ * h*|lambda| ~ h ||k7 - k6|| / ||y_new - y6|| (stages 6 and 7 are both at t + h, at the states y6
+ * and y_new): the growth of f between two nearby states, the dominant eigenvalue where the step is
+ * stability-bound. */
+static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *errnorm) {
+  const size_t n = ode->n;
+  double *const *kw = ode->k[ode->cur ^ 1];
+  const int out = mrc__dopri5_method.attempt(ode, h, t_new, errnorm);
+  if (out == OUT_OK && *errnorm <= 1.0) {
+    const double *k6 = kw[5], *k7 = kw[6], *y6 = ode->y_stage, *yn = ode->y_new;
+    double num = 0.0, den = 0.0;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+      const double a = k7[i] - k6[i], b = yn[i] - y6[i];
+      num += a * a;
+      den += b * b;
+    }
+    ode->sw_hlamb = den > 0.0 ? h * sqrt(num / den) : 0.0;
+    memcpy(kw[mrc__auto_method.stages - 1], k7, n * sizeof(double));
+  }
+  return out;
+}
+
+static int auto_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
+  return ode->sw_stiff ? mrc__rodas_method.attempt(ode, h, t_new, errnorm) : auto_attempt_explicit(ode, h, t_new, errnorm);
+}
+
+/* Weighted RMS norm with the weights of the error test at the current state. */
+static double auto_norm(const mrc_ode *ode, const double *x) {
+  double s = 0.0;
+  size_t i;
+  for (i = 0; i < ode->n; ++i) {
+    const double sc = ode->opt.atol + ode->opt.rtol * fabs(ode->y[i]);
+    const double q = sc > 0.0 ? x[i] / sc : x[i];
+    s += q * q;
+  }
+  return sqrt(s);
+}
+
+/* Spectral radius of the Jacobian of the step just taken (jac_m) by power iteration, in the norm
+ * of the error test (a similarity transform, so the eigenvalues are those of J): the geometric
+ * mean of the growth over AUTO_POWER_MEASURE products after AUTO_POWER_WARM, which also averages
+ * the oscillation of the iterate for a complex pair. 0 for a nilpotent J. Uses y_new and y_stage,
+ * free between steps. */
+static double auto_spectral_radius(mrc_ode *ode) {
+  const size_t n = ode->n;
+  const double *J = ode->jac_m;
+  double *v = ode->y_new, *w = ode->y_stage, log_growth = 0.0;
+  size_t i, j;
+  int k;
+  for (i = 0; i < n; ++i) {
+    const double sc = ode->opt.atol + ode->opt.rtol * fabs(ode->y[i]);
+    v[i] = sc > 0.0 ? sc * (1.0 + 0.1 * (double)(i % 7)) : 1.0; /* no special direction */
+  }
+  {
+    const double nv = auto_norm(ode, v);
+    for (i = 0; i < n; ++i) v[i] /= nv;
+  }
+  for (k = 0; k < AUTO_POWER_WARM + AUTO_POWER_MEASURE; ++k) {
+    double nw, *tmp;
+    for (i = 0; i < n; ++i) {
+      const double *row = J + i * n;
+      double s = 0.0;
+      for (j = 0; j < n; ++j) s += row[j] * v[j];
+      w[i] = s;
+    }
+    nw = auto_norm(ode, w);
+    if (!(nw > 0.0) || !(nw <= DBL_MAX)) return nw > 0.0 ? HUGE_VAL : 0.0;
+    if (k >= AUTO_POWER_WARM) log_growth += log(nw);
+    for (i = 0; i < n; ++i) w[i] /= nw;
+    tmp = v, v = w, w = tmp;
+  }
+  return exp(log_growth / (double)AUTO_POWER_MEASURE);
+}
+
+/* After a committed step: the dense output belongs to the method that took it, then the test of
+ * that method decides the next attempt's. */
+static void auto_accepted(mrc_ode *ode) {
+  ode->sw_dense_stiff = ode->sw_stiff;
+  ode->sw_t0 = ode->t_prev;
+  ode->sw_t1 = ode->t;
+  if (!ode->sw_stiff) {
+    if (ode->sw_hlamb > AUTO_STIFF_HLAMB) {
+      ode->sw_misses = 0;
+      if (++ode->sw_hits >= AUTO_STIFF_HITS) {
+        auto_set_mode(ode, 1);
+        ode->stat[MRC_STAT_METHOD_SWITCHES]++;
+      }
+    } else if (++ode->sw_misses >= AUTO_STIFF_CLEAR) {
+      ode->sw_hits = 0;
+    }
+    return;
+  }
+  if (ode->h_last * auto_spectral_radius(ode) < AUTO_NONSTIFF_HRHO) {
+    if (++ode->sw_hits >= AUTO_NONSTIFF_HITS) {
+      auto_set_mode(ode, 0);
+      ode->stat[MRC_STAT_METHOD_SWITCHES]++;
+    }
+  } else {
+    ode->sw_hits = 0;
+  }
+  mrc__rodas_method.accepted(ode); /* the Jacobian belongs to the step's start */
+}
+
+static void auto_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
+  if (ode->sw_dense_stiff)
+    mrc__rodas_method.dense_coefs(ode, i, r); /* cubic: r[4] stays 0 */
+  else
+    mrc__dopri5_method.dense_coefs(ode, i, r);
+}
+
+const mrc__ode_method mrc__auto_method = {
+    "AUTO",           /* name */
+    MRC_METHOD_AUTO,  /* id */
+    5,                /* order: the run starts with Dormand-Prince */
+    4,                /* error_order: Dormand-Prince's; a switch sets the controller's exponent */
+    8,                /* stages: RODAS's; Dormand-Prince's seven, its end derivative copied last */
+    5,                /* dense_blocks: Dormand-Prince's; RODAS's steps leave the fifth 0 */
+    auto_work_size,   /* work_size */
+    auto_place,       /* place */
+    auto_start,       /* start */
+    auto_attempt,     /* attempt */
+    auto_accepted,    /* accepted */
+    auto_dense_coefs, /* dense_coefs */
+};
