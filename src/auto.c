@@ -16,7 +16,7 @@
 /* Hairer's dopri5: a step is suspect when h*|lambda| > 3.25 (the real stability boundary of
  * Dormand-Prince is about 3.3), stiffness is declared after 15 suspect accepted steps, and 6
  * unsuspect ones in a row clear the count. */
-static const double AUTO_STIFF_HLAMB = 3.25;
+static const double AUTO_STIFF_HLAMB = 3.0;
 static const int AUTO_STIFF_HITS = 15;
 static const int AUTO_STIFF_CLEAR = 6;
 /* Back to the explicit method when RODAS's accepted steps satisfy h*rho(J) < 1.6, half the
@@ -54,7 +54,12 @@ static void auto_set_mode(mrc_ode *ode, int stiff) {
  * detected anew after each of them. */
 static void auto_start(mrc_ode *ode) {
   const int cont = ode->sw_t1 > ode->sw_t0 && ode->t >= ode->sw_t0 && ode->t <= ode->sw_t1;
-  auto_set_mode(ode, cont ? ode->sw_stiff : 0);
+  if (cont) {
+    ode->ctrl_alpha = ode->sw_stiff ? ode->sw_alpha_implicit : ode->sw_alpha_explicit;
+    ode->jac_valid = 0;
+  } else {
+    auto_set_mode(ode, 0);
+  }
   ode->sw_dense_stiff = ode->sw_stiff;
   ode->sw_hlamb = 0.0;
 }
@@ -72,7 +77,10 @@ static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *e
     double num = 0.0, den = 0.0;
     size_t i;
     for (i = 0; i < n; ++i) {
-      const double a = k7[i] - k6[i], b = yn[i] - y6[i];
+      const double ay = fabs(ode->y[i]), an = fabs(yn[i]);
+      const double sc = ode->opt.atol + ode->opt.rtol * (ay > an ? ay : an);
+      const double w = sc > 0.0 ? 1.0 / sc : 1.0;
+      const double a = (k7[i] - k6[i]) * w, b = (yn[i] - y6[i]) * w;
       num += a * a;
       den += b * b;
     }

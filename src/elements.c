@@ -8,6 +8,7 @@
  * or starts positive in it, so a restart never sees its own event again. The network's
  * evaluation (network.c) and the formulations (net_form.c) call these functions. */
 #include "net_impl.h"
+#include "net_jac.h"
 
 #include <math.h>
 
@@ -187,4 +188,66 @@ void mrc__elem_derivs(const mrc__element *e, const double *y, double d, double d
   }
   ds[MRC__CRUSH_STORED] = stored;
   ds[MRC__CRUSH_DISS] = f * ddot - stored;
+}
+
+/* ---- derivatives of the laws, for the network's analytic Jacobian (net_jac.c) ----------------- */
+
+void mrc__elem_affine_partials(const mrc__element *e, const double *y, double d, const double *md, int from_state,
+                               double *df0_dd, double *dc_dd, double *df0_dh) {
+  const int mode = (int)md[0];
+  *df0_dd = 0.0;
+  *dc_dd = 0.0;
+  *df0_dh = 0.0;
+  if (e->kind == MRC_ELEMENT_CONTACT) {
+    const double delta = d - e->gap;
+    if (mode != MRC__CONTACT_CLOSED) return;
+    if (e->expo == 1.0) {
+      *df0_dd = e->k;
+    } else if (delta > 0.0) {
+      const double dp1 = e->expo * pow(delta, e->expo - 1.0);
+      *df0_dd = e->k * dp1;
+      *dc_dd = e->c * dp1;
+    }
+    return;
+  }
+  if (mode == MRC__CRUSH_LOADING) {
+    *df0_dd = crush_slope(e, (size_t)md[1]);
+  } else if (mode == MRC__CRUSH_ELASTIC) {
+    const double h = y[e->is + MRC__CRUSH_HMAX];
+    *df0_dd = e->ku;
+    *df0_dh = -e->ku;
+    /* outside a run the force at the largest compression, F(h), follows the state */
+    if (from_state && h > 0.0) *df0_dh += crush_slope(e, crush_segment(e, h));
+  }
+}
+
+void mrc__elem_derivs_partials(const mrc__element *e, const double *y, double d, double ddot, double f,
+                               const double *md, double P[3][3]) {
+  const int mode = (int)md[0];
+  int k;
+  (void)y;
+  for (k = 0; k < 3; ++k) P[k][0] = P[k][1] = P[k][2] = 0.0;
+  if (mode == MRC__CRUSH_LOADING) {
+    const double sl = crush_slope(e, (size_t)md[1]);
+    P[MRC__CRUSH_HMAX][1] = 1.0;
+    if (d > 0.0) {
+      if (f <= e->ku * d) {
+        /* stored' = f sl ddot / ku */
+        P[MRC__CRUSH_STORED][1] = f * sl / e->ku;
+        P[MRC__CRUSH_STORED][2] = sl * ddot / e->ku;
+      } else {
+        /* stored' = (sl d + f - ku d) ddot */
+        P[MRC__CRUSH_STORED][0] = (sl - e->ku) * ddot;
+        P[MRC__CRUSH_STORED][1] = sl * d + f - e->ku * d;
+        P[MRC__CRUSH_STORED][2] = ddot;
+      }
+    }
+  } else if (mode == MRC__CRUSH_ELASTIC) {
+    P[MRC__CRUSH_STORED][1] = f;
+    P[MRC__CRUSH_STORED][2] = ddot;
+  }
+  /* dissipated' = f ddot - stored' */
+  P[MRC__CRUSH_DISS][0] = -P[MRC__CRUSH_STORED][0];
+  P[MRC__CRUSH_DISS][1] = f - P[MRC__CRUSH_STORED][1];
+  P[MRC__CRUSH_DISS][2] = ddot - P[MRC__CRUSH_STORED][2];
 }

@@ -40,6 +40,7 @@
  * done. The integrator works on its own copy of the state: a failure (step-size underflow, too
  * many steps, a non-finite value) leaves the device as it was. Nothing allocates. */
 #include "internal.h"
+#include "mra_jac.h"
 #include "ode_impl.h"
 
 #include <float.h>
@@ -637,4 +638,61 @@ int mrc_mra_advance(mrc_mra *m, double dt, double d, double ddot, double *force)
     if (force != NULL) *force = f_end;
   }
   return MRC_OK;
+}
+
+/* ---- derivatives of the laws, for the network's analytic Jacobian (net_jac.c) ----------------- */
+
+void mrc__mra_affine_partials(const double *p, const double *s, double d, double *g) {
+  double alpha, c0, c1;
+  const double y = s[MRC_MRA_STATE_Y], z = s[MRC_MRA_STATE_Z];
+  mrc__mra_coefs(p, s[MRC_MRA_STATE_U], &alpha, &c0, &c1);
+  {
+    const double inv = 1.0 / (c0 + c1), ratio = c1 * inv;
+    const double c0b = p[MRC_MRA_C0B], c1b = p[MRC_MRA_C1B];
+    /* d(c1/(c0+c1))/du and d(c0 c1/(c0+c1))/du (eqs 5-6 are affine in u) */
+    const double dratio = (c1b * c0 - c1 * c0b) * inv * inv;
+    const double dc = (c0b * c1 * c1 + c1b * c0 * c0) * inv * inv;
+    g[MRC__MRA_DF0_DD] = ratio * p[MRC_MRA_K0] + p[MRC_MRA_K1];
+    g[MRC__MRA_DF0_DY] = -ratio * p[MRC_MRA_K0];
+    g[MRC__MRA_DF0_DZ] = ratio * alpha;
+    g[MRC__MRA_DF0_DU] = dratio * (alpha * z + p[MRC_MRA_K0] * (d - y)) + ratio * p[MRC_MRA_ALPHA_B] * z;
+    g[MRC__MRA_DC_DU] = dc;
+  }
+}
+
+void mrc__mra_derivs_partials(const double *p, const double *s, double d, double ddot, double J[3][5]) {
+  double alpha, c0, c1;
+  const double y = s[MRC_MRA_STATE_Y], z = s[MRC_MRA_STATE_Z], u = s[MRC_MRA_STATE_U];
+  const double n = p[MRC_MRA_N], gam = p[MRC_MRA_GAMMA], bet = p[MRC_MRA_BETA];
+  mrc__mra_coefs(p, u, &alpha, &c0, &c1);
+  {
+    const double inv = 1.0 / (c0 + c1);
+    const double ydot = (alpha * z + c0 * ddot + p[MRC_MRA_K0] * (d - y)) * inv;
+    const double w = ddot - ydot, az = fabs(z), zn1 = mrc__mra_zpow(az, n);
+    const double sw = w > 0.0 ? 1.0 : w < 0.0 ? -1.0 : 0.0, sz = z > 0.0 ? 1.0 : z < 0.0 ? -1.0 : 0.0;
+    /* eq 3: zdot = w (A - (gamma sgn(w z) + beta) |z|^n) = -gamma |w| z |z|^(n-1) - beta w |z|^n + A w */
+    const double dz_dw = -gam * sw * z * zn1 - bet * az * zn1 + p[MRC_MRA_A];
+    const double dz_dz = -n * zn1 * (gam * fabs(w) + bet * w * sz);
+    double dy[5];
+    int k;
+    dy[MRC__MRA_P_D] = p[MRC_MRA_K0] * inv;
+    dy[MRC__MRA_P_DDOT] = c0 * inv;
+    dy[MRC__MRA_P_Y] = -p[MRC_MRA_K0] * inv;
+    dy[MRC__MRA_P_Z] = alpha * inv;
+    dy[MRC__MRA_P_U] = (p[MRC_MRA_ALPHA_B] * z + p[MRC_MRA_C0B] * ddot - ydot * (p[MRC_MRA_C0B] + p[MRC_MRA_C1B])) * inv;
+    for (k = 0; k < 5; ++k) {
+      J[MRC_MRA_STATE_Y][k] = dy[k];
+      /* through w = ddot - ydot */
+      J[MRC_MRA_STATE_Z][k] = -dz_dw * dy[k];
+      J[MRC_MRA_STATE_U][k] = 0.0;
+    }
+    J[MRC_MRA_STATE_Z][MRC__MRA_P_DDOT] += dz_dw;
+    J[MRC_MRA_STATE_Z][MRC__MRA_P_Z] += dz_dz;
+    J[MRC_MRA_STATE_U][MRC__MRA_P_U] = -p[MRC_MRA_ETA];
+  }
+}
+
+double mrc__mra_dz_dw(const double *p, double z, double sense) {
+  const double az = fabs(z), zn1 = mrc__mra_zpow(az, p[MRC_MRA_N]);
+  return p[MRC_MRA_A] - p[MRC_MRA_GAMMA] * sense * z * zn1 - p[MRC_MRA_BETA] * az * zn1;
 }

@@ -259,6 +259,8 @@ double mrc__form_mra_z(const mrc__form *f, int elem, double w) {
   return r[0] * mrc__bw_value(&f->bw[j], r[2] + r[0] * (w - r[1]));
 }
 
+double mrc__form_mra_sense(const mrc__form *f, int elem) { return f->active[REF * (size_t)f->sw_of[elem]]; }
+
 /* Relative stroke w = d - y of MRA element e at state y. */
 static double rel_stroke(const mrc_net *net, const mrc__element *e, const double *y) {
   return mrc__node_x(net, y, e->a) - mrc__node_x(net, y, e->b) - y[e->is + MRC_MRA_STATE_Y];

@@ -75,6 +75,9 @@ struct mrc_net {
 /* z of MRA element `elem` in the hysteresis formulation f at relative stroke w = d - y, from the
  * turning reference of the step being evaluated (net_form.c). */
 double mrc__form_mra_z(const struct mrc__form *f, int elem, double w);
+/* The direction (+1 or -1, the sign of wdot) of the stretch that reference describes (net_jac.c
+ * differentiates the closed form with it). */
+double mrc__form_mra_sense(const struct mrc__form *f, int elem);
 
 /* ---- elements with modes (elements.c) -------------------------------------------------------- */
 /* Doubles of per-step data per element with modes: the mode, and the crush element's loading

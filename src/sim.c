@@ -6,6 +6,7 @@
  * monitors (peaks.c), the work-energy check, and finish (results). The network is seen only
  * through its run interface (net_run.h) and the integrator through ode_impl.h. */
 #include "sim_impl.h"
+#include "net_jac.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -132,6 +133,8 @@ int mrc__run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o) {
   R->dsize = mrc__ode_dense_size(R->ode);
   rc = mrc__form_open(net, R->o.formulation, &R->form);
   if (rc != MRC_OK) return rc;
+  /* [issue 15, item 4] the Rosenbrock steps (RODAS, AUTO) use the network's analytic Jacobian */
+  if (mrc__net_has_jacobian(net)) (void)mrc_ode_set_jacobian(R->ode, mrc__net_jac_callback, net);
   R->view = mrc__form_view(R->form);
   R->nsw = mrc__form_switch_count(R->form);
   R->ndata = mrc__form_data_size(R->form);

@@ -44,6 +44,38 @@ static crash build_structure(int model, double n_exp, double k2, double c2) {
 
 static crash build(int model, double n_exp) { return build_structure(model, n_exp, -1.0, -1.0); }
 
+/* A controller commanding a constant voltage: the same crash as the constant voltage, but the
+ * network's dependence on it is the user's, so a run's Rosenbrock steps use central differences
+ * (the run passes its analytic Jacobian only when every voltage is a constant or a schedule). */
+static int constant_volts(double t, size_t n_nodes, const double *x, const double *v, double *volts, void *user) {
+  (void)t;
+  (void)n_nodes;
+  (void)x;
+  (void)v;
+  *volts = *(const double *)user;
+  return 0;
+}
+
+static mrc_result *run_with(const crash *c, int method, double rtol, double sample_dt, double t_end, int differences) {
+  mrc_sim_options o;
+  mrc_result *r = NULL;
+  double volts = 0.0;
+  if (differences) {
+    assert_ok(mrc_net_get_voltage(c->net, c->mra, &volts));
+    assert_ok(mrc_net_set_voltage_controller(c->net, c->mra, constant_volts, &volts));
+  }
+  assert_ok(mrc_sim_options_init(&o, sizeof o));
+  o.ode.method = method;
+  o.ode.rtol = rtol;
+  o.ode.atol = rtol * 1e-3;
+  o.t_end = t_end;
+  o.sample_dt = sample_dt;
+  assert_ok(mrc_sim_run(c->net, &o, &r));
+  assert_non_null(r);
+  if (differences) assert_ok(mrc_net_set_voltage(c->net, c->mra, volts));
+  return r;
+}
+
 static mrc_result *run(const crash *c, int method, double rtol, double sample_dt) {
   mrc_sim_options o;
   mrc_result *r = NULL;
@@ -127,16 +159,34 @@ static double force_series_error(const crash *c, const mrc_result *r, const mrc_
 }
 
 /* RODAS's counters follow its call pattern: f(t0) and the starting-step trial at init, then per
- * attempt 5 stage calls, per accepted step one call at the new state and one central-difference
- * Jacobian (2 (n + 1) calls), reused across rejections; one factorisation per attempt. */
-static void check_counters(const crash *c, const mrc_result *r) {
+ * attempt 5 stage calls, per accepted step one call at the new state and one Jacobian, reused
+ * across rejections: the network's analytic one (no right-hand side calls), or central
+ * differences (2 (n + 1) calls); one factorisation per attempt. */
+static void check_counters(const crash *c, const mrc_result *r, int differences) {
   size_t n;
   const int64_t steps = stat_of(r, MRC_STAT_STEPS), acc = stat_of(r, MRC_STAT_ACCEPTED);
   assert_ok(mrc_net_state_size(c->net, &n));
   assert_int_equal(acc + stat_of(r, MRC_STAT_REJECTED), steps);
   assert_int_equal(stat_of(r, MRC_STAT_JACOBIANS), acc);
   assert_int_equal(stat_of(r, MRC_STAT_LU), steps);
-  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + 2 * ((int64_t)n + 1) * acc);
+  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + (differences ? 2 * ((int64_t)n + 1) * acc : 0));
+}
+
+/* The run with the analytic Jacobian against the same run with central differences: the same
+ * solution to the tolerance, and far fewer right-hand side calls. */
+static void analytic_against_differences(const crash *c, double rtol) {
+  mrc_result *a = run_with(c, MRC_METHOD_RODAS, rtol, 0.0, T_END, 0);
+  mrc_result *d = run_with(c, MRC_METHOD_RODAS, rtol, 0.0, T_END, 1);
+  print_message(" RODAS rtol %g, analytic Jacobian: %lld steps, %lld RHS calls; central differences: %lld steps, "
+                "%lld RHS calls\n",
+                rtol, (long long)stat_of(a, MRC_STAT_ACCEPTED), (long long)stat_of(a, MRC_STAT_RHS_CALLS),
+                (long long)stat_of(d, MRC_STAT_ACCEPTED), (long long)stat_of(d, MRC_STAT_RHS_CALLS));
+  compare_peaks(c, a, d, 10.0 * rtol);
+  check_counters(c, a, 0);
+  check_counters(c, d, 1);
+  assert_lt((double)(2 * stat_of(a, MRC_STAT_RHS_CALLS)), (double)stat_of(d, MRC_STAT_RHS_CALLS));
+  mrc_result_free(a);
+  mrc_result_free(d);
 }
 
 /* RODAS on one network against RK45 at rtol 1e-11, at rtol 1e-6 and 1e-8; RK45 at rtol 1e-8 for
@@ -160,7 +210,7 @@ static void rodas_against_rk45(const crash *c) {
     compare_peaks(c, r, ref, 10.0 * tols[j]);
     assert_lt(df, 100.0 * tols[j]);
     assert_lt(bal, 10.0 * tols[j]);
-    check_counters(c, r);
+    check_counters(c, r, 0);
     if (j == 1) assert_in_range(20 * stat_of(r, MRC_STAT_ACCEPTED), 0, stat_of(rk45, MRC_STAT_ACCEPTED) - 1);
     mrc_result_free(r);
   }
@@ -172,6 +222,7 @@ static void test_integrated_crash(void **state) {
   crash c = build(MRC_MODEL_1DOF_INTEGRATED, 2.0);
   (void)state;
   rodas_against_rk45(&c);
+  analytic_against_differences(&c, 1e-6);
   mrc_net_free(c.net);
 }
 
@@ -197,6 +248,7 @@ static void test_extended_crash(void **state) {
   crash c = build(MRC_MODEL_1DOF_EXTENDED, 2.0);
   (void)state;
   rodas_against_rk45(&c);
+  analytic_against_differences(&c, 1e-6);
   mrc_net_free(c.net);
 }
 
@@ -227,11 +279,66 @@ static void test_extended_rigid_structure(void **state) {
   compare_peaks(&c, r, ref, 1e-5);
   assert_lt(balance(&c, r), 1e-5);
   assert_in_range(stat_of(r, MRC_STAT_STEPS), 1, 10000);
-  check_counters(&c, r);
+  check_counters(&c, r, 0);
   mrc_result_free(r);
   mrc_result_free(ref);
   mrc_net_free(c.net);
   mrc_net_free(bare.net);
+}
+
+/* Stiffness switching on the paper's crash to 1.0 s in the hysteresis-exact formulation: from
+ * about 0.75 s the vehicle is nearly at rest and a relaxation mode of the MRA's internal coordinate
+ * (about -1,500 /s on the unloading branch) holds Dormand-Prince at h = 2.1 ms; AUTO detects that
+ * and finishes with RODAS (analytic Jacobian), at the accuracy of the tight reference on both
+ * peaks (1e-6) and with fewer right-hand side calls than RK45 at the same tolerance. */
+static void test_auto_switches_in_the_tail(void **state) {
+  static const double speeds[2] = {35.0, 45.0};
+  int k;
+  (void)state;
+  for (k = 0; k < 2; ++k) {
+    mrc_model_options mo;
+    crash c;
+    mrc_sim_options o;
+    mrc_result *ref = NULL, *ra = NULL, *re = NULL;
+    int q, m;
+    assert_ok(mrc_model_options_init(&mo, sizeof mo));
+    mo.speed = speeds[k] / 3.6;
+    assert_ok(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, &mo, NULL, &c.net));
+    assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_OCCUPANT, &c.mass));
+    for (m = 0; m < 3; ++m) {
+      mrc_result **r = m == 0 ? &ref : m == 1 ? &ra : &re;
+      assert_ok(mrc_sim_options_init(&o, sizeof o));
+      o.formulation = MRC_FORMULATION_HYSTERESIS;
+      o.ode.method = m == 1 ? MRC_METHOD_AUTO : MRC_METHOD_RK45;
+      o.ode.rtol = m == 0 ? 1e-12 : 1e-5;
+      o.ode.atol = 1e-3 * o.ode.rtol;
+      o.t_end = 1.0;
+      o.sample_dt = 0.0;
+      o.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+      assert_ok(mrc_sim_run(c.net, &o, r));
+    }
+    print_message("1dof_integrated %g km/h to 1.0 s, rtol 1e-5: AUTO %lld steps, %lld RHS calls, %lld Jacobians, "
+                  "%lld switches; RK45 %lld steps, %lld RHS calls\n",
+                  speeds[k], (long long)stat_of(ra, MRC_STAT_STEPS), (long long)stat_of(ra, MRC_STAT_RHS_CALLS),
+                  (long long)stat_of(ra, MRC_STAT_JACOBIANS), (long long)stat_of(ra, MRC_STAT_METHOD_SWITCHES),
+                  (long long)stat_of(re, MRC_STAT_STEPS), (long long)stat_of(re, MRC_STAT_RHS_CALLS));
+    for (q = 0; q < 2; ++q) {
+      const int peak = q == 0 ? MRC_PEAK_NODE_MAX_X : MRC_PEAK_NODE_MAX_ABS_A;
+      double v, v_ref;
+      assert_ok(mrc_result_peak(ref, peak, c.mass, &v_ref, NULL));
+      assert_ok(mrc_result_peak(ra, peak, c.mass, &v, NULL));
+      print_message("  peak %d: %.12g, reference %.12g, relative difference %.2e\n", peak, v, v_ref,
+                    fabs(v - v_ref) / v_ref);
+      assert_close(v, v_ref, 1e-6, 0.0);
+    }
+    assert_ge((double)stat_of(ra, MRC_STAT_METHOD_SWITCHES), 1.0);
+    assert_gt((double)stat_of(ra, MRC_STAT_JACOBIANS), 0.0);
+    assert_lt((double)stat_of(ra, MRC_STAT_RHS_CALLS), (double)stat_of(re, MRC_STAT_RHS_CALLS));
+    mrc_result_free(ref);
+    mrc_result_free(ra);
+    mrc_result_free(re);
+    mrc_net_free(c.net);
+  }
 }
 
 int main(void) {
@@ -240,6 +347,7 @@ int main(void) {
       cmocka_unit_test(test_integrated_crash_n15),
       cmocka_unit_test(test_extended_crash),
       cmocka_unit_test(test_extended_rigid_structure),
+      cmocka_unit_test(test_auto_switches_in_the_tail),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
