@@ -212,7 +212,13 @@ static double netjac_schedule_slope(const mrc__element *e, double t) {
   return (e->sched_v[hi] - e->sched_v[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 
-int mrc__net_has_jacobian(const mrc_net *net) { return net->finalized && !net->has_ctrl; }
+int mrc__net_has_jacobian(const mrc_net *net) {
+  int i;
+  if (!net->finalized) return 0;
+  for (i = 0; i < net->ne; i++)
+    if (net->els[i].kind == MRC_ELEMENT_MRA && net->els[i].vmode == MRC__VOLT_CTRL) return 0;
+  return 1;
+}
 
 int mrc__net_jac_callback(double t, const double *y, const double *f, double *dfdy, double *dfdt, void *user) {
   mrc_net *net = (mrc_net *)user;

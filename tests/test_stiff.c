@@ -290,53 +290,92 @@ static void test_extended_rigid_structure(void **state) {
  * about 0.75 s the vehicle is nearly at rest and a relaxation mode of the MRA's internal coordinate
  * (about -1,500 /s on the unloading branch) holds Dormand-Prince at h = 2.1 ms; AUTO detects that
  * and finishes with RODAS (analytic Jacobian), at the accuracy of the tight reference on both
- * peaks (1e-6) and with fewer right-hand side calls than RK45 at the same tolerance. */
+ * peaks (1e-6) and with fewer right-hand side calls than RK45 at the same tolerance (asserted at
+ * 35 and 45 km/h; at 65 and 85 km/h the tail is shorter and the run may end before the test has
+ * seen 15 stability-bound steps). The table printed compares every method at rtol 1e-5, in both
+ * formulations, with RODAS's Jacobian analytic and by differences. */
+typedef struct tail_case {
+  const char *name;
+  int method, formulation, differences;
+} tail_case;
+
 static void test_auto_switches_in_the_tail(void **state) {
-  static const double speeds[2] = {35.0, 45.0};
+  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
+  static const tail_case cases[7] = {
+      {"RK45, hysteresis-exact", MRC_METHOD_RK45, MRC_FORMULATION_HYSTERESIS, 0},
+      {"AUTO, hysteresis-exact", MRC_METHOD_AUTO, MRC_FORMULATION_HYSTERESIS, 0},
+      {"RODAS, hysteresis-exact", MRC_METHOD_RODAS, MRC_FORMULATION_HYSTERESIS, 0},
+      {"RODAS (differences), hyst.", MRC_METHOD_RODAS, MRC_FORMULATION_HYSTERESIS, 1},
+      {"AUTO, plain", MRC_METHOD_AUTO, MRC_FORMULATION_PLAIN, 0},
+      {"RODAS, plain", MRC_METHOD_RODAS, MRC_FORMULATION_PLAIN, 0},
+      {"RODAS (differences), plain", MRC_METHOD_RODAS, MRC_FORMULATION_PLAIN, 1},
+  };
   int k;
   (void)state;
-  for (k = 0; k < 2; ++k) {
+  for (k = 0; k < 4; ++k) {
     mrc_model_options mo;
     crash c;
     mrc_sim_options o;
-    mrc_result *ref = NULL, *ra = NULL, *re = NULL;
+    mrc_result *ref = NULL;
+    int64_t rhs[7];
+    double v_ref[2];
     int q, m;
     assert_ok(mrc_model_options_init(&mo, sizeof mo));
     mo.speed = speeds[k] / 3.6;
     assert_ok(mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, &mo, NULL, &c.net));
     assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_OCCUPANT, &c.mass));
-    for (m = 0; m < 3; ++m) {
-      mrc_result **r = m == 0 ? &ref : m == 1 ? &ra : &re;
-      assert_ok(mrc_sim_options_init(&o, sizeof o));
-      o.formulation = MRC_FORMULATION_HYSTERESIS;
-      o.ode.method = m == 1 ? MRC_METHOD_AUTO : MRC_METHOD_RK45;
-      o.ode.rtol = m == 0 ? 1e-12 : 1e-5;
-      o.ode.atol = 1e-3 * o.ode.rtol;
-      o.t_end = 1.0;
-      o.sample_dt = 0.0;
-      o.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
-      assert_ok(mrc_sim_run(c.net, &o, r));
+    assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_MRA, &c.mra));
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    o.formulation = MRC_FORMULATION_HYSTERESIS;
+    o.ode.rtol = 1e-12;
+    o.ode.atol = 1e-15;
+    o.t_end = 1.0;
+    o.sample_dt = 0.0;
+    o.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+    assert_ok(mrc_sim_run(c.net, &o, &ref));
+    assert_ok(mrc_result_peak(ref, MRC_PEAK_NODE_MAX_X, c.mass, &v_ref[0], NULL));
+    assert_ok(mrc_result_peak(ref, MRC_PEAK_NODE_MAX_ABS_A, c.mass, &v_ref[1], NULL));
+    print_message("1dof_integrated, %g km/h, 0 to 1.0 s, rtol 1e-5 (atol 1e-8); peaks against RK45 at rtol 1e-12\n",
+                  speeds[k]);
+    for (m = 0; m < 7; ++m) {
+      mrc_result *r;
+      double err[2];
+      double volts = 0.0;
+      if (cases[m].differences) {
+        assert_ok(mrc_net_get_voltage(c.net, c.mra, &volts));
+        assert_ok(mrc_net_set_voltage_controller(c.net, c.mra, constant_volts, &volts));
+      }
+      o.formulation = cases[m].formulation;
+      o.ode.method = cases[m].method;
+      o.ode.rtol = 1e-5;
+      o.ode.atol = 1e-8;
+      assert_ok(mrc_sim_run(c.net, &o, &r));
+      if (cases[m].differences) assert_ok(mrc_net_set_voltage(c.net, c.mra, volts));
+      for (q = 0; q < 2; ++q) {
+        double v;
+        assert_ok(mrc_result_peak(r, q == 0 ? MRC_PEAK_NODE_MAX_X : MRC_PEAK_NODE_MAX_ABS_A, c.mass, &v, NULL));
+        err[q] = fabs(v - v_ref[q]) / v_ref[q];
+        assert_le(err[q], 1e-6);
+      }
+      rhs[m] = stat_of(r, MRC_STAT_RHS_CALLS);
+      print_message("  %-28s %6lld steps (%4lld rejected) %7lld RHS calls %5lld Jacobians %2lld switches; "
+                    "peak crush %.1e, deceleration %.1e\n",
+                    cases[m].name, (long long)stat_of(r, MRC_STAT_STEPS), (long long)stat_of(r, MRC_STAT_REJECTED),
+                    (long long)rhs[m], (long long)stat_of(r, MRC_STAT_JACOBIANS),
+                    (long long)stat_of(r, MRC_STAT_METHOD_SWITCHES), err[0], err[1]);
+      if (m == 1 && k < 2) {
+        assert_ge((double)stat_of(r, MRC_STAT_METHOD_SWITCHES), 1.0);
+        assert_gt((double)stat_of(r, MRC_STAT_JACOBIANS), 0.0);
+      }
+      mrc_result_free(r);
     }
-    print_message("1dof_integrated %g km/h to 1.0 s, rtol 1e-5: AUTO %lld steps, %lld RHS calls, %lld Jacobians, "
-                  "%lld switches; RK45 %lld steps, %lld RHS calls\n",
-                  speeds[k], (long long)stat_of(ra, MRC_STAT_STEPS), (long long)stat_of(ra, MRC_STAT_RHS_CALLS),
-                  (long long)stat_of(ra, MRC_STAT_JACOBIANS), (long long)stat_of(ra, MRC_STAT_METHOD_SWITCHES),
-                  (long long)stat_of(re, MRC_STAT_STEPS), (long long)stat_of(re, MRC_STAT_RHS_CALLS));
-    for (q = 0; q < 2; ++q) {
-      const int peak = q == 0 ? MRC_PEAK_NODE_MAX_X : MRC_PEAK_NODE_MAX_ABS_A;
-      double v, v_ref;
-      assert_ok(mrc_result_peak(ref, peak, c.mass, &v_ref, NULL));
-      assert_ok(mrc_result_peak(ra, peak, c.mass, &v, NULL));
-      print_message("  peak %d: %.12g, reference %.12g, relative difference %.2e\n", peak, v, v_ref,
-                    fabs(v - v_ref) / v_ref);
-      assert_close(v, v_ref, 1e-6, 0.0);
-    }
-    assert_ge((double)stat_of(ra, MRC_STAT_METHOD_SWITCHES), 1.0);
-    assert_gt((double)stat_of(ra, MRC_STAT_JACOBIANS), 0.0);
-    assert_lt((double)stat_of(ra, MRC_STAT_RHS_CALLS), (double)stat_of(re, MRC_STAT_RHS_CALLS));
+    /* AUTO never costs more than RK45, and fewer where it switched; the analytic Jacobian takes
+     * under half the calls of the differences */
+    assert_le((double)rhs[1], (double)rhs[0]);
+    if (k < 2) assert_lt((double)rhs[1], (double)rhs[0]);
+    assert_lt((double)(2 * rhs[2]), (double)rhs[3]);
+    assert_lt((double)(2 * rhs[5]), (double)rhs[6]);
     mrc_result_free(ref);
-    mrc_result_free(ra);
-    mrc_result_free(re);
     mrc_net_free(c.net);
   }
 }
