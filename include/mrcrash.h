@@ -467,7 +467,7 @@ typedef enum mrc_method {
   MRC_METHOD_RODAS = 4,
   /* Stiffness switching (the LSODA idea): Dormand-Prince (RK45) while the problem is non-stiff,
    * RODAS in stiff phases. The explicit method tests for stiffness as Hairer's dopri5 does
-   * (h*|lambda| estimated from its last two stages, above 3.25 on 15 accepted steps); the
+   * (h*|lambda| estimated from its last two stages, above 3.0 on 15 accepted steps); the
    * implicit one switches back when h*rho(J) (rho: a power-iteration estimate of the spectral
    * radius of its Jacobian) stays below 1.6 on 5 accepted steps, i.e. when the explicit method
    * could take the same step stably. Same tolerances, options, statuses and dense output as the

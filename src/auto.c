@@ -13,9 +13,11 @@
 
 #include <string.h>
 
-/* Hairer's dopri5: a step is suspect when h*|lambda| > 3.25 (the real stability boundary of
- * Dormand-Prince is about 3.3), stiffness is declared after 15 suspect accepted steps, and 6
- * unsuspect ones in a row clear the count. */
+/* Hairer's dopri5 test: a step is suspect when h*|lambda| exceeds a threshold near the real
+ * stability boundary of Dormand-Prince (about 3.3), stiffness is declared after 15 suspect
+ * accepted steps, and 6 unsuspect ones in a row clear the count. The threshold is 3.0, not
+ * Hairer's 3.25: in the near-rest tail of a crash the controller holds the stability-bound step at
+ * h*|lambda| = 3.1 to 3.24, and 3.25 was never reached. */
 static const double AUTO_STIFF_HLAMB = 3.0;
 static const int AUTO_STIFF_HITS = 15;
 static const int AUTO_STIFF_CLEAR = 6;
@@ -67,7 +69,9 @@ static void auto_start(mrc_ode *ode) {
 /* Dormand-Prince, with the end derivative moved to this table's last stage, and Hairer's estimate
  * h*|lambda| ~ h ||k7 - k6|| / ||y_new - y6|| (stages 6 and 7 are both at t + h, at the states y6
  * and y_new): the growth of f between two nearby states, the dominant eigenvalue where the step is
- * stability-bound. */
+ * stability-bound. The norm is the error test's (weights atol + rtol |y|): unweighted, a crash
+ * run's energy states (1e4 J) dominate both differences, and the estimate stayed near 0.04 in a
+ * tail held at the stability limit. */
 static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *errnorm) {
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];
