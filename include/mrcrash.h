@@ -471,10 +471,12 @@ typedef enum mrc_method {
    * implicit one switches back when h*rho(J) (rho: a power-iteration estimate of the spectral
    * radius of its Jacobian) stays below 1.6 on 5 accepted steps, i.e. when the explicit method
    * could take the same step stably. Same tolerances, options, statuses and dense output as the
-   * two methods (each step's dense output is that of the method that took it); MRC_STAT_JACOBIANS
-   * and MRC_STAT_LU count the stiff steps' work, MRC_STAT_METHOD_SWITCHES the switches. The
-   * Jacobian is the callback of mrc_ode_set_jacobian, else central differences; crash runs pass
-   * the network's analytic one. See docs/numerics.md ("Stiffness switching"). */
+   * two methods (each step's dense output is that of the method that took it); mrc_ode_init starts
+   * explicit, except at a time inside the last accepted step (a restart at an event), where the
+   * phase continues. MRC_STAT_JACOBIANS and MRC_STAT_LU count the stiff steps' work,
+   * MRC_STAT_METHOD_SWITCHES the switches. The Jacobian is the callback of mrc_ode_set_jacobian,
+   * else central differences; crash runs pass the network's analytic one (unless a voltage
+   * controller is set). See docs/numerics.md ("Stiffness switching"). */
   MRC_METHOD_AUTO = 5
 } mrc_method;
 
