@@ -572,6 +572,35 @@ static int ev_solve_massless(const mrc__eval *ev, mrc_net *net) {
   return MRC_OK;
 }
 
+/* C u = col for the massless nodes with the C of the latest evaluation (col indexed by the nodes'
+ * massless index): what a derivative of the velocities needs, e.g. the network's Jacobian. A node
+ * alone divides by its diagonal again; the clusters reuse the factors, their right-hand side
+ * scratch being free once the velocities are out. */
+void mrc__eval_solve_massless(mrc_net *net, double *col) {
+  const mrc__eval *ev = net->ev;
+  const double *cs = net->wc;
+  int k, q;
+  for (k = 0; k < ev->nml; k++) {
+    const ev_massless *m = &ev->ml[k];
+    const int j = net->nodes[m->node].ml;
+    if (m->slot >= 0) {
+      ev->cr[m->slot] = col[j];
+      continue;
+    }
+    {
+      double diag = 0.0;
+      for (q = m->inc0; q < m->inc1; q++) diag += cs[ev->inc[q].e];
+      col[j] /= diag;
+    }
+  }
+  if (ev->ncn == 0) return;
+  mrc__spchol_solve(ev->chol, ev->cr);
+  for (k = 0; k < ev->nml; k++) {
+    const ev_massless *m = &ev->ml[k];
+    if (m->slot >= 0) col[net->nodes[m->node].ml] = ev->cr[m->slot];
+  }
+}
+
 /* The sum of the element forces at a node, in element order. */
 EV_INLINE double ev_force_sum(const mrc__eval *ev, const double *f, int inc0, int inc1) {
   double fs = 0.0;

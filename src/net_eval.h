@@ -27,4 +27,8 @@ void mrc__eval_refresh(mrc_net *net);
  * voltage controller. */
 int mrc__eval_run(mrc_net *net, double t, const double *y, double *dydt);
 
+/* Solves C u = col in place for the massless nodes (col indexed by massless index, n_ml entries)
+ * with the velocity system of the latest evaluation. */
+void mrc__eval_solve_massless(mrc_net *net, double *col);
+
 #endif /* MRC_NET_EVAL_H */

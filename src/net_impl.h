@@ -71,6 +71,7 @@ struct mrc_net {
   double *wd, *wdd, *wf;        /* per element: compression, rate, force */
   double *wf0, *wc;             /* per element: affine parts (networks with massless nodes) */
   double *wvolt, *wz;           /* per element: commanded voltage, closed-form z */
+  double *wml;                  /* per node: scratch of a derivative's massless solve (net_jac.c) */
   struct mrc__eval *ev;         /* the evaluator's layout (net_eval.c), made at finalisation */
   char err[MRC_ERRMSG_CAP];
 };

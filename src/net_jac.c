@@ -17,7 +17,7 @@
 #include "mra_jac.h"
 #include "net_impl.h"
 #include "net_jac.h"
-#include "sparse_chol.h"
+#include "net_eval.h"
 
 #include <string.h>
 
@@ -53,11 +53,37 @@ static double netjac_mra_state(const mrc_net *net, int i, const double *y, doubl
   return mrc__mra_dz_dw(e->p, s3[MRC_MRA_STATE_Z], mrc__form_mra_sense(net->form, i));
 }
 
+/* The damping c of element i at the evaluated state, from its law: the evaluator keeps c only
+ * where massless nodes need it. */
+static double netjac_damping(const mrc_net *net, int i, const double *y) {
+  const mrc__element *e = &net->els[i];
+  const double d = net->wd[i];
+  double f0 = 0.0, c = 0.0;
+  switch (e->kind) {
+  case MRC_ELEMENT_SPRING:
+    return 0.0;
+  case MRC_ELEMENT_DASHPOT:
+    return e->c;
+  case MRC_ELEMENT_CONTACT:
+  case MRC_ELEMENT_CRUSH: {
+    double md[MRC__MODE_DATA];
+    mrc__elem_affine(e, y, d, mrc__net_modes(net, e, y, d, md), &f0, &c);
+    return c;
+  }
+  default: {
+    double s3[MRC_MRA_STATE_COUNT];
+    (void)netjac_mra_state(net, i, y, s3);
+    mrc__mra_affine(e->p, s3, d, &f0, &c);
+    return c * (double)e->count;
+  }
+  }
+}
+
 static void netjac_partials(const mrc_net *net, int i, const double *y, netjac_elem *P) {
   const mrc__element *e = &net->els[i];
   const double d = net->wd[i], ddot = net->wdd[i];
   P->m = 0;
-  P->c = net->wc[i];
+  P->c = netjac_damping(net, i, y);
   switch (e->kind) {
   case MRC_ELEMENT_SPRING:
     netjac_push_d(net, e, P, e->k);
@@ -131,7 +157,7 @@ static void netjac_add_stroke(const mrc_net *net, double *row, double w, const m
  * evaluation builds r, with p for f0 and the known velocities' rows for v) into the massless
  * positions' rows, then C Dv = R column by column through the factors of the evaluation. */
 static void netjac_massless(mrc_net *net, const double *y, double *J, size_t n) {
-  double *col = net->wr; /* free after the evaluation: the velocities are in wv */
+  double *col = net->wml;
   size_t j;
   int i;
   for (i = 0; i < net->ne; i++) {
@@ -155,7 +181,7 @@ static void netjac_massless(mrc_net *net, const double *y, double *J, size_t n) 
   for (j = 0; j < n; ++j) {
     for (i = 0; i < net->nn; i++)
       if (net->nodes[i].ml >= 0) col[net->nodes[i].ml] = J[net->nodes[i].ix * n + j];
-    mrc__spchol_solve(net->chol, col);
+    mrc__eval_solve_massless(net, col);
     for (i = 0; i < net->nn; i++)
       if (net->nodes[i].ml >= 0) J[net->nodes[i].ix * n + j] = col[net->nodes[i].ml];
   }

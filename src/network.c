@@ -398,7 +398,7 @@ static void layout_state(mrc_net *net) {
 /* Work arrays: per node x, v, force sum; per element d, ddot, f, f0, c, volts, z. The per-node
  * and the first three per-element arrays are contiguous (screen_outputs reads them so). */
 static int place_work(mrc_net *net) {
-  const size_t nn = (size_t)net->nn, ne = (size_t)net->ne, nwork = 3 * nn + 7 * ne;
+  const size_t nn = (size_t)net->nn, ne = (size_t)net->ne, nwork = 4 * nn + 7 * ne;
   net->work = (double *)mrc__calloc(&net->alloc, nwork ? nwork : 1, sizeof(double));
   if (net->work == NULL) return mrc__fail(net->err, MRC_ERR_NOMEM, "network work arrays (%zu doubles)", nwork);
   net->wx = net->work;
@@ -411,6 +411,7 @@ static int place_work(mrc_net *net) {
   net->wc = net->wf0 + ne;
   net->wvolt = net->wc + ne;
   net->wz = net->wvolt + ne;
+  net->wml = net->wz + ne;
   return MRC_OK;
 }
 
