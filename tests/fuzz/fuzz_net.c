@@ -661,7 +661,7 @@ static void check_run(const harness *H, const mrc_result *r, const mrc_sim_optio
 
 static void run_op(harness *H, fz_in *in) {
   static const int methods[8] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RK45_HYST, MRC_METHOD_RODAS,
-                                 MRC_METHOD_RK45, 0, 5, MRC_METHOD_RK45_HYST};
+                                 MRC_METHOD_RK45, 0, MRC_METHOD_AUTO, MRC_METHOD_RK45_HYST};
   mrc_sim_options o;
   mrc_result *r = NULL;
   double before[SNAP_CAP];
@@ -689,8 +689,10 @@ static void run_op(harness *H, fz_in *in) {
     o.sample_dt = fz_real(in, 0.0, 0.01);
   psel = fz_u8(in);
   o.peaks = psel < 200 ? MRC_PEAKS_ALL : (int64_t)fz_u8(in);
-  /* bound the work of one input: a stiff-solver step costs the cube of the state size */
-  if (mrc_net_state_size(H->net, &size) == MRC_OK && o.ode.method == MRC_METHOD_RODAS) {
+  /* bound the work of one input: a stiff-solver step costs the cube of the state size (AUTO may
+   * take every step with it) */
+  if (mrc_net_state_size(H->net, &size) == MRC_OK &&
+      (o.ode.method == MRC_METHOD_RODAS || o.ode.method == MRC_METHOD_AUTO)) {
     const int64_t cap = (int64_t)(4e6 / (double)((size + 1) * (size + 1) * (size + 1))) + 20;
     if (o.ode.max_steps > cap) o.ode.max_steps = cap;
   }

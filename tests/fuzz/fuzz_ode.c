@@ -215,14 +215,20 @@ static void after_step(const mrc_ode *ode, const sys *s, int rc, const view *bef
   probe_dense(ode, s, last_start, have_start, in);
 }
 
-static void check_decay(const sys *s, const double *y0, double t0, const view *v, double rtol, double atol) {
+static void check_decay(const mrc_ode *ode, const sys *s, const double *y0, double t0, const view *v, double rtol,
+                        double atol) {
   size_t i;
+  int64_t steps = 0;
+  (void)mrc_ode_stat(ode, MRC_STAT_STEPS, &steps);
   for (i = 0; i < s->n; i++) {
     const double exact = y0[i] * exp(s->A[i][i] * (v->t - t0));
     if (!(s->A[i][i] <= 0.0 && s->A[i][i] >= -1e6)) continue; /* the decoded range; not awkward values */
-    /* the tolerance asked for, and the rounding of the steps taken, which no tolerance removes
-     * (relative, and absolute at the spacing of the subnormal numbers, DBL_MIN * DBL_EPSILON) */
-    const double tol = 1e3 * ((rtol + DBL_EPSILON) * fabs(y0[i]) + atol + DBL_MIN * DBL_EPSILON);
+    /* the tolerance asked for, and the rounding of the steps taken, which no tolerance removes:
+     * relative, and absolute at the spacing of the subnormal numbers (DBL_MIN * DBL_EPSILON), which
+     * every step adds again (a subnormal state's increments are a few hundred spacings, each stage
+     * rounding them to one: about 1,900 spacings after 300 RODAS steps at 1e-315) */
+    const double tol = 1e3 * ((rtol + DBL_EPSILON) * fabs(y0[i]) + atol + DBL_MIN * DBL_EPSILON) +
+                       64.0 * (double)steps * DBL_MIN * DBL_EPSILON;
     if (!(fabs(v->y[i] - exact) <= tol))
       fz_fail("decay_exact", "y[%zu](%s) = %s, closed form %s (lambda %s, tolerance %s)", i, fz_d(v->t), fz_d(v->y[i]),
               fz_d(exact), fz_d(s->A[i][i]), fz_d(tol));
@@ -231,7 +237,7 @@ static void check_decay(const sys *s, const double *y0, double t0, const view *v
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  static const int methods[6] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS, MRC_METHOD_RK45, MRC_METHOD_RK45_HYST, 0};
+  static const int methods[6] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS, MRC_METHOD_AUTO, MRC_METHOD_RK45_HYST, 0};
   fz_in in;
   sys s;
   mrc_ode_options o;
@@ -304,7 +310,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         fz_check_finite(v.y, s.n, "ode_finite", "state after mrc_ode_evolve");
         /* within the decoded tolerances only: rtol of 1e4 promises nothing */
         if (s.family == 1 && s.fault == 0 && o.method != MRC_METHOD_RK4 && o.rtol <= 1e-2 && o.atol <= 1e-3)
-          check_decay(&s, y0, t0, &v, o.rtol, o.atol);
+          check_decay(ode, &s, y0, t0, &v, o.rtol, o.atol);
       } else if (v.t < before.t) {
         fz_fail("unchanged_on_failure", "mrc_ode_evolve failed and moved time back from %s to %s", fz_d(before.t), fz_d(v.t));
       }
