@@ -36,7 +36,7 @@ extern "C" {
 /* The project version (read by the build: one source of truth) and the ABI major, which is the
  * shared library's SOVERSION. The ABI major moves only on an incompatible interface change. */
 #define MRC_VERSION_MAJOR 1
-#define MRC_VERSION_MINOR 1
+#define MRC_VERSION_MINOR 2
 #define MRC_VERSION_PATCH 0
 #define MRC_ABI_VERSION 1
 #define MRC_VERSION_NUMBER (MRC_VERSION_MAJOR * 10000 + MRC_VERSION_MINOR * 100 + MRC_VERSION_PATCH)
@@ -477,7 +477,7 @@ typedef enum mrc_method {
    * MRC_STAT_METHOD_SWITCHES the switches. The Jacobian is the callback of mrc_ode_set_jacobian,
    * else central differences; crash runs pass the network's analytic one (unless a voltage
    * controller is set). See docs/numerics.md ("Stiffness switching"). */
-  MRC_METHOD_AUTO = 5
+  MRC_METHOD_AUTO = 5 /* appended in 1.2 */
 } mrc_method;
 
 typedef struct mrc_ode_options {
@@ -557,7 +557,7 @@ typedef enum mrc_stat {
   MRC_STAT_JACOBIANS = 4, /* Jacobian evaluations (RODAS: callback or differences; else 0) */
   MRC_STAT_LU = 5,        /* LU factorisations of the stage matrix (RODAS; else 0) */
   MRC_STAT_METHOD_SWITCHES = 6, /* switches between the explicit and the implicit method (AUTO;
-                                   else 0) */
+                                   else 0; appended in 1.2) */
   /* Number of keys in this version of the header: a loop bound and array size for code compiled
    * against it; it grows when keys are appended, so never store or exchange it. A library older
    * than the header answers a key it does not know with MRC_ERR_KEY. */
