@@ -82,6 +82,17 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
   }
   {
     const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
+    if (atol > 0.0) {
+      /* every scale is >= atol > 0 (the states are finite here): the same sum without the test */
+      for (i = 0; i < n; ++i) {
+        const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
+        const double ay = fabs(y[i]), an = fabs(yn[i]);
+        const double q = e / (atol + rtol * (ay > an ? ay : an));
+        sum += q * q;
+      }
+      *errnorm = sqrt(sum / (double)n);
+      return OUT_OK;
+    }
     for (i = 0; i < n; ++i) {
       const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
       const double ay = fabs(y[i]), an = fabs(yn[i]);

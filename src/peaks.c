@@ -114,16 +114,15 @@ static int builtin_nonfinite(mrc__run *R, size_t k, double lo, double hi) {
 }
 
 int mrc__run_values(mrc__run *R, double t, const double *y, double *g) {
-  size_t k;
+  size_t j, k;
   int bad = 0;
-  for (k = 0; k < R->nb; k++)
-    if (R->pending[k] >= 0) {
-      g[k] = builtin_value(R, k, y);
-      bad |= !(fabs(g[k]) <= DBL_MAX);
-    }
+  for (j = 0; j < R->nwatch && (k = R->watch[j]) < R->nb; j++) {
+    g[k] = builtin_value(R, k, y);
+    bad |= !(fabs(g[k]) <= DBL_MAX);
+  }
   if (bad)
-    for (k = 0; k < R->nb; k++)
-      if (R->pending[k] >= 0 && !mrc__finite(g[k])) return builtin_nonfinite(R, k, t, t);
+    for (j = 0; j < R->nwatch && (k = R->watch[j]) < R->nb; j++)
+      if (!mrc__finite(g[k])) return builtin_nonfinite(R, k, t, t);
   if (R->nm > 0) {
     const int rc = mrc__run_monitor(R, t, y);
     if (rc != MRC_OK) return rc;
@@ -242,24 +241,39 @@ void mrc__peaks_start(mrc__run *R) {
 }
 
 void mrc__peaks_sample(mrc__run *R, double ts) {
-  size_t k;
-  for (k = 0; k < R->nq; k++) {
-    if (R->pending[k] < 0 || !(R->gs[k] > R->best[k])) continue;
+  size_t j;
+  for (j = 0; j < R->nwatch; j++) {
+    const size_t k = R->watch[j];
+    if (!(R->gs[k] > R->best[k])) continue;
     R->best[k] = R->gs[k];
     R->best_t[k] = ts;
     R->pending[k] = 1;
   }
 }
 
+/* Whether watch entry j rises at the latest step end by the sign of its rate there, read from
+ * f = the derivative at the step end (0 where the rate is not a state's derivative). */
+static int still_rising(const mrc__run *R, size_t j, const double *f) {
+  const size_t i = R->rate_idx[j];
+  if (i == (size_t)-1) return 0;
+  return R->rate_abs[j] ? R->y[i] * f[i] > 0.0 : f[i] > 0.0;
+}
+
 int mrc__peaks_step(mrc__run *R) {
-  size_t k;
+  size_t j;
   int rc = MRC_OK, candidate = 0;
-  for (k = 0; k < R->nq && rc == MRC_OK; k++) {
-    if (R->pending[k] < 0) continue;
+  /* f at the step end, while the step ends where the integrator's does (an event's cut step has
+   * its dense output already) */
+  const double *f = R->built[R->cur] ? NULL : mrc__ode_current_deriv(R->ode);
+  for (j = 0; j < R->nwatch && rc == MRC_OK; j++) {
+    const size_t k = R->watch[j];
     if (R->g[k] > R->best[k]) {
       R->best[k] = R->g[k];
       R->best_t[k] = R->t1;
       R->pending[k] = 1;
+      /* still rising at the step end: the maximum lies after it, and a refinement searches the
+       * next step only */
+      if (f != NULL && still_rising(R, j, f)) continue;
     } else if (R->pending[k]) {
       rc = settle(R, k, 0);
     }
@@ -272,10 +286,10 @@ int mrc__peaks_step(mrc__run *R) {
 }
 
 int mrc__peaks_finish(mrc__run *R) {
-  size_t k;
+  size_t j;
   int rc = MRC_OK;
-  for (k = 0; k < R->nq && rc == MRC_OK; k++)
-    if (R->pending[k] > 0) rc = settle(R, k, 1);
+  for (j = 0; j < R->nwatch && rc == MRC_OK; j++)
+    if (R->pending[R->watch[j]] > 0) rc = settle(R, R->watch[j], 1);
   mrc__form_use(R->form, NULL);
   return rc;
 }

@@ -82,9 +82,10 @@ static double sample_time(const mrc__run *R, size_t j) {
 
 /* ---- open and close ------------------------------------------------------------------------- */
 
-/* The working set: one block of doubles, the flags in its tail. */
+/* The working set: one block of doubles, the watch list and the flags in its tail. */
 static int run_alloc(mrc__run *R) {
-  const size_t nq = R->nq, nwork = 3 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + R->nsw + 2 * R->nm + nq;
+  const size_t nq = R->nq, nidx = (nq * sizeof(size_t) + sizeof(double) - 1) / sizeof(double);
+  const size_t nwork = 3 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + R->nsw + 2 * R->nm + 2 * nidx + 2 * nq;
   double *p;
   R->work = (double *)mrc__calloc(mrc__net_allocator(R->net), nwork, sizeof(double));
   if (R->work == NULL) return MRC_ERR_NOMEM;
@@ -102,7 +103,10 @@ static int run_alloc(mrc__run *R) {
   R->gsw = p, p += R->nsw;
   R->gm = p, p += R->nm;
   R->gm_prev = p, p += R->nm;
-  R->pending = (int *)(void *)p; /* nq doubles hold nq ints */
+  R->watch = (size_t *)(void *)p, p += nidx;
+  R->rate_idx = (size_t *)(void *)p, p += nidx;
+  R->pending = (int *)(void *)p, p += nq; /* nq doubles hold nq ints */
+  R->rate_abs = (int *)(void *)p;
   return MRC_OK;
 }
 
@@ -191,6 +195,38 @@ static void work_energy_check(mrc__run *R, const double *y) {
 
 /* ---- stages of a step ----------------------------------------------------------------------- */
 
+/* The state whose derivative is the rate of built-in quantity k, or (size_t)-1; *abs_of: the
+ * quantity is the absolute value of that state. */
+static size_t run_rate_index(const mrc__run *R, size_t k, int *abs_of) {
+  const mrc__net_view *w = R->view;
+  const size_t nodes = (size_t)MRC__MON_NODE * (size_t)w->nn;
+  size_t idx = (size_t)-1;
+  *abs_of = 0;
+  if (k < nodes) {
+    const int i = (int)(k / MRC__MON_NODE);
+    const int var = k % MRC__MON_NODE == 0 ? MRC_VAR_NODE_X : MRC_VAR_NODE_V;
+    if (k % MRC__MON_NODE == 1 || w->node_kind[i] != MRC_NODE_MASS) return (size_t)-1;
+    if (mrc_net_state_index(R->net, var, i, &idx) != MRC_OK) return (size_t)-1;
+    *abs_of = var == MRC_VAR_NODE_V;
+    return idx;
+  }
+  if ((k - nodes) % MRC__MON_ELEM == 2) return w->ie[(k - nodes) / MRC__MON_ELEM];
+  return idx;
+}
+
+/* The watched quantities (the kinds asked for, and every user monitor value) and their rates. */
+static void run_watch_list(mrc__run *R) {
+  size_t k;
+  R->nwatch = 0;
+  for (k = 0; k < R->nq; k++) {
+    if (R->pending[k] < 0) continue;
+    R->watch[R->nwatch] = k;
+    R->rate_abs[R->nwatch] = 0;
+    R->rate_idx[R->nwatch] = k < R->nb ? run_rate_index(R, k, &R->rate_abs[R->nwatch]) : (size_t)-1;
+    R->nwatch++;
+  }
+}
+
 /* Stage 2: the initial state, the formulation's data, the integrator, the values at t = 0. */
 static int run_start(mrc__run *R) {
   size_t k;
@@ -200,6 +236,7 @@ static int run_start(mrc__run *R) {
   if (rc != MRC_OK) return rc;
   rc = mrc_ode_init(R->ode, mrc__form_rhs_callback, R->form, 0.0, R->y);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
+  for (k = 0; k < R->nq; k++) R->pending[k] = 0; /* user monitors: always watched */
   for (k = 0; k < R->nb; k++) {
     /* kinds not asked for are neither watched nor refined */
     int kind;
@@ -208,6 +245,7 @@ static int run_start(mrc__run *R) {
                      : MRC_PEAK_ELEM_MAX_ABS_F + (int)((k - nodes) % MRC__MON_ELEM);
     R->pending[k] = ((R->o.peaks >> kind) & 1) ? 0 : -1;
   }
+  run_watch_list(R);
   rc = R->ns > 0 ? mrc__form_rhs(R->form, 0.0, R->y, R->dtmp) : mrc__form_eval(R->form, 0.0, R->y);
   if (rc != MRC_OK) return rc;
   R->ke0 = mrc__view_kinetic_energy(R->view);

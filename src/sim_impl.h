@@ -76,6 +76,14 @@ typedef struct mrc__run {
   double *gs;        /* watched values at a sample */
   double *best, *best_t;
   int *pending;      /* 1: maximum set at the latest step end, not yet refined; -1: not watched */
+  size_t *watch;     /* the watched quantities (pending >= 0) in increasing order: the per-step
+                        bookkeeping visits only these, the kinds asked for by o.peaks */
+  size_t nwatch;
+  size_t *rate_idx;  /* per watch entry: the state whose derivative gives the quantity's rate at a
+                        step end (a node's x: x' = v; |v|: v v' with v' = a; energy: E'), or
+                        (size_t)-1; a maximum still rising at a step end cannot lie inside that
+                        step, which then needs no dense output for it */
+  int *rate_abs;     /* per watch entry: 1 when the rate is that of |y[rate_idx]| */
   double *gsw;       /* switching functions */
   size_t sw_idx[3];  /* the switching function being located as a rate of the state (its terms) */
   double sw_coef[3];
