@@ -6,6 +6,7 @@
  * controller and the failure statuses are the loop of ode.c. The method, its source and its
  * properties are described in docs/numerics.md. */
 #include "ode_core_impl.h"
+#include "ode_impl.h"
 
 /* ---- Dormand-Prince 5(4) tableau (Dormand & Prince 1980; Hairer, Norsett & Wanner, Solving
  * ODEs I, Table II.5.2). The nodes c6 = c7 = 1, so stages 6 and 7 are at the end of the step. ---- */
@@ -139,6 +140,29 @@ static void dopri5_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
   r[3] = r[1] - h * k[6][i] - r[2];
   r[4] = (h * DP_D1) * k[0][i] + (h * DP_D3) * k[2][i] + (h * DP_D4) * k[3][i] + (h * DP_D5) * k[4][i] +
          (h * DP_D6) * k[5][i] + (h * DP_D7) * k[6][i];
+}
+
+/* The whole saved step at once (the layout of mrc__ode_dense_save after [t_prev, t]): the same
+ * operations as dopri5_dense_coefs, component by component, in loops over each block. */
+void mrc__dopri5_dense_save(const mrc_ode *ode, double *buf) {
+  const size_t n = ode->n;
+  double *const *k = ode->k[ode->cur];
+  const double h = ode->h_last;
+  const double d1 = h * DP_D1, d3 = h * DP_D3, d4 = h * DP_D4, d5 = h * DP_D5, d6 = h * DP_D6, d7 = h * DP_D7;
+  const double *restrict y0 = ode->y_prev, *restrict y1 = ode->y;
+  const double *restrict k1 = k[0], *restrict k3 = k[2], *restrict k4 = k[3], *restrict k5 = k[4];
+  const double *restrict k6 = k[5], *restrict k7 = k[6];
+  double *restrict r1 = buf, *restrict r2 = r1 + n, *restrict r3 = r2 + n, *restrict r4 = r3 + n;
+  double *restrict r5 = r4 + n;
+  size_t i;
+  for (i = 0; i < n; ++i) {
+    const double a = y1[i] - y0[i], b = h * k1[i] - a;
+    r1[i] = y0[i];
+    r2[i] = a;
+    r3[i] = b;
+    r4[i] = a - h * k7[i] - b;
+    r5[i] = d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i];
+  }
 }
 
 const mrc__ode_method mrc__dopri5_method = {

@@ -784,6 +784,10 @@ void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
   }
   buf[0] = ode->t_prev;
   buf[1] = ode->t;
+  if (ode->method == &mrc__dopri5_method) {
+    mrc__dopri5_dense_save(ode, buf + 2);
+    return;
+  }
   for (i = 0; i < n; ++i) {
     dense_coefs(ode, i, r);
     for (b = 0; b < blocks; ++b) buf[2 + b * n + i] = r[b];

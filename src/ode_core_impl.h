@@ -14,6 +14,8 @@
 
 #include <float.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 /* Largest number of stage arrays of any method (RODAS: f(t, y), U1..U6, f at the end). */
 #define MRC__MAX_STAGES 8
@@ -135,12 +137,18 @@ struct mrc_ode {
   int err_masked;
 };
 
-/* Index of the first non-finite entry, or n. The screening pass has no early exit, so that it
- * compiles to a branch-free (vectorisable) loop; the index is looked for only after a hit. */
+/* Index of the first non-finite entry, or n. The screening pass has no early exit and works on
+ * the bits (the exponent field e is all ones, 2047, exactly for inf and NaN: (e + 1) >> 11 is 1
+ * then and 0 otherwise), so that it compiles to a branch-free integer loop that vectorises; the
+ * index is looked for only after a hit. */
 static inline size_t mrc__ode_first_nonfinite(const double *x, size_t n) {
   size_t i;
-  int bad = 0;
-  for (i = 0; i < n; ++i) bad |= !(fabs(x[i]) <= DBL_MAX);
+  uint64_t bad = 0;
+  for (i = 0; i < n; ++i) {
+    uint64_t u;
+    memcpy(&u, &x[i], sizeof u);
+    bad |= (((u >> 52) & 0x7ff) + 1) >> 11;
+  }
   if (!bad) return n;
   for (i = 0; i < n; ++i)
     if (!isfinite(x[i])) break;

@@ -15,6 +15,9 @@
 size_t mrc__ode_dense_size(const mrc_ode *ode);
 /* copies the last accepted step's dense output into buf (mrc__ode_dense_size doubles) */
 void mrc__ode_dense_save(const mrc_ode *ode, double *buf);
+/* RK45's part of mrc__ode_dense_save (dopri5.c): its five coefficient blocks of the last accepted
+   step into buf (after the two times), the values of the component-wise path, in one pass. */
+void mrc__dopri5_dense_save(const mrc_ode *ode, double *buf);
 /* y(t) from a saved buffer, t inside that step; n = system size; method = the ode's method */
 void mrc__ode_dense_eval(int method, size_t n, const double *buf, double t, double *y);
 /* the same for the m components idx[0..m) only, each written to y[idx[j]] (the others are left
