@@ -679,6 +679,53 @@ static void recover_from(int code) {
   mrc_ode_free(ode);
 }
 
+/* The non-finite screen of every evaluation (on the exponent bits): +inf, -inf and NaN of either
+ * sign are caught at any position of a 9-component derivative (inside the vector lanes and in the
+ * remainder), with the first such component named, while the largest finite values, the
+ * smallest subnormals and -0 pass. The initial derivative of mrc_ode_init is screened so. */
+typedef struct {
+  size_t where;
+  double value;
+} screen_ctx;
+
+static int rhs_screen(double t, const double *y, double *dydt, void *user) {
+  const screen_ctx *c = (const screen_ctx *)user;
+  static const double finite[9] = {DBL_MAX, -DBL_MAX, 4.9e-324, -0.0, 1.0, -1e308, 2.2e-308, 0.0, -4.9e-324};
+  (void)t;
+  (void)y;
+  memcpy(dydt, finite, sizeof finite);
+  if (c->where < 9) {
+    dydt[c->where] = c->value;
+    if (c->where + 2 < 9) dydt[c->where + 2] = c->value; /* a later one is not named */
+  }
+  return 0;
+}
+
+static void test_nonfinite_screen(void **state) {
+  const double bad[4] = {INFINITY, -INFINITY, NAN, -NAN};
+  double y[9] = {0.0};
+  size_t where;
+  int b;
+  (void)state;
+  for (where = 0; where <= 9; where++)
+    for (b = 0; b < (where == 9 ? 1 : 4); b++) {
+      screen_ctx c;
+      char needle[32];
+      mrc_ode *ode = make(MRC_METHOD_RK4, 0.0, 0.0, 1e-3, 9);
+      c.where = where;
+      c.value = bad[b];
+      if (where == 9) {
+        assert_ok(mrc_ode_init(ode, rhs_screen, &c, 0.0, y)); /* every value finite */
+      } else {
+        assert_status(mrc_ode_init(ode, rhs_screen, &c, 0.0, y), MRC_ERR_NONFINITE);
+        snprintf(needle, sizeof needle, "dydt[%zu] is not finite", where);
+        if (strstr(mrc_ode_errmsg(ode), needle) == NULL)
+          fail_msg("message \"%s\" lacks \"%s\"", mrc_ode_errmsg(ode), needle);
+      }
+      mrc_ode_free(ode);
+    }
+}
+
 static void test_rk45_callback_reject_retries(void **state) {
   (void)state;
   recover_from(1);
@@ -2251,6 +2298,7 @@ int main(void) {
       cmocka_unit_test(test_resume_keeps_controller),
       cmocka_unit_test(test_error_mask),
       cmocka_unit_test(test_dense_rate),
+      cmocka_unit_test(test_nonfinite_screen),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -663,6 +663,45 @@ static void test_peak_selection(void **state) {
   mrc_mra_free(d);
 }
 
+/* A maximum still rising at a step end builds no dense output for that step (the sign of x' = v,
+ * of v a for |v|, of E' at the end says it lies after it): asked for alone, with no samples, the
+ * peak crush of the Kelvin-Voigt crash is still its closed form's, t* = atan(wd / s) / wd, and
+ * the dashpot's absorbed energy, rising to the end, is the work-energy balance's there. Every
+ * method. */
+static void test_rising_peak_alone(void **state) {
+  const kv p = kv_paper();
+  const int methods[3] = {MRC_METHOD_RK45, MRC_METHOD_RK4, MRC_METHOD_RODAS};
+  const double ts = atan(p.wd / p.s) / p.wd, t_end = 0.5;
+  const double e_end =
+      0.5 * p.m * (p.v0 * p.v0 - kv_v(&p, t_end) * kv_v(&p, t_end)) - 0.5 * p.k * kv_x(&p, t_end) * kv_x(&p, t_end);
+  massbook b = {0, {0}, {0}};
+  int m, i;
+  mrc_net *net = kv_net(&p, &m, &b);
+  (void)state;
+  for (i = 0; i < 3; i++) {
+    mrc_sim_options o;
+    mrc_result *r = NULL;
+    double v, t;
+    assert_ok(mrc_sim_options_init(&o, sizeof o));
+    o.ode.method = methods[i];
+    o.ode.rtol = 1e-10;
+    o.ode.atol = 1e-13;
+    o.ode.h = methods[i] == MRC_METHOD_RK4 ? 1e-4 : 0.0;
+    o.t_end = t_end;
+    o.sample_dt = 0.0;
+    o.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_ELEM_MAX_ENERGY);
+    assert_ok(mrc_sim_run(net, &o, &r));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, m, &v, &t));
+    assert_close(v, kv_x(&p, ts), 1e-9, 0);
+    assert_close(t, ts, 0, 1e-7);
+    assert_ok(mrc_result_peak(r, MRC_PEAK_ELEM_MAX_ENERGY, 1, &v, &t)); /* the dashpot */
+    assert_close(v, e_end, 1e-8, 0);
+    assert_close(t, t_end, 0, 0);
+    mrc_result_free(r);
+  }
+  mrc_net_free(net);
+}
+
 static void test_result_accessors(void **state) {
   const kv p = kv_paper();
   massbook b = {0, {0}, {0}};
@@ -1405,7 +1444,7 @@ int main(void) {
       cmocka_unit_test(test_two_dof_modal),      cmocka_unit_test(test_series_equivalence),
       cmocka_unit_test(test_mra_energy_balance), cmocka_unit_test(test_mra_element_matches_device),
       cmocka_unit_test(test_hysteresis_exact),   cmocka_unit_test(test_hysteresis_exact_limits),
-      cmocka_unit_test(test_peak_selection),     cmocka_unit_test(test_run_errors),
+      cmocka_unit_test(test_peak_selection),     cmocka_unit_test(test_rising_peak_alone),     cmocka_unit_test(test_run_errors),
       cmocka_unit_test(test_result_accessors),   cmocka_unit_test(test_formulation_with_every_method),
       cmocka_unit_test(test_options_of_version_1_0), cmocka_unit_test(test_peaks_never_below_samples),
       cmocka_unit_test(test_monitor_kelvin_voigt), cmocka_unit_test(test_monitor_rebound_time),
