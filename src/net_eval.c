@@ -400,14 +400,18 @@ static double ev_schedule_at(const mrc__element *e, double t) {
   return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 
+/* Each pass reads everything an element needs (positions, velocities, states, parameters) before
+ * it writes any output: the outputs are doubles that the compiler must otherwise assume may be
+ * the parameters or velocities it reads next, and would load those again after every store. */
 EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, double *dydt, int phase) {
   const double *x = net->wx, *v = net->wv;
   int k;
   for (k = 0; k < ev->nspring; k++) {
     const ev_spring *s = &ev->spring[k];
-    double dd, f;
+    double d = 0.0, dd = 0.0, f;
+    if (phase != EV_AFFINE) dd = v[s->a] - v[s->b];
     if (phase != EV_FINISH) {
-      const double d = x[s->a] - x[s->b];
+      d = x[s->a] - x[s->b];
       f = s->k * (d - s->d0); /* c = 0: the force needs no rate */
       net->wd[s->e] = d;
       net->wf[s->e] = f;
@@ -419,7 +423,6 @@ EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, double *dydt, int p
     } else {
       f = net->wf[s->e];
     }
-    dd = v[s->a] - v[s->b];
     net->wdd[s->e] = dd;
     if (dydt != NULL) dydt[s->ie] = f * dd;
   }
@@ -430,17 +433,22 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int 
   int k;
   for (k = 0; k < ev->ndash; k++) {
     const ev_dashpot *s = &ev->dash[k];
+    const double c = s->c;
     double dd, f;
     if (phase != EV_FINISH) {
-      net->wd[s->e] = x[s->a] - x[s->b];
+      const double d = x[s->a] - x[s->b];
       if (phase == EV_AFFINE) {
+        net->wd[s->e] = d;
         net->wf0[s->e] = 0.0;
-        net->wc[s->e] = s->c;
+        net->wc[s->e] = c;
         continue;
       }
+      dd = v[s->a] - v[s->b];
+      net->wd[s->e] = d;
+    } else {
+      dd = v[s->a] - v[s->b];
     }
-    dd = v[s->a] - v[s->b];
-    f = 0.0 + s->c * dd;
+    f = 0.0 + c * dd;
     net->wdd[s->e] = dd;
     net->wf[s->e] = f;
     if (dydt != NULL) dydt[s->ie] = f * dd;
@@ -452,44 +460,52 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int 
  * the closed form's, and zdot only carries it along as output. */
 EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double *y, double *dydt, int phase) {
   const double *x = net->wx, *v = net->wv;
+  const int closed = net->href != NULL;
   int k;
   for (k = 0; k < ev->nmra; k++) {
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
-    double s3[MRC_MRA_STATE_COUNT], d, f0, c, dd, f;
+    double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], d, f0, c, dd = 0.0, f, volts = m->volts;
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
     if (phase != EV_FINISH) {
       d = x[m->a] - x[m->b];
-      s3[MRC_MRA_STATE_Z] = st[MRC_MRA_STATE_Z];
-      if (net->href != NULL) {
-        s3[MRC_MRA_STATE_Z] = ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]);
-        net->wz[m->e] = s3[MRC_MRA_STATE_Z];
-      }
+      s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
+      if (phase != EV_AFFINE) dd = v[m->a] - v[m->b];
       mrc__mra_affine(m->p, s3, d, &f0, &c);
       f0 *= m->count;
       c *= m->count;
-      net->wd[m->e] = d;
-      if (phase == EV_AFFINE) {
-        net->wf0[m->e] = f0;
-        net->wc[m->e] = c;
-        continue;
-      }
     } else {
+      dd = v[m->a] - v[m->b];
       d = net->wd[m->e];
       f0 = net->wf0[m->e];
       c = net->wc[m->e];
-      s3[MRC_MRA_STATE_Z] = net->href != NULL ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
+      s3[MRC_MRA_STATE_Z] = closed ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
     }
-    dd = v[m->a] - v[m->b];
+    if (phase == EV_AFFINE) {
+      net->wd[m->e] = d;
+      if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
+      net->wf0[m->e] = f0;
+      net->wc[m->e] = c;
+      continue;
+    }
     f = f0 + c * dd;
+    if (dydt != NULL) {
+      if (m->vmode == MRC__VOLT_SCHED) volts = ev_schedule_at(&net->els[m->e], t);
+      mrc__mra_derivs(m->p, s3, d, dd, volts, ds);
+    }
+    if (phase != EV_FINISH) {
+      net->wd[m->e] = d;
+      if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
+    }
     net->wdd[m->e] = dd;
     net->wf[m->e] = f;
     if (dydt != NULL) {
-      double volts = m->volts;
-      if (m->vmode == MRC__VOLT_SCHED) volts = ev_schedule_at(&net->els[m->e], t);
+      double *out = dydt + m->is;
       net->wvolt[m->e] = volts;
-      mrc__mra_derivs(m->p, s3, d, dd, volts, dydt + m->is);
+      out[MRC_MRA_STATE_Y] = ds[MRC_MRA_STATE_Y];
+      out[MRC_MRA_STATE_Z] = ds[MRC_MRA_STATE_Z];
+      out[MRC_MRA_STATE_U] = ds[MRC_MRA_STATE_U];
       dydt[m->ie] = f * dd;
     }
   }
