@@ -119,14 +119,22 @@ static void add_crush(fixture *F, int a, int b) {
  * (C2 -[k]- S2 -[MRA, scheduled]- wall: a spring joins no cluster); between the masses a spring,
  * a dashpot, a controlled MRA, a linear contact; M2 -[Hunt-Crossley contact]- wall and
  * M1 -[crush]- wall. */
-static void build(fixture *F, const mrc_allocator *alloc) {
+/* The test network; with `massive`, nodes S1 .. S2 are masses instead of massless nodes, so the
+ * network is evaluated in one pass (no massless balance) with the same elements in the same
+ * order. */
+static void build_net(fixture *F, const mrc_allocator *alloc, int massive) {
   int i, id;
   memset(F, 0, sizeof *F);
   assert_ok(mrc_net_create(&F->net, alloc));
   assert_ok(mrc_net_add_fixed(F->net, 0.01, &id));
   assert_ok(mrc_net_add_mass(F->net, 900.0, 0.3, 8.0, &id));
   assert_ok(mrc_net_add_mass(F->net, 350.0, 0.5, 9.0, &id));
-  for (i = S1; i <= S2; i++) assert_ok(mrc_net_add_massless(F->net, 0.1, &id));
+  for (i = S1; i <= S2; i++) {
+    if (massive)
+      assert_ok(mrc_net_add_mass(F->net, 20.0 + 5.0 * i, 0.1, 3.0, &id));
+    else
+      assert_ok(mrc_net_add_massless(F->net, 0.1, &id));
+  }
   add_mra(F, M1, S1, 2, 0);
   add_spring(F, S1, WALL, 3.0e5, 0.02);
   add_dashpot(F, S1, WALL, 2.5e3);
@@ -164,6 +172,8 @@ static void build(fixture *F, const mrc_allocator *alloc) {
     assert_ok(mrc_net_state_index(F->net, MRC_VAR_ENERGY, i, &F->ie[i]));
   }
 }
+
+static void build(fixture *F, const mrc_allocator *alloc) { build_net(F, alloc, 0); }
 
 /* ---- random states ------------------------------------------------------------------------ */
 
@@ -473,15 +483,14 @@ static void check_outputs(const double *x, const double *v, const double *a, con
 /* ---- tests -------------------------------------------------------------------------------- */
 
 /* mrc_net_rhs and mrc_net_eval on random states, modes from the state. */
-static void test_public_evaluations(void **state) {
+static void check_public_evaluations(int massive) {
   fixture F;
   uint64_t seed = 0x9e3779b97f4a7c15ull;
   double y[MAXS], dydt[MAXS], x[NN], v[NN], a[NN], d[NE], dd[NE], f[NE];
   reference R;
   run_data rd = {NULL, NULL};
   int k, open = 0, closed = 0;
-  (void)state;
-  build(&F, NULL);
+  build_net(&F, NULL, massive);
   for (k = 0; k < 300; k++) {
     const double t = 0.025 * unit(&seed);
     random_state(&F, &seed, y);
@@ -498,10 +507,15 @@ static void test_public_evaluations(void **state) {
   mrc_net_free(F.net);
 }
 
+static void test_public_evaluations(void **state) {
+  (void)state;
+  check_public_evaluations(0);
+}
+
 /* A run's formulations: plain (every state integrated) and hysteresis-exact (z in closed form),
  * with the modes and turning references of their per-step data, through mrc__form_rhs and the
  * view a run reads. */
-static void check_formulation(int formulation) {
+static void check_formulation(int formulation, int massive) {
   fixture F;
   uint64_t seed = formulation == MRC_FORMULATION_PLAIN ? 0x2545f4914f6cdd1dull : 0x5851f42d4c957f2dull;
   double y0[MAXS], y[MAXS], dydt[MAXS], data[64];
@@ -511,7 +525,7 @@ static void check_formulation(int formulation) {
   mrc__form *form = NULL;
   const mrc__net_view *view;
   int k, i;
-  build(&F, NULL);
+  build_net(&F, NULL, massive);
   assert_ok(mrc_net_initial_state(F.net, y0, F.n));
   assert_ok(mrc__form_open(F.net, formulation, &form));
   view = mrc__form_view(form);
@@ -544,12 +558,21 @@ static void check_formulation(int formulation) {
 
 static void test_plain_formulation(void **state) {
   (void)state;
-  check_formulation(MRC_FORMULATION_PLAIN);
+  check_formulation(MRC_FORMULATION_PLAIN, 0);
 }
 
 static void test_hysteresis_formulation(void **state) {
   (void)state;
-  check_formulation(MRC_FORMULATION_HYSTERESIS);
+  check_formulation(MRC_FORMULATION_HYSTERESIS, 0);
+}
+
+/* Without massless nodes every element is evaluated in one pass (and the node sums with it):
+ * the public evaluations and both formulations against the element laws. */
+static void test_without_massless_nodes(void **state) {
+  (void)state;
+  check_public_evaluations(1);
+  check_formulation(MRC_FORMULATION_PLAIN, 1);
+  check_formulation(MRC_FORMULATION_HYSTERESIS, 1);
 }
 
 /* Parameters set on the finalised network reach the evaluation: masses, spring and dashpot
@@ -688,6 +711,7 @@ int main(void) {
       cmocka_unit_test(test_public_evaluations),       cmocka_unit_test(test_plain_formulation),
       cmocka_unit_test(test_hysteresis_formulation),   cmocka_unit_test(test_setters_after_finalisation),
       cmocka_unit_test(test_massless_singleton_exact), cmocka_unit_test(test_no_allocation),
+      cmocka_unit_test(test_without_massless_nodes),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
