@@ -5,7 +5,7 @@
  * that `valgrind --tool=callgrind ./build/examples/bench_crash32` compares the per-step cost of two
  * builds exactly, free of timing noise. It prints the steps, RHS calls and peaks of every crash
  * (to the last digit, for comparing results) and the totals.
- * Usage: bench_crash32 [--method rk4|rk45|hyst|rodas] [--rtol R] [--t-end S] [--repeat N] */
+ * Usage: bench_crash32 [--method rk4|rk45|hyst|rodas|auto] [--rtol R] [--t-end S] [--repeat N] */
 #include "mrcrash.h"
 
 #include <stdio.h>
@@ -13,7 +13,7 @@
 #include <string.h>
 
 static int usage(const char *prog) {
-  fprintf(stderr, "usage: %s [--method rk4|rk45|hyst|rodas] [--rtol R] [--t-end S] [--repeat N]\n", prog);
+  fprintf(stderr, "usage: %s [--method rk4|rk45|hyst|rodas|auto] [--rtol R] [--t-end S] [--repeat N]\n", prog);
   return 2;
 }
 
@@ -29,6 +29,7 @@ int main(int argc, char **argv) {
       else if (strcmp(a, "rk45") == 0) method = MRC_METHOD_RK45;
       else if (strcmp(a, "hyst") == 0) method = MRC_METHOD_RK45_HYST;
       else if (strcmp(a, "rodas") == 0) method = MRC_METHOD_RODAS;
+      else if (strcmp(a, "auto") == 0) method = MRC_METHOD_AUTO;
       else return usage(argv[0]);
     } else if (i + 1 < argc && strcmp(argv[i], "--rtol") == 0) {
       rtol = atof(argv[++i]);
@@ -57,6 +58,7 @@ int main(int argc, char **argv) {
       if (rc == MRC_OK) rc = mrc_model_role_id(m, MRC_ROLE_OCCUPANT, &occ);
       mrc_sim_options_init(&so, sizeof so);
       so.ode.method = method;
+      if (method == MRC_METHOD_AUTO) so.formulation = MRC_FORMULATION_HYSTERESIS;
       so.ode.rtol = rtol;
       so.ode.atol = 1e-3 * rtol;
       so.ode.h = method == MRC_METHOD_RK4 ? 2e-5 : 0.0;

@@ -51,6 +51,7 @@ static const mrc_method_row mrc_methods[] = {
     {"rk45", MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, 0},
     {"rk45_hyst", MRC_METHOD_RK45_HYST, MRC_FORMULATION_HYSTERESIS, 0},
     {"rodas", MRC_METHOD_RODAS, MRC_FORMULATION_PLAIN, 0},
+    {"auto_hyst", MRC_METHOD_AUTO, MRC_FORMULATION_HYSTERESIS, 0},
 };
 #define N_MRC_METHODS (sizeof mrc_methods / sizeof mrc_methods[0])
 

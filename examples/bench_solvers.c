@@ -1,6 +1,6 @@
 /* bench_solvers.c -- work-precision benchmark of crash integration. The paper's eight models at
  * 35, 45, 65 and 85 km/h and 2.25 V are integrated over the crash (0 to 0.3 s, or to --t-end) by mrcrash's RK4
- * (at its largest stable step, found by bisection), RK45, RK45_HYST and RODAS, by SUNDIALS CVODE (BDF,
+ * (at its largest stable step, found by bisection), RK45, RK45_HYST, RODAS and AUTO (with the hysteresis formulation), by SUNDIALS CVODE (BDF,
  * dense direct linear solver) and by GSL's rkf45 and msbdf, every one of them driving the same
  * network right-hand side through mrc_net_rhs_callback. For each method, model, speed and
  * tolerance it reports the relative error of the occupant node's peak crush and peak
@@ -68,14 +68,16 @@ typedef enum method_id {
   M_RK45,
   M_HYST,
   M_RODAS,
+  M_AUTO,
   M_CVODE,
   M_RKF45,
   M_MSBDF,
   M_COUNT
 } method_id;
-static const char *const method_name[M_COUNT] = {"mrcrash_rk4", "mrcrash_rk45", "mrcrash_rk45_hyst",
-                                                 "mrcrash_rodas", "cvode_bdf", "gsl_rkf45", "gsl_msbdf"};
-static int method_is_mrcrash(int m) { return m == M_RK4 || m == M_RK45 || m == M_HYST || m == M_RODAS; }
+static const char *const method_name[M_COUNT] = {"mrcrash_rk4",       "mrcrash_rk45", "mrcrash_rk45_hyst",
+                                                 "mrcrash_rodas",     "mrcrash_auto_hyst", "cvode_bdf",
+                                                 "gsl_rkf45",         "gsl_msbdf"};
+static int method_is_mrcrash(int m) { return m <= M_AUTO; }
 
 typedef struct crash {
   int model;
@@ -287,7 +289,8 @@ static void tracker_finish(tracker *tr, double *peak_x, double *peak_a) {
 
 /* ---- mrcrash's own methods ------------------------------------------------------------------- */
 
-static int run_mrcrash(const crash *c, int method, double rtol, double h, outcome *o) {
+/* formulation: mrc_formulation (RK45_HYST sets the hysteresis formulation itself). */
+static int run_mrcrash(const crash *c, int method, int formulation, double rtol, double h, outcome *o) {
   mrc_sim_options so;
   mrc_result *r = NULL;
   double t0, t1;
@@ -295,6 +298,7 @@ static int run_mrcrash(const crash *c, int method, double rtol, double h, outcom
   memset(o, 0, sizeof *o);
   mrc_sim_options_init(&so, sizeof so);
   so.ode.method = method;
+  so.formulation = formulation;
   so.ode.rtol = rtol > 0.0 ? rtol : 1e-6;
   so.ode.atol = ATOL_RATIO * so.ode.rtol;
   so.ode.h = h;
@@ -531,13 +535,15 @@ static int g_min_rep = 3;
 static int run_once(const crash *c, int method, double rtol, outcome *o) {
   switch (method) {
   case M_RK4:
-    return run_mrcrash(c, MRC_METHOD_RK4, 0.0, c->rk4_h, o);
+    return run_mrcrash(c, MRC_METHOD_RK4, MRC_FORMULATION_PLAIN, 0.0, c->rk4_h, o);
   case M_RK45:
-    return run_mrcrash(c, MRC_METHOD_RK45, rtol, 0.0, o);
+    return run_mrcrash(c, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, rtol, 0.0, o);
   case M_HYST:
-    return run_mrcrash(c, MRC_METHOD_RK45_HYST, rtol, 0.0, o);
+    return run_mrcrash(c, MRC_METHOD_RK45_HYST, MRC_FORMULATION_HYSTERESIS, rtol, 0.0, o);
   case M_RODAS:
-    return run_mrcrash(c, MRC_METHOD_RODAS, rtol, 0.0, o);
+    return run_mrcrash(c, MRC_METHOD_RODAS, MRC_FORMULATION_PLAIN, rtol, 0.0, o);
+  case M_AUTO:
+    return run_mrcrash(c, MRC_METHOD_AUTO, MRC_FORMULATION_HYSTERESIS, rtol, 0.0, o);
   case M_CVODE:
     return run_cvode(c, rtol, o);
   default:
@@ -578,7 +584,7 @@ static double g_rk4_accept = 1e-6;
 
 static int rk4_ok(const crash *c, double h) {
   outcome o;
-  if (run_mrcrash(c, MRC_METHOD_RK4, 0.0, h, &o) != MRC_OK) return 0;
+  if (run_mrcrash(c, MRC_METHOD_RK4, MRC_FORMULATION_PLAIN, 0.0, h, &o) != MRC_OK) return 0;
   return rel_err(o.peak_x, c->ref_x) <= g_rk4_accept && rel_err(o.peak_a, c->ref_a) <= g_rk4_accept;
 }
 
@@ -619,7 +625,7 @@ static int usage(const char *prog) {
           "  --csv         one CSV row per (method, model, speed, tolerance) on stdout; tables on stderr\n"
           "  --repeat N    at least N timed repeats per point (default 3; more while under 40 ms)\n"
           "  --quick       mrcrash RK45 and GSL rkf45 at 1e-4, 1e-6, 1e-8 only, one repeat for them\n"
-          "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst, mrcrash_rodas,\n"
+          "  --only        run only the methods named (mrcrash_rk4, mrcrash_rk45, mrcrash_rk45_hyst, mrcrash_rodas, mrcrash_auto_hyst,\n"
           "                cvode_bdf, gsl_rkf45, gsl_msbdf), comma-separated\n"
           "  --rk4-accept  peak error that still counts as a stable RK4 step (default 1e-6)\n"
           "  --t-end S     horizon of every run, s (default 0.3); references and peaks at that horizon\n",
@@ -697,8 +703,8 @@ int main(int argc, char **argv) {
       fprintf(stderr, "%s: %s\n", mrc_model_name(c->model), mrc_strerror(rc));
       return 1;
     }
-    rc = run_mrcrash(c, MRC_METHOD_RK45_HYST, REF_RTOL, 0.0, &ref);
-    if (rc == MRC_OK) rc = run_mrcrash(c, MRC_METHOD_RK45, REF_RTOL, 0.0, &chk);
+    rc = run_mrcrash(c, MRC_METHOD_RK45_HYST, MRC_FORMULATION_HYSTERESIS, REF_RTOL, 0.0, &ref);
+    if (rc == MRC_OK) rc = run_mrcrash(c, MRC_METHOD_RK45, MRC_FORMULATION_PLAIN, REF_RTOL, 0.0, &chk);
     if (rc != MRC_OK) {
       fprintf(stderr, "reference %s %g km/h: %s\n", mrc_model_name(c->model), c->kmh, mrc_net_errmsg(c->net));
       return 1;
