@@ -26,6 +26,16 @@ static const int AUTO_STIFF_CLEAR = 6;
  * the stability limit at once), on 5 accepted steps in a row. */
 static const double AUTO_NONSTIFF_HRHO = 1.6;
 static const int AUTO_NONSTIFF_HITS = 5;
+/* A stiff phase must pay: a Rosenbrock step costs about five explicit ones (its stages, the
+ * Jacobian, the LU and six solves), so when 5 accepted RODAS steps in a row are shorter than
+ * AUTO_PAYOFF_GAIN times the explicit step at the switch, the phase is accuracy-bound, not
+ * stability-bound, and the explicit method takes over again. It then tries no switch while its
+ * step stays below that size. In the middle of a crash the stiffness test can fire at
+ * h*|lambda| > 3 where RODAS's step grows little (1dof_extended near 0.31 s: 27 Rosenbrock steps of
+ * 0.27-0.78 ms after an explicit step of 0.26 ms); in the near-rest tail the explicit step is 2 ms
+ * and the Rosenbrock step grows to 20 ms. */
+static const double AUTO_PAYOFF_GAIN = 3.0;
+static const int AUTO_PAYOFF_STEPS = 5;
 /* Power iteration: warm-up products, then the measured ones (geometric mean of their growth). */
 enum { AUTO_POWER_WARM = 4, AUTO_POWER_MEASURE = 8 };
 
@@ -44,6 +54,7 @@ static void auto_place(mrc_ode *ode, double *work, size_t *indices) {
 }
 
 static void auto_set_mode(mrc_ode *ode, int stiff) {
+  if (stiff) ode->sw_h_enter = ode->h_last;
   ode->sw_stiff = stiff;
   ode->sw_hits = 0;
   ode->sw_misses = 0;
@@ -61,6 +72,7 @@ static void auto_start(mrc_ode *ode) {
     ode->jac_valid = 0;
   } else {
     auto_set_mode(ode, 0);
+    ode->sw_h_block = 0.0;
   }
   ode->sw_dense_stiff = ode->sw_stiff;
   ode->sw_hlamb = 0.0;
@@ -153,7 +165,7 @@ static void auto_accepted(mrc_ode *ode) {
   ode->sw_t0 = ode->t_prev;
   ode->sw_t1 = ode->t;
   if (!ode->sw_stiff) {
-    if (ode->sw_hlamb > AUTO_STIFF_HLAMB) {
+    if (ode->sw_hlamb > AUTO_STIFF_HLAMB && ode->h_last >= ode->sw_h_block) {
       ode->sw_misses = 0;
       if (++ode->sw_hits >= AUTO_STIFF_HITS) {
         auto_set_mode(ode, 1);
@@ -164,6 +176,15 @@ static void auto_accepted(mrc_ode *ode) {
     }
     return;
   }
+  mrc__rodas_method.accepted(ode); /* the Jacobian belongs to the step's start */
+  /* in the stiff mode sw_misses counts the steps in a row that do not pay */
+  ode->sw_misses = ode->h_last < AUTO_PAYOFF_GAIN * ode->sw_h_enter ? ode->sw_misses + 1 : 0;
+  if (ode->sw_misses >= AUTO_PAYOFF_STEPS) {
+    ode->sw_h_block = AUTO_PAYOFF_GAIN * ode->sw_h_enter;
+    auto_set_mode(ode, 0);
+    ode->stat[MRC_STAT_METHOD_SWITCHES]++;
+    return;
+  }
   if (ode->h_last * auto_spectral_radius(ode) < AUTO_NONSTIFF_HRHO) {
     if (++ode->sw_hits >= AUTO_NONSTIFF_HITS) {
       auto_set_mode(ode, 0);
@@ -172,7 +193,6 @@ static void auto_accepted(mrc_ode *ode) {
   } else {
     ode->sw_hits = 0;
   }
-  mrc__rodas_method.accepted(ode); /* the Jacobian belongs to the step's start */
 }
 
 static void auto_dense_coefs(const mrc_ode *ode, size_t i, double *r) {

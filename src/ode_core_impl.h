@@ -139,9 +139,10 @@ struct mrc_ode {
   /* AUTO only (auto.c): which method takes the next attempt and which took the last accepted
    * step (its dense output), the counters of the switching tests, the explicit method's latest
    * h*|lambda|, the controller exponents of the two methods and the span of the last accepted
-   * step (a restart inside it continues in the current mode) */
+   * step (a restart inside it continues in the current mode); the explicit step size at the
+   * switch and the one below which no switch is tried */
   int sw_stiff, sw_dense_stiff, sw_hits, sw_misses;
-  double sw_hlamb, sw_alpha_explicit, sw_alpha_implicit, sw_t0, sw_t1;
+  double sw_hlamb, sw_alpha_explicit, sw_alpha_implicit, sw_t0, sw_t1, sw_h_enter, sw_h_block;
 };
 
 /* Index of the first non-finite entry, or n. The screening pass has no early exit and works on
