@@ -36,8 +36,14 @@ static const int AUTO_NONSTIFF_HITS = 5;
  * and the Rosenbrock step grows to 20 ms. */
 static const double AUTO_PAYOFF_GAIN = 3.0;
 static const int AUTO_PAYOFF_STEPS = 5;
-/* Power iteration: warm-up products, then the measured ones (geometric mean of their growth). */
-enum { AUTO_POWER_WARM = 4, AUTO_POWER_MEASURE = 8 };
+/* Power iteration: warm-up products, then the measured ones (geometric mean of their growth). Its
+ * 12 products with J cost about as much as the step's six solves, and far from the switch back
+ * they decide nothing: the spectral radius moves with the state, slowly within a phase, so the
+ * last estimate times the new step stands in for a new one while that is above
+ * AUTO_POWER_SKIP times the switch-back threshold, except on every AUTO_POWER_EVERY-th Jacobian
+ * (a drifting radius is measured again within that many steps, and a restart measures anew). */
+enum { AUTO_POWER_WARM = 4, AUTO_POWER_MEASURE = 8, AUTO_POWER_EVERY = 4 };
+static const double AUTO_POWER_SKIP = 4.0;
 
 static int auto_work_size(size_t n, size_t *doubles, size_t *indices) {
   return mrc__rodas_method.work_size(n, doubles, indices);
@@ -58,6 +64,7 @@ static void auto_set_mode(mrc_ode *ode, int stiff) {
   ode->sw_stiff = stiff;
   ode->sw_hits = 0;
   ode->sw_misses = 0;
+  ode->sw_hlamb = 0.0; /* in the stiff mode: the last estimate of the spectral radius */
   ode->ctrl_alpha = stiff ? ode->sw_alpha_implicit : ode->sw_alpha_explicit;
   ode->jac_valid = 0;
 }
@@ -185,7 +192,10 @@ static void auto_accepted(mrc_ode *ode) {
     ode->stat[MRC_STAT_METHOD_SWITCHES]++;
     return;
   }
-  if (ode->h_last * auto_spectral_radius(ode) < AUTO_NONSTIFF_HRHO) {
+  if (!(ode->sw_hlamb > 0.0) || ode->h_last * ode->sw_hlamb < AUTO_POWER_SKIP * AUTO_NONSTIFF_HRHO ||
+      ode->stat[MRC_STAT_JACOBIANS] % AUTO_POWER_EVERY == 0)
+    ode->sw_hlamb = auto_spectral_radius(ode);
+  if (ode->h_last * ode->sw_hlamb < AUTO_NONSTIFF_HRHO) {
     if (++ode->sw_hits >= AUTO_NONSTIFF_HITS) {
       auto_set_mode(ode, 0);
       ode->stat[MRC_STAT_METHOD_SWITCHES]++;
