@@ -21,6 +21,10 @@
 static const double AUTO_STIFF_HLAMB = 3.0;
 static const int AUTO_STIFF_HITS = 15;
 static const int AUTO_STIFF_CLEAR = 6;
+/* While no suspect step is counted, the test runs on every AUTO_STIFF_EVERY-th accepted step only
+ * (Hairer's dopri5 runs it on every 1000th): its weighted norms cost about a tenth of an explicit
+ * step, and a stiff phase is then found at most 3 steps later. */
+enum { AUTO_STIFF_EVERY = 4 };
 /* Back to the explicit method when RODAS's accepted steps satisfy h*rho(J) < 1.6, half the
  * explicit method's boundary (the margin lets its controller grow the step without running into
  * the stability limit at once), on 5 accepted steps in a row. */
@@ -95,7 +99,10 @@ static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *e
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];
   const int out = mrc__dopri5_method.attempt(ode, h, t_new, errnorm);
-  if (out == OUT_OK && *errnorm <= 1.0) {
+  if (out != OUT_OK || !(*errnorm <= 1.0)) return out;
+  memcpy(kw[mrc__auto_method.stages - 1], kw[6], n * sizeof(double));
+  ode->sw_hlamb = -1.0; /* not measured */
+  if (ode->sw_hits > 0 || ode->stat[MRC_STAT_ACCEPTED] % AUTO_STIFF_EVERY == 0) {
     const double *k6 = kw[5], *k7 = kw[6], *y6 = ode->y_stage, *yn = ode->y_new;
     double num = 0.0, den = 0.0;
     size_t i;
@@ -108,7 +115,6 @@ static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *e
       den += b * b;
     }
     ode->sw_hlamb = den > 0.0 ? h * sqrt(num / den) : 0.0;
-    memcpy(kw[mrc__auto_method.stages - 1], k7, n * sizeof(double));
   }
   return out;
 }
@@ -172,6 +178,7 @@ static void auto_accepted(mrc_ode *ode) {
   ode->sw_t0 = ode->t_prev;
   ode->sw_t1 = ode->t;
   if (!ode->sw_stiff) {
+    if (ode->sw_hlamb < 0.0) return; /* the test did not run */
     if (ode->sw_hlamb > AUTO_STIFF_HLAMB && ode->h_last >= ode->sw_h_block) {
       ode->sw_misses = 0;
       if (++ode->sw_hits >= AUTO_STIFF_HITS) {
