@@ -132,7 +132,10 @@ static size_t rodas_lu_factor(double *a, size_t *piv, const double *colmax, size
   return n;
 }
 
-/* Solves (LU) x = P b in place. */
+/* Solves (LU) x = P b in place. Column-oriented: each solved component updates the ones after it
+ * (before it, going back), so that the updates are independent of each other instead of one
+ * dependent chain of additions per row, and a zero component, common with a network's sparse
+ * Jacobian and its sparse stage right-hand sides, skips its column. */
 static void rodas_lu_solve(const double *lu, const size_t *piv, size_t n, double *b) {
   size_t k, i;
   for (k = 0; k < n; ++k) {
@@ -143,17 +146,16 @@ static void rodas_lu_solve(const double *lu, const size_t *piv, size_t n, double
       b[p] = tmp;
     }
   }
-  for (i = 1; i < n; ++i) {
-    const double *row = lu + i * n;
-    double s = b[i];
-    for (k = 0; k < i; ++k) s -= row[k] * b[k];
-    b[i] = s;
+  for (k = 0; k + 1 < n; ++k) {
+    const double bk = b[k];
+    if (bk != 0.0)
+      for (i = k + 1; i < n; ++i) b[i] -= lu[i * n + k] * bk;
   }
-  for (i = n; i-- > 0;) {
-    const double *row = lu + i * n;
-    double s = b[i];
-    for (k = i + 1; k < n; ++k) s -= row[k] * b[k];
-    b[i] = s / row[i];
+  for (k = n; k-- > 0;) {
+    const double bk = b[k] / lu[k * n + k];
+    b[k] = bk;
+    if (bk != 0.0)
+      for (i = 0; i < k; ++i) b[i] -= lu[i * n + k] * bk;
   }
 }
 
