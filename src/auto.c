@@ -40,6 +40,14 @@ static const int AUTO_NONSTIFF_HITS = 5;
  * and the Rosenbrock step grows to 20 ms. */
 static const double AUTO_PAYOFF_GAIN = 3.0;
 static const int AUTO_PAYOFF_STEPS = 5;
+/* ... and only where the explicit method, at its boundary h*|lambda| = 3, would take a step within
+ * AUTO_PAYOFF_GAIN of RODAS's (h*rho < 9): where rho is far larger, RODAS's short step is still
+ * the cheaper one. */
+static const double AUTO_PAYOFF_HRHO = 9.0;
+/* The block lasts AUTO_PAYOFF_BLOCK accepted explicit steps: the phase it was judged on passes
+ * (in the plain formulation a lasting block kept later reversals, stiff again, explicit: 1,602
+ * steps against 520 at 35 km/h in tests/test_stiff.c). */
+static const int AUTO_PAYOFF_BLOCK = 60;
 /* Power iteration: warm-up products, then the measured ones (geometric mean of their growth). Its
  * 12 products with J cost about as much as the step's six solves, and far from the switch back
  * they decide nothing: the spectral radius moves with the state, slowly within a phase, so the
@@ -84,6 +92,7 @@ static void auto_start(mrc_ode *ode) {
   } else {
     auto_set_mode(ode, 0);
     ode->sw_h_block = 0.0;
+    ode->sw_block = 0;
   }
   ode->sw_dense_stiff = ode->sw_stiff;
   ode->sw_hlamb = 0.0;
@@ -178,8 +187,14 @@ static void auto_accepted(mrc_ode *ode) {
   ode->sw_t0 = ode->t_prev;
   ode->sw_t1 = ode->t;
   if (!ode->sw_stiff) {
-    if (ode->sw_hlamb < 0.0) return; /* the test did not run */
-    if (ode->sw_hlamb > AUTO_STIFF_HLAMB && ode->h_last >= ode->sw_h_block) {
+    if (ode->sw_hlamb < 0.0) {
+      if (ode->sw_block > 0) ode->sw_block--;
+      return; /* the test did not run */
+    }
+    const int blocked = ode->sw_block > 0 && ode->h_last < ode->sw_h_block &&
+                        ode->h_last >= ode->sw_h_block / (2.0 * AUTO_PAYOFF_GAIN);
+    if (ode->sw_block > 0) ode->sw_block--;
+    if (ode->sw_hlamb > AUTO_STIFF_HLAMB && !blocked) {
       ode->sw_misses = 0;
       if (++ode->sw_hits >= AUTO_STIFF_HITS) {
         auto_set_mode(ode, 1);
@@ -191,17 +206,21 @@ static void auto_accepted(mrc_ode *ode) {
     return;
   }
   mrc__rodas_method.accepted(ode); /* the Jacobian belongs to the step's start */
-  /* in the stiff mode sw_misses counts the steps in a row that do not pay */
-  ode->sw_misses = ode->h_last < AUTO_PAYOFF_GAIN * ode->sw_h_enter ? ode->sw_misses + 1 : 0;
+  {
+    const int short_step = ode->h_last < AUTO_PAYOFF_GAIN * ode->sw_h_enter;
+    if (short_step || !(ode->sw_hlamb > 0.0) || ode->h_last * ode->sw_hlamb < AUTO_POWER_SKIP * AUTO_NONSTIFF_HRHO ||
+        ode->stat[MRC_STAT_JACOBIANS] % AUTO_POWER_EVERY == 0)
+      ode->sw_hlamb = auto_spectral_radius(ode);
+    /* in the stiff mode sw_misses counts the steps in a row that do not pay */
+    ode->sw_misses = short_step && ode->h_last * ode->sw_hlamb < AUTO_PAYOFF_HRHO ? ode->sw_misses + 1 : 0;
+  }
   if (ode->sw_misses >= AUTO_PAYOFF_STEPS) {
     ode->sw_h_block = AUTO_PAYOFF_GAIN * ode->sw_h_enter;
+    ode->sw_block = AUTO_PAYOFF_BLOCK;
     auto_set_mode(ode, 0);
     ode->stat[MRC_STAT_METHOD_SWITCHES]++;
     return;
   }
-  if (!(ode->sw_hlamb > 0.0) || ode->h_last * ode->sw_hlamb < AUTO_POWER_SKIP * AUTO_NONSTIFF_HRHO ||
-      ode->stat[MRC_STAT_JACOBIANS] % AUTO_POWER_EVERY == 0)
-    ode->sw_hlamb = auto_spectral_radius(ode);
   if (ode->h_last * ode->sw_hlamb < AUTO_NONSTIFF_HRHO) {
     if (++ode->sw_hits >= AUTO_NONSTIFF_HITS) {
       auto_set_mode(ode, 0);

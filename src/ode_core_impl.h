@@ -140,8 +140,8 @@ struct mrc_ode {
    * step (its dense output), the counters of the switching tests, the explicit method's latest
    * h*|lambda|, the controller exponents of the two methods and the span of the last accepted
    * step (a restart inside it continues in the current mode); the explicit step size at the
-   * switch and the one below which no switch is tried */
-  int sw_stiff, sw_dense_stiff, sw_hits, sw_misses;
+   * switch, the one below which no switch is tried and for how many more explicit steps */
+  int sw_stiff, sw_dense_stiff, sw_hits, sw_misses, sw_block;
   double sw_hlamb, sw_alpha_explicit, sw_alpha_implicit, sw_t0, sw_t1, sw_h_enter, sw_h_block;
 };
 

@@ -369,8 +369,11 @@ static void test_auto_switches_in_the_tail(void **state) {
       }
       mrc_result_free(r);
     }
-    /* AUTO never costs more than RK45, and fewer where it switched; the analytic Jacobian takes
-     * under half the calls of the differences */
+    /* AUTO never costs more than RK45, and fewer where it switched; in the plain formulation,
+     * stiff at every reversal, it stays within twice RODAS's calls (a stiff phase judged not to
+     * pay must not keep the explicit method at a stability-bound step that has since shrunk);
+     * the analytic Jacobian takes under half the calls of the differences */
+    assert_le((double)rhs[4], 2.0 * (double)rhs[5]);
     assert_le((double)rhs[1], (double)rhs[0]);
     if (k < 2) assert_lt((double)rhs[1], (double)rhs[0]);
     assert_lt((double)(2 * rhs[2]), (double)rhs[3]);
