@@ -3,7 +3,9 @@ threads: 2,000 crashes of the 2-DoF integrated-M1 model (20 speeds x 25 voltages
 two peaks). Prints both wall times (best of two, after a warm-up that starts the workers' networks)
 and their ratio (target: Dask within 1.3x of the threads), and checks that the tables are
 identical. Needs dask.distributed (python/install_deps.sh; run with /usr/bin/python3).
-Usage: /usr/bin/python3 examples/python/bench_dask.py
+--sizes K takes K damper sizes (500 K crashes): the cluster's fixed cost per call (scheduling,
+shipping chunks and results) weighs less in a larger sweep.
+Usage: /usr/bin/python3 examples/python/bench_dask.py [--sizes K]
 """
 import os
 import sys
@@ -14,9 +16,16 @@ import mrcrash  # noqa: E402
 
 
 def main():
+    import argparse
     import distributed
+    ap = argparse.ArgumentParser(description="mrcrash.sweep on a Dask LocalCluster against threads")
+    ap.add_argument("--sizes", type=int, default=4, help="damper sizes in the grid (500 crashes each)")
+    args = ap.parse_args()
+    if args.sizes < 1:
+        ap.error("--sizes must be >= 1")
+    sizes = [0.5 + 1.5 * i / max(args.sizes - 1, 1) for i in range(args.sizes)]
     grid = {"speed_kmh": [30 + 60 * i / 19 for i in range(20)],
-            "voltage": [2.25 * i / 24 for i in range(25)], "size": [0.5, 1.0, 1.5, 2.0]}
+            "voltage": [2.25 * i / 24 for i in range(25)], "size": sizes}
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None, silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
@@ -30,8 +39,8 @@ def main():
             remote = mrcrash.sweep("2dof_integrated_m1", grid=grid, client=client, table="dicts")
             best_d = min(best_d, time.perf_counter() - t0)
             same = same and local == remote
-    print("2,000 crashes: 2 threads %.2f s, Dask 2 workers %.2f s, ratio %.2f (target <= 1.3); "
-          "identical: %s" % (best_t, best_d, best_d / best_t, same))
+    print("{:,} crashes: 2 threads %.2f s, Dask 2 workers %.2f s, ratio %.2f (target <= 1.3); "
+          "identical: %s".format(500 * len(sizes)) % (best_t, best_d, best_d / best_t, same))
     return 0 if same else 1
 
 
