@@ -1,6 +1,6 @@
 /* mrc_test.h -- helpers shared by the cmocka test programs: the includes cmocka needs, a relative
- * and absolute closeness assertion (cmocka 1.1.5 has no double comparison), and an assertion that
- * a call failed with a given status code. */
+ * and absolute closeness assertion (cmocka 1.1.5 has no double comparison), an assertion that
+ * a call failed with a given status code, and a dense reference solve. */
 #ifndef MRC_TEST_H
 #define MRC_TEST_H
 
@@ -65,6 +65,39 @@ static inline void mrc_test_net_msg_(const mrc_net *net, const char *needle, con
   if (strstr(msg, needle) == NULL) {
     print_error("errmsg \"%s\" lacks \"%s\"\n", msg, needle);
     _fail(file, line);
+  }
+}
+
+/* x = A^-1 b in place of b by Gaussian elimination with partial pivoting (A row-major, n x n,
+ * overwritten): the independent dense reference of the tests of sparse and massless solves. */
+static inline void mrc_test_dense_solve(double *A, double *b, int n) {
+  int i, j, k;
+  for (k = 0; k < n; k++) {
+    int piv = k;
+    for (i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[piv * n + k])) piv = i;
+    if (piv != k) {
+      for (j = 0; j < n; j++) {
+        const double t = A[k * n + j];
+        A[k * n + j] = A[piv * n + j];
+        A[piv * n + j] = t;
+      }
+      {
+        const double t = b[k];
+        b[k] = b[piv];
+        b[piv] = t;
+      }
+    }
+    for (i = k + 1; i < n; i++) {
+      const double l = A[i * n + k] / A[k * n + k];
+      for (j = k; j < n; j++) A[i * n + j] -= l * A[k * n + j];
+      b[i] -= l * b[k];
+    }
+  }
+  for (i = n - 1; i >= 0; i--) {
+    double t = b[i];
+    for (j = i + 1; j < n; j++) t -= A[i * n + j] * b[j];
+    b[i] = t / A[i * n + i];
   }
 }
 

@@ -330,36 +330,6 @@ static void affine(const fixture *F, int i, const double *y, double d, const run
   }
 }
 
-/* Dense solve of the n x n system A x = b (row-major) by Gaussian elimination, partial pivoting. */
-static void dense_solve(double *A, double *b, int n) {
-  int i, j, k;
-  for (k = 0; k < n; k++) {
-    int piv = k;
-    for (i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[piv * n + k])) piv = i;
-    for (j = 0; j < n; j++) {
-      const double tmp = A[k * n + j];
-      A[k * n + j] = A[piv * n + j];
-      A[piv * n + j] = tmp;
-    }
-    {
-      const double tmp = b[k];
-      b[k] = b[piv];
-      b[piv] = tmp;
-    }
-    for (i = k + 1; i < n; i++) {
-      const double m = A[i * n + k] / A[k * n + k];
-      for (j = k; j < n; j++) A[i * n + j] -= m * A[k * n + j];
-      b[i] -= m * b[k];
-    }
-  }
-  for (i = n - 1; i >= 0; i--) {
-    double s = b[i];
-    for (j = i + 1; j < n; j++) s -= A[i * n + j] * b[j];
-    b[i] = s / A[i * n + i];
-  }
-}
-
 static void evaluate(const fixture *F, double t, const double *y, const run_data *rd, reference *R) {
   double f0[NE], c[NE], z[NE], A[NN * NN], b[NN], fs[NN];
   int ml[NN], nml = 0, i;
@@ -395,7 +365,7 @@ static void evaluate(const fixture *F, double t, const double *y, const run_data
       }
     }
   }
-  dense_solve(A, b, nml);
+  mrc_test_dense_solve(A, b, nml);
   for (i = 0; i < NN; i++)
     if (ml[i] >= 0) R->v[i] = b[ml[i]];
   memset(fs, 0, sizeof fs);

@@ -78,38 +78,6 @@ static int make_graph(rng *r, int shape, int n, int *ei, int *ej) {
   return m;
 }
 
-/* x = A^-1 b by Gaussian elimination with partial pivoting on a dense copy (A row-major). */
-static void dense_solve(double *A, double *b, int n) {
-  int i, j, k;
-  for (k = 0; k < n; k++) {
-    int piv = k;
-    for (i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[piv * n + k])) piv = i;
-    if (piv != k) {
-      for (j = 0; j < n; j++) {
-        const double t = A[k * n + j];
-        A[k * n + j] = A[piv * n + j];
-        A[piv * n + j] = t;
-      }
-      {
-        const double t = b[k];
-        b[k] = b[piv];
-        b[piv] = t;
-      }
-    }
-    for (i = k + 1; i < n; i++) {
-      const double l = A[i * n + k] / A[k * n + k];
-      for (j = k; j < n; j++) A[i * n + j] -= l * A[k * n + j];
-      b[i] -= l * b[k];
-    }
-  }
-  for (i = n - 1; i >= 0; i--) {
-    double t = b[i];
-    for (j = i + 1; j < n; j++) t -= A[i * n + j] * b[j];
-    b[i] = t / A[i * n + i];
-  }
-}
-
 /* A weighted Laplacian with weights in [0.1, 10] plus a grounding of a few nodes (as the fixed
  * and mass nodes of a network ground its massless ones): SPD. Fills diag and edge values and the
  * dense matrix. */
@@ -148,7 +116,7 @@ static void check_shape(int shape, int n, uint64_t seed, size_t *nnz, int *edges
     }
     assert_ok(mrc__spchol_factor(S, diag, edge));
     mrc__spchol_solve(S, x);
-    dense_solve(A, xref, n);
+    mrc_test_dense_solve(A, xref, n);
     for (i = 0; i < n; i++) scale = fmax(scale, fabs(xref[i]));
     for (i = 0; i < n; i++) assert_close(x[i], xref[i], 1e-9, 1e-9 * scale);
   }
@@ -200,7 +168,7 @@ static void test_repeated_entries(void **state) {
   assert_int_equal(mrc__spchol_nnz(S), 2);
   assert_ok(mrc__spchol_factor(S, diag, edge));
   mrc__spchol_solve(S, x);
-  dense_solve(A, xref, 3);
+  mrc_test_dense_solve(A, xref, 3);
   for (i = 0; i < 3; i++) assert_close(x[i], xref[i], 1e-14, 1e-14);
   mrc__spchol_free(S);
 }
