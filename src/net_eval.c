@@ -387,16 +387,12 @@ static double ev_closed_z(const mrc_net *net, int k, double w) {
 
 /* Commanded voltage of a scheduled element at time t: piecewise linear, held outside. */
 static double ev_schedule_at(const mrc__element *e, double t) {
-  size_t lo = 0, hi = e->sched_n - 1, mid;
+  const size_t last = e->sched_n - 1;
+  size_t lo, hi;
   if (t <= e->sched_t[0]) return e->sched_v[0];
-  if (t >= e->sched_t[hi]) return e->sched_v[hi];
-  while (hi - lo > 1) {
-    mid = (lo + hi) / 2;
-    if (e->sched_t[mid] <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
+  if (t >= e->sched_t[last]) return e->sched_v[last];
+  lo = mrc__sched_segment(e, t);
+  hi = lo + 1;
   return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 

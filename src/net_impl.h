@@ -118,6 +118,21 @@ static inline const double *mrc__net_modes(const mrc_net *net, const mrc__elemen
   return md;
 }
 
+/* The segment [sched_t[lo], sched_t[lo + 1]] of element e's voltage schedule that holds t, for
+ * sched_t[0] <= t < sched_t[sched_n - 1] (bisection): where the evaluation interpolates the
+ * commanded voltage (net_eval.c) and the Jacobian takes its slope (net_jac.c). */
+static inline size_t mrc__sched_segment(const mrc__element *e, double t) {
+  size_t lo = 0, hi = e->sched_n - 1;
+  while (hi - lo > 1) {
+    const size_t mid = (lo + hi) / 2;
+    if (e->sched_t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
 /* Position of node i at state y. */
 static inline double mrc__node_x(const mrc_net *net, const double *y, int i) {
   const mrc__node *nd = &net->nodes[i];

@@ -226,16 +226,10 @@ static void netjac_crush_rows(const mrc_net *net, int i, const double *y, double
 
 /* The slope of a voltage schedule at t (the segment schedule_at interpolates on; 0 outside). */
 static double netjac_schedule_slope(const mrc__element *e, double t) {
-  size_t lo = 0, hi = e->sched_n - 1, mid;
-  if (e->sched_n < 2 || t < e->sched_t[0] || t >= e->sched_t[hi]) return 0.0;
-  while (hi - lo > 1) {
-    mid = (lo + hi) / 2;
-    if (e->sched_t[mid] <= t)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return (e->sched_v[hi] - e->sched_v[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
+  size_t lo;
+  if (e->sched_n < 2 || t < e->sched_t[0] || t >= e->sched_t[e->sched_n - 1]) return 0.0;
+  lo = mrc__sched_segment(e, t);
+  return (e->sched_v[lo + 1] - e->sched_v[lo]) / (e->sched_t[lo + 1] - e->sched_t[lo]);
 }
 
 int mrc__net_has_jacobian(const mrc_net *net) {
