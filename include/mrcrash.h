@@ -902,10 +902,11 @@ MRC_API int mrc_pulse_filter(mrc_pulse *p, double cfc);
 
 /*! mrc_pulse_run() : runs the crash (mrc_sim_run with options o, NULL = defaults) and makes the
  *  pulse that of mass node `node`, taken from the run itself, not from its samples: the node's
- *  exact state (x, v, a) wherever the run evaluates the network in time order (every accepted
- *  step end, every sample, refinement trial points), joined by the quintic Hermite through
- *  position, velocity and acceleration at both ends, a continuous extension with error O(h^6) in
- *  x for a step h. v0 is the node's initial velocity (it must be > 0 for the metrics that need
+ *  exact state (x, v, a) at t = 0 and every accepted step end, joined by the quintic Hermite
+ *  through position, velocity and acceleration at both ends, a continuous extension with error
+ *  O(h^6) in x for a step h (on segments too short for its rounding, a few ns, the cubic Hermite
+ *  of the velocity or a linear a); the sample times and refinement trial points in between are
+ *  knots of the same curve. v0 is the node's initial velocity (it must be > 0 for the metrics that need
  *  it). The caller's monitor, if any, runs as usual (its values come first; one more, constant,
  *  is appended for the recorder). *out (may be NULL) gets the run's result. HIC's window ends run
  *  over the knots, so store samples (sample_dt 1e-4) for HIC to 10 kHz resolution; every other

@@ -445,7 +445,7 @@ static int batch_pulses_set(mrc_batch *b, size_t i, size_t *fails) {
   int rc = MRC_OK;
   for (k = 0; k < b->n_pulses; k++) {
     batch_pulse *bp = &b->pulses[k];
-    int prc = bp->rec.failed ? bp->rec.failed : mrc__pulse_set_recorded(bp->rec.p, bp->rec.n);
+    int prc = bp->rec.failed ? bp->rec.failed : mrc__pulse_set_recorded(bp->rec.p, mrc__pulse_recorded(&bp->rec));
     bp->ok = prc == MRC_OK;
     if (prc != MRC_OK && rc == MRC_OK) {
       rc = prc;
@@ -498,7 +498,9 @@ static int batch_run_row(mrc_batch *b, mrc__run *R, size_t i, const double *in, 
   if (rc == MRC_OK) {
     for (j = 0; j < b->n_pulses; j++) {
       b->pulses[j].rec.n = 0;
+      b->pulses[j].rec.last = 0;
       b->pulses[j].rec.failed = 0;
+      b->pulses[j].rec.step_end = &R->step_end; /* knots at the integrator's own states */
     }
     rc = mrc__run_exec(R);
     if (rc != MRC_OK && *fails == 0) {

@@ -250,19 +250,49 @@ int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pu
 
 /* ---- segments of a pulse recorded from a run: the quintic Hermite of its knots ------------- */
 
-/* Coefficients of S(t_k + u) = sum c[i] u^i on segment k from (S, W, a) at both ends. */
-static void pulse_dense_coefs(const mrc_pulse *p, size_t k, double *c) {
-  const double h = p->t[k + 1] - p->t[k];
-  const double y0 = p->s[k], d0 = p->w[MRC_AXIS_X][k], e0 = p->a[MRC_AXIS_X][k];
-  const double y1 = p->s[k + 1], d1 = p->w[MRC_AXIS_X][k + 1], e1 = p->a[MRC_AXIS_X][k + 1];
-  const double D = y1 - (y0 + d0 * h + 0.5 * e0 * h * h), D1 = (d1 - (d0 + e0 * h)) * h, D2 = (e1 - e0) * h * h;
+void mrc__pulse_quintic(double h, double s0, double w0, double a0, double s1, double w1, double a1, double *c) {
+  const double D = s1 - (s0 + w0 * h + 0.5 * a0 * h * h), D1 = (w1 - (w0 + a0 * h)) * h, D2 = (a1 - a0) * h * h;
   const double h3 = h * h * h;
-  c[0] = y0;
-  c[1] = d0;
-  c[2] = 0.5 * e0;
+  c[0] = s0;
+  c[1] = w0;
+  c[2] = 0.5 * a0;
   c[3] = (10.0 * D - 4.0 * D1 + 0.5 * D2) / h3;
   c[4] = (-15.0 * D + 7.0 * D1 - D2) / (h3 * h);
   c[5] = (6.0 * D - 3.0 * D1 + 0.5 * D2) / (h3 * h * h);
+}
+
+/* Coefficients of S(t_k + u) = sum c[i] u^i on segment k from (S, W, a) at both ends: the quintic
+ * Hermite where its rounding is small, else a better conditioned one. The quintic's a carries the
+ * rounding of S (eps |S|, about 1e-18 m in a crash) times about 120/h^2, which over a segment of a
+ * few ns is larger than a itself; the cubic Hermite of W through (W, a) carries that of W times
+ * about 6/h; a linear a carries none. The quintic is kept where its rounding stays below 1e-9 of
+ * the pulse's largest |a| or below the cubic's own error, the cubic where its rounding stays below
+ * 1e-9 of the largest |a|, and a linear a on the rest (segments of nanoseconds, where its error
+ * h^2 |a''|/8 is negligible). */
+static void pulse_dense_coefs(const mrc_pulse *p, size_t k, double *c) {
+  const double h = p->t[k + 1] - p->t[k], eps = DBL_EPSILON, lim = 1e-9 * p->ascale;
+  const double s0 = p->s[k], w0 = p->w[MRC_AXIS_X][k], a0 = p->a[MRC_AXIS_X][k];
+  const double s1 = p->s[k + 1], w1 = p->w[MRC_AXIS_X][k + 1], a1 = p->a[MRC_AXIS_X][k + 1];
+  mrc__pulse_quintic(h, s0, w0, a0, s1, w1, a1, c);
+  {
+    /* the quintic where its rounding is below 1e-9 of the largest |a| or below the error the
+     * cubic would make instead (about h^3 |a'''| / 72, a''' = 120 c5 from the quintic itself) */
+    const double cubic_err = (5.0 / 3.0) * fabs(c[5]) * h * h * h;
+    if (120.0 * eps * (fabs(s0) + fabs(s1)) <= (lim > cubic_err ? lim : cubic_err) * h * h) return;
+  }
+  c[0] = s0;
+  c[1] = w0;
+  c[2] = 0.5 * a0;
+  c[5] = 0.0;
+  if (6.0 * eps * (fabs(w0) + fabs(w1)) <= lim * h) {
+    /* W(u) = w0 + a0 u + q2 u^2 + q3 u^3 through W and a at both ends; S its integral from s0 */
+    const double D = w1 - (w0 + a0 * h), Da = (a1 - a0) * h;
+    c[3] = (3.0 * D - Da) / (3.0 * h * h);
+    c[4] = (Da - 2.0 * D) / (4.0 * h * h * h);
+    return;
+  }
+  c[3] = (a1 - a0) / (6.0 * h); /* a linear between the knots */
+  c[4] = 0.0;
 }
 
 static void pulse_dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s) {
@@ -499,6 +529,9 @@ int mrc__pulse_set_recorded(mrc_pulse *p, size_t n) {
   }
   p->n = n;
   p->dense = 1;
+  p->ascale = 0.0;
+  for (k = 0; k < n; k++)
+    if (fabs(p->a[MRC_AXIS_X][k]) > p->ascale) p->ascale = fabs(p->a[MRC_AXIS_X][k]);
   p->has[MRC_AXIS_X] = 1;
   p->has[MRC_AXIS_Y] = p->has[MRC_AXIS_Z] = 0;
   p->abs_int[0] = 0.0;

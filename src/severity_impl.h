@@ -27,6 +27,7 @@ struct mrc_pulse {
   double *work;   /* scratch of n values (HIC's chunk maxima) */
   int has[3];
   int dense;      /* 0: samples, a piecewise linear; 1: states of a run, S piecewise quintic */
+  double ascale;  /* dense: the largest |a_x| at a knot, the scale of each segment's rounding test */
   char err[MRC_ERRMSG_CAP];
 };
 
@@ -57,19 +58,34 @@ int mrc__root(double (*f)(const mrc_pulse *, double, const void *), const mrc_pu
 /* Records the pulse of mass node `node` of a run into p: installed as the run's monitor (user =
  * the recorder), it calls the caller's monitor `user` first (its n_user values), sets value
  * g[n_user] to 0 and writes a knot; mrc__pulse_set_recorded(p, n) then makes the pulse. Batch runs
- * (batch.c) record with it too, so their metrics are those of mrc_pulse_run bit for bit. */
+ * (batch.c) record with it too, so their metrics are those of mrc_pulse_run bit for bit.
+ * With step_end set (the run's mrc__run.step_end), only the integrator's own states are knots with
+ * their own values (t = 0 and every step end): the position, velocity and acceleration there are
+ * consistent with each other to the step's local error, as the quintic between two knots needs. A
+ * state of the dense output (a sample, a trial point) is not: its position's second derivative
+ * differs from its acceleration by the interpolant's error, which the quintic over a short segment
+ * amplifies (a sample a few ns before a step end put 1e3 g into a 13 g pulse). Such a time is kept
+ * in the record, and its values are the quintic's between the step ends around it once the second
+ * is known, so that HIC's window ends still run over every sample. */
 typedef struct mrc__pulse_recorder {
   mrc_pulse *p;
   int node;
-  size_t n;            /* knots recorded */
+  size_t n;            /* times recorded: knots and, after the last knot, times waiting for values */
+  size_t last;         /* the latest knot of the integrator's own state (valid when n > 0) */
   double x0;           /* the node's position at the start */
   int failed;          /* MRC_ERR_NOMEM while recording */
+  const int *step_end; /* the run's flag (NULL: every call is a knot) */
   mrc_monitor_fn user; /* the caller's monitor and its values, called first */
   void *user_data;
   size_t n_user;
 } mrc__pulse_recorder;
+/* The quintic Hermite of one segment: S(t0 + u) = sum c[i] u^i from (S, W, a) at both ends, h the
+ * segment's length. */
+void mrc__pulse_quintic(double h, double s0, double w0, double a0, double s1, double w1, double a1, double *c);
 int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
                       const double *ddot, const double *f, double *g, void *user);
+/* How many of the recorded times are the pulse's: up to and with the last knot. */
+size_t mrc__pulse_recorded(const mrc__pulse_recorder *r);
 
 /* ---- cfc.c ---- */
 

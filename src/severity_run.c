@@ -1,8 +1,8 @@
 /* severity_run.c -- the pulse of a node of a crash run, taken from the run itself rather than from
  * its stored samples: a monitor installed next to the caller's records the node's exact state
- * (x, v, a) every time the run evaluates the network in time order (each accepted step end, each
- * sample, trial points of the refinements), and the pulse between two such times is the quintic
- * Hermite through the positions, velocities and accelerations at both ends. That is a continuous
+ * (x, v, a) at the start and at each accepted step end, and the pulse between two such times is
+ * the quintic Hermite through the positions, velocities and accelerations at both ends (samples
+ * and trial points in between become knots of that quintic, severity_impl.h says why). That is a continuous
  * extension of the integrated solution with error O(h^6) in x for a step h, matching the values
  * the integrator accepted at every knot, so the metrics carry the run's own accuracy, not that of a
  * sampling rate, and cost O(1) per step to record. This file only writes the knots into the
@@ -13,10 +13,28 @@
 
 #include <string.h>
 
+/* The values of the times waiting after knot r->last, from the quintic between it and the knot
+ * just written at r->n - 1. */
+static void record_fill(mrc__pulse_recorder *r) {
+  mrc_pulse *p = r->p;
+  const size_t k0 = r->last, k1 = r->n - 1;
+  double *w = p->w[MRC_AXIS_X], *acc = p->a[MRC_AXIS_X], c[6];
+  size_t j;
+  if (k1 <= k0 + 1) return;
+  mrc__pulse_quintic(p->t[k1] - p->t[k0], p->s[k0], w[k0], acc[k0], p->s[k1], w[k1], acc[k1], c);
+  for (j = k0 + 1; j < k1; j++) {
+    const double u = p->t[j] - p->t[k0];
+    p->s[j] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+    w[j] = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])));
+    acc[j] = 2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]));
+  }
+}
+
 int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
                       const double *ddot, const double *f, double *g, void *user) {
   mrc__pulse_recorder *r = (mrc__pulse_recorder *)user;
   mrc_pulse *p = r->p;
+  const int knot = r->step_end == NULL || *r->step_end || r->n == 0;
   int rc = 0;
   if (r->user != NULL) rc = r->user(t, y, x, v, a, d, ddot, f, g, r->user_data);
   g[r->n_user] = 0.0; /* the pulse_recorder locates nothing */
@@ -24,19 +42,47 @@ int mrc__pulse_record(double t, const double *y, const double *x, const double *
   if (r->n == 0) {
     p->v0 = v[r->node];
     r->x0 = x[r->node];
+  } else if (knot) {
+    while (r->n > r->last + 1 && !(p->t[r->n - 1] < t)) r->n--; /* a sample at this step end: the knot */
+    if (!(t > p->t[r->last])) return 0;
   } else if (!(t > p->t[r->n - 1])) {
-    return 0; /* a refinement's trial point behind the last knot */
+    return 0; /* a refinement's trial point behind the last time */
   }
   if (r->n == p->cap && mrc__pulse_reserve(p, p->cap ? 2 * p->cap : 1024, r->n) != MRC_OK) {
     r->failed = MRC_ERR_NOMEM;
     return -1;
   }
   p->t[r->n] = t;
-  p->a[MRC_AXIS_X][r->n] = a[r->node];
-  p->w[MRC_AXIS_X][r->n] = v[r->node] - p->v0;
-  p->s[r->n] = (x[r->node] - r->x0) - p->v0 * (t - p->t[0]);
   r->n++;
+  if (!knot) return 0; /* its values come with the next knot (record_fill) */
+  p->a[MRC_AXIS_X][r->n - 1] = a[r->node];
+  p->w[MRC_AXIS_X][r->n - 1] = v[r->node] - p->v0;
+  p->s[r->n - 1] = (x[r->node] - r->x0) - p->v0 * (t - p->t[0]);
+  if (r->n > 1) record_fill(r);
+  r->last = r->n - 1;
   return 0;
+}
+
+/* The times recorded up to the last knot: those after it never got their values (a run ends at a
+ * step end, so none are left unless it failed). */
+size_t mrc__pulse_recorded(const mrc__pulse_recorder *r) { return r->n > 0 ? r->last + 1 : 0; }
+
+/* mrc_sim_run with the recorder reading the run's step-end flag. */
+static int record_run(mrc_net *net, const mrc_sim_options *so, mrc__pulse_recorder *r, mrc_result **res) {
+  mrc__run R;
+  int rc;
+  memset(&R, 0, sizeof R);
+  r->step_end = &R.step_end;
+  rc = mrc__run_open(&R, net, so);
+  if (rc == MRC_OK) rc = mrc__run_exec(&R);
+  if (rc == MRC_OK) {
+    mrc__net_errbuf(net)[0] = '\0';
+    *res = R.res;
+    R.res = NULL;
+  }
+  mrc__run_close(&R);
+  r->step_end = NULL;
+  return rc;
 }
 
 int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node, mrc_result **out) {
@@ -70,12 +116,12 @@ int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node
   so.monitor = mrc__pulse_record;
   so.monitor_user = &r;
   so.n_monitors = r.n_user + 1;
-  rc = mrc_sim_run(net, &so, &res);
+  rc = record_run(net, &so, &r, &res);
   if (rc != MRC_OK) {
     if (r.failed) return mrc__fail(p->err, r.failed, "recording %zu knots of node %d", r.n, node);
     return mrc__fail(p->err, rc, "the crash run: %s", mrc_net_errmsg(net));
   }
-  if ((rc = mrc__pulse_set_recorded(p, r.n)) != MRC_OK) { /* fewer than 2 knots */
+  if ((rc = mrc__pulse_set_recorded(p, mrc__pulse_recorded(&r))) != MRC_OK) { /* fewer than 2 knots */
     mrc_result_free(res);
     return rc;
   }

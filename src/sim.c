@@ -254,7 +254,9 @@ static int run_start(mrc__run *R) {
   R->ke0 = mrc__view_kinetic_energy(R->view);
   R->res->ke0 = R->ke0;
   work_energy_check(R, R->y);
+  R->step_end = 1;
   rc = mrc__run_values(R, 0.0, R->y, R->g);
+  R->step_end = 0;
   if (rc != MRC_OK) return rc;
   mrc__peaks_start(R);
   for (k = 0; k < R->nm; k++) R->gm_prev[k] = R->gm[k];
@@ -407,7 +409,9 @@ static int step_values(mrc__run *R, int fresh) {
   }
   work_energy_check(R, R->y);
   if (R->nm > 0) mrc__form_closed_form(R->form, R->y); /* the monitors see the z the run reports */
+  R->step_end = 1;
   rc = mrc__run_values(R, R->t1, R->y, R->g);
+  R->step_end = 0;
   if (rc != MRC_OK) return rc;
   rc = mrc__crossings_step(R);
   if (rc != MRC_OK) return rc;

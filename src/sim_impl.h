@@ -72,6 +72,8 @@ typedef struct mrc__run {
   int built[2];      /* the slot holds its step's dense output: built on first need only (a step
                         with no sample, event, crossing or candidate extremum needs none) */
   int nsteps;        /* accepted steps since the start */
+  int step_end;      /* 1 while the values are those of the integrator's own state (t = 0 and each
+                        step end), 0 at samples and trial points (the dense output's) */
   double *g;         /* watched values at the latest step end (or sample) */
   double *gs;        /* watched values at a sample */
   double *best, *best_t;

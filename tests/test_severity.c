@@ -677,6 +677,50 @@ static void test_pulse_of_a_run(void **state) {
   mrc_net_free(net);
 }
 
+/* The pulse recorded from a run with 10 kHz samples (a step may end a few nanoseconds after a
+ * sample, and the plain formulation takes steps of a few ns at its events): its peak deceleration
+ * equals the run's located peak to the run's accuracy (10 rtol) or the quintic's own error between
+ * step ends (O(h^4) in a, a few 1e-9 here), at every tolerance and in both formulations. Before,
+ * samples were knots with the dense output's values and every segment was a quintic: the peak was
+ * off by 8e-4 at rtol 1e-12 (hysteresis) and came out as 1177 g instead of 13.6 g at rtol 1e-9
+ * (plain, a segment of 1.2e-10 s). */
+static void test_pulse_of_a_run_with_samples(void **state) {
+  const int model = MRC_MODEL_2DOF_INTEGRATED_M1;
+  static const double rtols[4] = {1e-7, 1e-9, 1e-10, 1e-12};
+  mrc_model_options mo;
+  mrc_net *net = NULL;
+  int node, f, k;
+  (void)state;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.speed = 35.0 / 3.6;
+  mo.voltage = 2.25;
+  assert_ok(mrc_model_build(model, &mo, NULL, &net));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
+  for (f = 0; f < 2; f++)
+    for (k = 0; k < 4; k++) {
+      mrc_sim_options so;
+      mrc_pulse *p = NULL;
+      mrc_result *r = NULL;
+      double peak, decel, tt;
+      assert_ok(mrc_sim_options_init(&so, sizeof so));
+      so.formulation = f == 0 ? MRC_FORMULATION_HYSTERESIS : MRC_FORMULATION_PLAIN;
+      so.ode.rtol = rtols[k];
+      so.ode.atol = 1e-2 * rtols[k];
+      so.t_end = 0.2;
+      so.sample_dt = 1e-4;
+      assert_ok(mrc_pulse_create(&p, NULL));
+      assert_ok(mrc_pulse_run(p, net, &so, node, &r));
+      assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &peak, NULL));
+      assert_ok(mrc_pulse_max_decel(p, &decel, &tt));
+      print_message("%s rtol %g: pulse peak %.12g g, located peak %.12g g (%.2g)\n", f == 0 ? "hysteresis" : "plain",
+                    rtols[k], decel, peak / G, fabs(decel - peak / G) / decel);
+      assert_close(decel, peak / G, 10.0 * rtols[k] + 5e-9, 0.0);
+      mrc_result_free(r);
+      mrc_pulse_free(p);
+    }
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_constant_deceleration_moving),
@@ -693,6 +737,7 @@ int main(void) {
       cmocka_unit_test(test_cfc_errors),
       cmocka_unit_test(test_pulse_filter),
       cmocka_unit_test(test_pulse_of_a_run),
+      cmocka_unit_test(test_pulse_of_a_run_with_samples),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
