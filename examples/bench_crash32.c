@@ -4,7 +4,7 @@
  * the occupant's two peaks located, no samples: bench_solvers' cheapest setting meeting 1e-6), so
  * that `valgrind --tool=callgrind ./build/examples/bench_crash32` compares the per-step cost of two
  * builds exactly, free of timing noise. It prints the steps, RHS calls and peaks of every crash
- * (to the last digit, for comparing results) and the totals.
+ * (to the last digit, for comparing results), the rejected steps, and the totals.
  * Usage: bench_crash32 [--method rk4|rk45|hyst|rodas|auto] [--rtol R] [--t-end S] [--repeat N] */
 #include "mrcrash.h"
 
@@ -21,7 +21,7 @@ int main(int argc, char **argv) {
   static const double speeds_kmh[4] = {35.0, 45.0, 65.0, 85.0};
   int method = MRC_METHOD_RK45_HYST, repeat = 1, i, m, s, r;
   double rtol = 3e-6, t_end = 0.3;
-  int64_t steps = 0, rhs = 0;
+  int64_t steps = 0, rejected = 0, rhs = 0;
   for (i = 1; i < argc; i++) {
     if (i + 1 < argc && strcmp(argv[i], "--method") == 0) {
       const char *a = argv[++i];
@@ -50,7 +50,7 @@ int main(int argc, char **argv) {
       mrc_result *res = NULL;
       int occ = 0, rc;
       double px = 0.0, pa = 0.0;
-      int64_t st = 0, calls = 0;
+      int64_t st = 0, rej = 0, calls = 0;
       mrc_model_options_init(&mo, sizeof mo);
       mo.speed = speeds_kmh[s] / 3.6;
       mo.voltage = 2.25;
@@ -78,14 +78,16 @@ int main(int argc, char **argv) {
       mrc_result_peak(res, MRC_PEAK_NODE_MAX_X, occ, &px, NULL);
       mrc_result_peak(res, MRC_PEAK_NODE_MAX_ABS_A, occ, &pa, NULL);
       mrc_result_stat(res, MRC_STAT_ACCEPTED, &st);
+      mrc_result_stat(res, MRC_STAT_REJECTED, &rej);
       mrc_result_stat(res, MRC_STAT_RHS_CALLS, &calls);
-      printf("%-26s %4.0f km/h  steps %5lld  rhs %6lld  max x %.17g  max |a| %.17g\n", mrc_model_name(m),
-             speeds_kmh[s], (long long)st, (long long)calls, px, pa);
+      printf("%-26s %4.0f km/h  steps %5lld  rejected %4lld  rhs %6lld  max x %.17g  max |a| %.17g\n", mrc_model_name(m),
+             speeds_kmh[s], (long long)st, (long long)rej, (long long)calls, px, pa);
       steps += st;
+      rejected += rej;
       rhs += calls;
       mrc_result_free(res);
       mrc_net_free(net);
     }
-  printf("total: steps %lld  rhs calls %lld\n", (long long)steps, (long long)rhs);
+  printf("total: steps %lld  rejected %lld  rhs calls %lld\n", (long long)steps, (long long)rejected, (long long)rhs);
   return 0;
 }

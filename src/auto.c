@@ -101,9 +101,9 @@ static void auto_start(mrc_ode *ode) {
 /* Dormand-Prince, with the end derivative moved to this table's last stage, and Hairer's estimate
  * h*|lambda| ~ h ||k7 - k6|| / ||y_new - y6|| (stages 6 and 7 are both at t + h, at the states y6
  * and y_new): the growth of f between two nearby states, the dominant eigenvalue where the step is
- * stability-bound. The norm is the error test's (weights atol + rtol |y|): unweighted, a crash
- * run's energy states (1e4 J) dominate both differences, and the estimate stayed near 0.04 in a
- * tail held at the stability limit. */
+ * stability-bound. The norm is the error test's (weights atol + rtol |y|, over the components it
+ * controls): unweighted, a crash run's energy states (1e4 J) dominate both differences, and the
+ * estimate stayed near 0.04 in a tail held at the stability limit. */
 static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *errnorm) {
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];
@@ -118,7 +118,7 @@ static int auto_attempt_explicit(mrc_ode *ode, double h, double t_new, double *e
     for (i = 0; i < n; ++i) {
       const double ay = fabs(ode->y[i]), an = fabs(yn[i]);
       const double sc = ode->opt.atol + ode->opt.rtol * (ay > an ? ay : an);
-      const double w = sc > 0.0 ? 1.0 / sc : 1.0;
+      const double w = ode->err_masked && ode->err_w[i] == 0.0 ? 0.0 : sc > 0.0 ? 1.0 / sc : 1.0;
       const double a = (k7[i] - k6[i]) * w, b = (yn[i] - y6[i]) * w;
       num += a * a;
       den += b * b;

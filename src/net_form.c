@@ -259,22 +259,12 @@ int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form) 
 
 size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm) {
   const mrc_net *net = f->net;
-  size_t k, outputs = 0;
-  int i;
+  size_t k, j;
   for (k = 0; k < net->n_state; k++) in_norm[k] = 1;
-  /* the plain formulation keeps today's step control over every state (see net_run.h) */
+  /* the plain formulation integrates z as the state it is (see net_run.h) */
   if (f->kind != MRC_FORMULATION_HYSTERESIS) return 0;
-  for (i = 0; i < net->ne; i++) {
-    const mrc__element *e = &net->els[i];
-    in_norm[e->ie] = 0;
-    outputs++;
-    if (e->kind == MRC_ELEMENT_CRUSH) {
-      in_norm[e->is + MRC__CRUSH_DISS] = 0;
-      in_norm[e->is + MRC__CRUSH_STORED] = 0;
-      outputs += 2;
-    }
-  }
-  return outputs;
+  for (j = 0; j < f->nhyst; j++) in_norm[net->els[f->sw_elem[j]].is + MRC_MRA_STATE_Z] = 0;
+  return f->nhyst;
 }
 
 /* ---- the hysteresis formulation -------------------------------------------------------------- */

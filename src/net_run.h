@@ -82,14 +82,14 @@ int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form);
 void mrc__form_view_complete(mrc__form *f);
 
 /* Which states enter the integrator's error norm (in_norm[i] = 1; n_state entries). In the
- * hysteresis formulation every state but the bookkeeping quadratures, whose values nothing else
- * reads back: each element's absorbed energy and the crush element's dissipated and stored
- * energies. Each MRA's z stays in: the RHS uses its closed form, but its error test is what holds
- * the relative stroke w = d - y (a small difference of large values) to the accuracy the steep
- * closed form z(w) needs. The plain formulation keeps every state in the norm (docs/numerics.md
- * says why). Returns the number of outputs. A run does not apply it today: with the energies out
- * of the norm the steps grow faster than the peaks' accuracy allows (docs/numerics.md, "Step
- * control in a crash run", has the measurement). */
+ * hysteresis formulation every state but each MRA's z: the right-hand side, the reports and every
+ * switch use z's closed form of the relative stroke w = d - y, and the integrated z only carries
+ * the closed form's rate along (nothing reads it back, and a switch resets it to the closed form).
+ * Its error estimate is the Bouc-Wen rate's kink at a reversal, which the step across a reversal
+ * must not be rejected for: the steps then follow x, v, y and u, as a solver without z does. The
+ * energies stay in: they are outputs a run reports to the run's tolerance (docs/numerics.md,
+ * "Step control in a crash run", has the measurements). The plain formulation keeps every state in
+ * the norm. Returns the number of components left out. */
 size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm);
 
 /* Checks that the run can start at (t, y) in this formulation and sets its per-step data there
