@@ -67,23 +67,8 @@ int mrc__pulse_record(double t, const double *y, const double *x, const double *
  * step end, so none are left unless it failed). */
 size_t mrc__pulse_recorded(const mrc__pulse_recorder *r) { return r->n > 0 ? r->last + 1 : 0; }
 
-/* mrc_sim_run with the recorder reading the run's step-end flag. */
-static int record_run(mrc_net *net, const mrc_sim_options *so, mrc__pulse_recorder *r, mrc_result **res) {
-  mrc__run R;
-  int rc;
-  memset(&R, 0, sizeof R);
-  r->step_end = &R.step_end;
-  rc = mrc__run_open(&R, net, so);
-  if (rc == MRC_OK) rc = mrc__run_exec(&R);
-  if (rc == MRC_OK) {
-    mrc__net_errbuf(net)[0] = '\0';
-    *res = R.res;
-    R.res = NULL;
-  }
-  mrc__run_close(&R);
-  r->step_end = NULL;
-  return rc;
-}
+/* The recorder reads the run's step-end flag. */
+static void record_opened(mrc__run *R, void *recorder) { ((mrc__pulse_recorder *)recorder)->step_end = &R->step_end; }
 
 int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node, mrc_result **out) {
   mrc_sim_options so;
@@ -116,7 +101,8 @@ int mrc_pulse_run(mrc_pulse *p, mrc_net *net, const mrc_sim_options *o, int node
   so.monitor = mrc__pulse_record;
   so.monitor_user = &r;
   so.n_monitors = r.n_user + 1;
-  rc = record_run(net, &so, &r, &res);
+  rc = mrc__sim_run_with(net, &so, &res, record_opened, &r);
+  r.step_end = NULL;
   if (rc != MRC_OK) {
     if (r.failed) return mrc__fail(p->err, r.failed, "recording %zu knots of node %d", r.n, node);
     return mrc__fail(p->err, rc, "the crash run: %s", mrc_net_errmsg(net));

@@ -512,7 +512,8 @@ int mrc__run_exec(mrc__run *R) {
   return rc;
 }
 
-int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
+int mrc__sim_run_with(mrc_net *net, const mrc_sim_options *o, mrc_result **out, void (*opened)(mrc__run *, void *),
+                      void *ctx) {
   mrc__run R;
   int rc;
   if (out == NULL) return MRC_ERR_NULL;
@@ -520,6 +521,7 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   if (net == NULL) return MRC_ERR_NULL;
   memset(&R, 0, sizeof R);
   rc = mrc__run_open(&R, net, o);
+  if (rc == MRC_OK && opened != NULL) opened(&R, ctx);
   if (rc == MRC_OK) rc = mrc__run_exec(&R);
   if (rc == MRC_OK) {
     mrc__net_errbuf(net)[0] = '\0';
@@ -528,4 +530,8 @@ int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
   }
   mrc__run_close(&R);
   return rc;
+}
+
+int mrc_sim_run(mrc_net *net, const mrc_sim_options *o, mrc_result **out) {
+  return mrc__sim_run_with(net, o, out, NULL, NULL);
 }

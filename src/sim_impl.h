@@ -112,6 +112,11 @@ int mrc__run_exec(mrc__run *R);
 /* Releases what mrc__run_open took, the result too unless it was handed over (R->res = NULL);
  * safe after a failed open. */
 void mrc__run_close(mrc__run *R);
+/* mrc_sim_run, with opened(R, ctx) called once the run is open and before it starts (NULL: none):
+ * a caller inside the library reads the run's own fields from there (severity_run.c's recorder,
+ * the step-end flag). */
+int mrc__sim_run_with(mrc_net *net, const mrc_sim_options *o, mrc_result **out, void (*opened)(mrc__run *, void *),
+                      void *ctx);
 
 /* Builds the latest step's dense output in its ring slot if it is not there yet. Valid while the
  * integrator still holds that step (before an event's resume). */
