@@ -632,6 +632,9 @@ int mrc__ode_resume(mrc_ode *ode, double t, const double *y) {
       return mrc__fail(ode->err, MRC_ERR_VALUE, "resumed state component %zu = %g is not finite", i, y[i]);
   ode->busy = 1;
   ode->has_step = 0;
+  /* the controller's growth was for a smooth continuation, which the event ended: the first
+   * step after it is no longer than the step that led to it */
+  if (ode->adaptive && ode->h_last > 0.0 && ode->h > ode->h_last) ode->h = ode->h_last;
   ode->t = t;
   ode->t_prev = t;
   ode->h_last = 0.0;

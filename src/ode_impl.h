@@ -43,7 +43,8 @@ const double *mrc__ode_current_deriv(const mrc_ode *ode);
 
 /* Continues the integration from (t, y), a state the caller has changed (an event's switch at t,
    inside or at the end of the last step), without a restart: the controller keeps its proposed
-   step, its PI memory and the statistics (RK4: its fixed step, the grid restarts at t); the one
+   step, no longer than the last accepted one, its PI memory and the statistics (RK4: its fixed
+   step, the grid restarts at t); the one
    evaluation f(t, y) becomes the next step's first stage. Dense output is undefined until the
    next step. Errors: MRC_ERR_STATE (not initialised, or busy), MRC_ERR_VALUE (t or y not finite),
    MRC_ERR_CALLBACK / MRC_ERR_NONFINITE from that evaluation (the integrator then needs

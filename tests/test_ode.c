@@ -2118,18 +2118,20 @@ static void test_last_evaluation_at_step_end(void **state) {
 }
 
 /* A resume continues with the controller's state: the proposed step is kept (not a fresh
- * starting-step estimate), the statistics go on, and it costs one evaluation. Resuming at the
- * current state changes nothing in the solution: x = cos 2t still holds to the tolerance. RK4
- * keeps its fixed step, its grid restarting at the resume time. */
+ * starting-step estimate) but no longer than the last accepted step (the growth the controller
+ * proposed was for a smooth continuation, which an event ends; here RODAS had proposed a longer
+ * one, and it is cut back), the statistics go on, and it costs one
+ * evaluation. Resuming at the current state changes nothing in the solution: x = cos 2t still
+ * holds to the tolerance. RK4 keeps its fixed step, its grid restarting at the resume time. */
 static void test_resume_keeps_controller(void **state) {
   static const int methods[3] = {MRC_METHOD_RK4, MRC_METHOD_RK45, MRC_METHOD_RODAS};
-  int k;
+  int k, cut = 0;
   (void)state;
   for (k = 0; k < 3; k++) {
     const double y0[2] = {1.0, 0.0};
     last_ctx c;
     mrc_ode *ode = make_ode(methods[k], 2, 1e-8, methods[k] == MRC_METHOD_RK4 ? 1e-3 : 0.0);
-    double t, y[2], h_before, h_after, t_prev;
+    double t, y[2], h_before, h_after, t_prev, t0, t1;
     int64_t steps_before, steps_after;
     long calls;
     int i;
@@ -2138,13 +2140,20 @@ static void test_resume_keeps_controller(void **state) {
     for (i = 0; i < 20; i++) assert_ok(mrc_ode_step(ode, 3.0));
     assert_ok(mrc_ode_time(ode, &t));
     assert_ok(mrc_ode_state(ode, y));
-    assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
+    assert_ok(mrc_ode_last_step(ode, &t0, &t1, &h_before));
     assert_ok(mrc_ode_stat(ode, MRC_STAT_STEPS, &steps_before));
     calls = c.calls;
     assert_ok(mrc__ode_resume(ode, t, y));
     assert_int_equal(c.calls - calls, 1);
     assert_ok(mrc_ode_last_step(ode, &t_prev, NULL, &h_after));
-    assert_close(h_after, h_before, 0.0, 0.0);
+    print_message("%d: proposed %.17g, last step %.17g, after the resume %.17g\n", methods[k], h_before, t1 - t0,
+                  h_after);
+    if (methods[k] == MRC_METHOD_RK4) {
+      assert_close(h_after, h_before, 0.0, 0.0);
+    } else {
+      assert_close(h_after, h_before < t1 - t0 ? h_before : t1 - t0, 0.0, 0.0);
+      cut += h_before > t1 - t0;
+    }
     assert_close(t_prev, t, 0.0, 0.0);
     assert_ok(mrc_ode_stat(ode, MRC_STAT_STEPS, &steps_after));
     assert_int_equal(steps_after, steps_before);
@@ -2156,6 +2165,7 @@ static void test_resume_keeps_controller(void **state) {
     assert_status(mrc__ode_resume(ode, 3.0, NULL), MRC_ERR_NULL);
     mrc_ode_free(ode);
   }
+  assert_int_equal(cut, 1); /* RODAS had proposed a longer step than its last: cut back */
 }
 
 /* y0' = -y0 (controlled), y1' = y0^2 (a quadrature of it, y1 = (1 - exp(-2t))/2). With y1 out
