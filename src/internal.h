@@ -103,6 +103,13 @@ static inline double mrc__mra_zpow(double az, double n) {
   return pow(az, n - 1.0);
 }
 
+/* zdot by eq 3 at relative rate w = ddot - ydot. */
+static inline double mrc__mra_zdot(const double *p, double z, double w) {
+  const double az = fabs(z);
+  const double zn1 = mrc__mra_zpow(az, p[MRC_MRA_N]);
+  return -p[MRC_MRA_GAMMA] * fabs(w) * z * zn1 - p[MRC_MRA_BETA] * w * az * zn1 + p[MRC_MRA_A] * w;
+}
+
 /* State derivatives (ydot, zdot, udot) by eqs 2, 3 and 7 at stroke d, rate ddot, command v. */
 static inline void mrc__mra_derivs(const double *p, const double *s, double d, double ddot, double v,
                                    double *ds) {
@@ -111,14 +118,20 @@ static inline void mrc__mra_derivs(const double *p, const double *s, double d, d
   mrc__mra_coefs(p, u, &alpha, &c0, &c1);
   {
     const double ydot = (alpha * z + c0 * ddot + p[MRC_MRA_K0] * (d - y)) / (c0 + c1);
-    const double w = ddot - ydot;
-    const double az = fabs(z);
-    const double zn1 = mrc__mra_zpow(az, p[MRC_MRA_N]);
     ds[MRC_MRA_STATE_Y] = ydot;
-    ds[MRC_MRA_STATE_Z] = -p[MRC_MRA_GAMMA] * fabs(w) * z * zn1 - p[MRC_MRA_BETA] * w * az * zn1 +
-                          p[MRC_MRA_A] * w;
+    ds[MRC_MRA_STATE_Z] = mrc__mra_zdot(p, z, ddot - ydot);
     ds[MRC_MRA_STATE_U] = -p[MRC_MRA_ETA] * (u - v);
   }
+}
+
+/* The force F = c1 ydot + k1 (d - x0) (eq 1) of one device at a known rate ddot, with ydot by
+ * eq 2, in one pass: the value of f0 + c ddot (mrc__mra_affine) to rounding, for one division
+ * instead of two. *ydot gets ydot. */
+static inline double mrc__mra_force_at(const double *p, const double *s, double d, double ddot, double *ydot) {
+  double alpha, c0, c1;
+  mrc__mra_coefs(p, s[MRC_MRA_STATE_U], &alpha, &c0, &c1);
+  *ydot = (alpha * s[MRC_MRA_STATE_Z] + c0 * ddot + p[MRC_MRA_K0] * (d - s[MRC_MRA_STATE_Y])) / (c0 + c1);
+  return c1 * *ydot + p[MRC_MRA_K1] * (d - p[MRC_MRA_X0]);
 }
 
 #endif /* MRC_INTERNAL_H */

@@ -453,11 +453,48 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int 
 
 /* The MRAs: force and, with dydt, the derivatives of y, z and u (eqs 2, 3, 7; a controller's
  * command follows, ev_controllers) and of the absorbed energy. In the hysteresis formulation z is
- * the closed form's, and zdot only carries it along as output. */
+ * the closed form's, and zdot only carries it along as output. Without massless nodes (EV_ALL)
+ * ev_mras_known_rates; with them the affine parts first (EV_AFFINE), then the rest once the
+ * massless nodes' velocities are known (EV_FINISH). */
+/* The MRAs of a network without massless nodes (every rate known): the force directly from eq 1
+ * with ydot (mrc__mra_force_at), which the derivatives reuse. */
+EV_INLINE void ev_mras_known_rates(const mrc__eval *ev, mrc_net *net, double t, const double *y, double *dydt) {
+  const double *x = net->wx, *v = net->wv;
+  const int closed = net->href != NULL;
+  int k;
+  for (k = 0; k < ev->nmra; k++) {
+    const ev_mra *m = &ev->mra[k];
+    const double *st = y + m->is;
+    const double d = x[m->a] - x[m->b], dd = v[m->a] - v[m->b];
+    double s3[MRC_MRA_STATE_COUNT], ydot, f, volts = m->volts;
+    s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
+    s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
+    s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
+    f = m->count * mrc__mra_force_at(m->p, s3, d, dd, &ydot);
+    net->wd[m->e] = d;
+    if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
+    net->wdd[m->e] = dd;
+    net->wf[m->e] = f;
+    if (dydt != NULL) {
+      double *out = dydt + m->is;
+      if (m->vmode == MRC__VOLT_SCHED) volts = ev_schedule_at(&net->els[m->e], t);
+      net->wvolt[m->e] = volts;
+      out[MRC_MRA_STATE_Y] = ydot;
+      out[MRC_MRA_STATE_Z] = mrc__mra_zdot(m->p, s3[MRC_MRA_STATE_Z], dd - ydot);
+      out[MRC_MRA_STATE_U] = -m->p[MRC_MRA_ETA] * (s3[MRC_MRA_STATE_U] - volts);
+      dydt[m->ie] = f * dd;
+    }
+  }
+}
+
 EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double *y, double *dydt, int phase) {
   const double *x = net->wx, *v = net->wv;
   const int closed = net->href != NULL;
   int k;
+  if (phase == EV_ALL) {
+    ev_mras_known_rates(ev, net, t, y, dydt);
+    return;
+  }
   for (k = 0; k < ev->nmra; k++) {
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
