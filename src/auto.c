@@ -55,16 +55,25 @@ static const int AUTO_PAYOFF_BLOCK = 60;
  * AUTO_POWER_SKIP times the switch-back threshold, except on every AUTO_POWER_EVERY-th Jacobian
  * (a drifting radius is measured again within that many steps, and a restart measures anew). */
 enum { AUTO_POWER_WARM = 4, AUTO_POWER_MEASURE = 8, AUTO_POWER_EVERY = 4 };
+/* From the last estimate's iterate (auto_spectral_radius). */
+enum { AUTO_POWER_WARM_AGAIN = 1, AUTO_POWER_MEASURE_AGAIN = 4 };
 static const double AUTO_POWER_SKIP = 4.0;
 
+/* RODAS's work, then the power iteration's iterate (n). */
 static int auto_work_size(size_t n, size_t *doubles, size_t *indices) {
-  return mrc__rodas_method.work_size(n, doubles, indices);
+  if (!mrc__rodas_method.work_size(n, doubles, indices)) return 0;
+  *doubles += n;
+  return 1;
 }
 
 /* The controller's exponents 1/(q+1) - 0.75 beta of the two methods: the loop has set the one of
  * this table's error order (Dormand-Prince's, q = 4) before the work is placed. */
 static void auto_place(mrc_ode *ode, double *work, size_t *indices) {
+  size_t rodas_doubles = 0, rodas_indices = 0;
+  (void)mrc__rodas_method.work_size(ode->n, &rodas_doubles, &rodas_indices);
   mrc__rodas_method.place(ode, work, indices);
+  ode->sw_vec = work + rodas_doubles;
+  ode->sw_vec_valid = 0;
   ode->sw_alpha_explicit = ode->ctrl_alpha;
   ode->sw_alpha_implicit =
       ode->ctrl_alpha + 1.0 / (double)(mrc__rodas_method.error_order + 1) -
@@ -79,6 +88,7 @@ static void auto_set_mode(mrc_ode *ode, int stiff) {
   ode->sw_hlamb = 0.0; /* in the stiff mode: the last estimate of the spectral radius */
   ode->ctrl_alpha = stiff ? ode->sw_alpha_implicit : ode->sw_alpha_explicit;
   ode->jac_valid = 0;
+  ode->sw_vec_valid = 0; /* a new phase measures its spectral radius from a fixed start */
 }
 
 /* A run starts in the explicit method; a restart at a time inside the last accepted step (a crash
@@ -132,13 +142,12 @@ static int auto_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
   return ode->sw_stiff ? mrc__rodas_method.attempt(ode, h, t_new, errnorm) : auto_attempt_explicit(ode, h, t_new, errnorm);
 }
 
-/* Weighted RMS norm with the weights of the error test at the current state. */
-static double auto_norm(const mrc_ode *ode, const double *x) {
+/* Weighted RMS-free 2-norm sqrt(sum (x_i iw_i)^2), iw the inverse weights of the error test. */
+static double auto_norm(const double *iw, const double *x, size_t n) {
   double s = 0.0;
   size_t i;
-  for (i = 0; i < ode->n; ++i) {
-    const double sc = ode->opt.atol + ode->opt.rtol * fabs(ode->y[i]);
-    const double q = sc > 0.0 ? x[i] / sc : x[i];
+  for (i = 0; i < n; ++i) {
+    const double q = x[i] * iw[i];
     s += q * q;
   }
   return sqrt(s);
@@ -146,24 +155,36 @@ static double auto_norm(const mrc_ode *ode, const double *x) {
 
 /* Spectral radius of the Jacobian of the step just taken (jac_m) by power iteration, in the norm
  * of the error test (a similarity transform, so the eigenvalues are those of J): the geometric
- * mean of the growth over AUTO_POWER_MEASURE products after AUTO_POWER_WARM, which also averages
- * the oscillation of the iterate for a complex pair. 0 for a nilpotent J. Uses y_new and y_stage,
- * free between steps. */
+ * mean of the growth over the measured products after the warm-up ones, which also averages the
+ * oscillation of the iterate for a complex pair. 0 for a nilpotent J. The iterate starts from
+ * the last estimate's (sw_vec) while the stiff phase lasts: J moves slowly within a phase, so it
+ * is near the dominant direction already and AUTO_POWER_WARM_AGAIN + AUTO_POWER_MEASURE_AGAIN
+ * products do what AUTO_POWER_WARM + AUTO_POWER_MEASURE do from a fixed start. Uses y_new,
+ * y_stage and colscale, free between steps. */
 static double auto_spectral_radius(mrc_ode *ode) {
   const size_t n = ode->n;
   const double *J = ode->jac_m;
-  double *v = ode->y_new, *w = ode->y_stage, log_growth = 0.0;
+  double *v = ode->y_new, *w = ode->y_stage, *iw = ode->colscale, log_growth = 0.0;
+  const int again = ode->sw_vec_valid;
+  const int warm = again ? AUTO_POWER_WARM_AGAIN : AUTO_POWER_WARM;
+  const int measure = again ? AUTO_POWER_MEASURE_AGAIN : AUTO_POWER_MEASURE;
   size_t i, j;
   int k;
   for (i = 0; i < n; ++i) {
     const double sc = ode->opt.atol + ode->opt.rtol * fabs(ode->y[i]);
-    v[i] = sc > 0.0 ? sc * (1.0 + 0.1 * (double)(i % 7)) : 1.0; /* no special direction */
+    iw[i] = sc > 0.0 ? 1.0 / sc : 1.0;
+    /* no special direction to start from, unless the last estimate's */
+    v[i] = again ? ode->sw_vec[i] : sc > 0.0 ? sc * (1.0 + 0.1 * (double)(i % 7)) : 1.0;
   }
   {
-    const double nv = auto_norm(ode, v);
+    const double nv = auto_norm(iw, v, n);
+    if (!(nv > 0.0) || !(nv <= DBL_MAX)) {
+      ode->sw_vec_valid = 0;
+      return 0.0;
+    }
     for (i = 0; i < n; ++i) v[i] /= nv;
   }
-  for (k = 0; k < AUTO_POWER_WARM + AUTO_POWER_MEASURE; ++k) {
+  for (k = 0; k < warm + measure; ++k) {
     double nw, *tmp;
     for (i = 0; i < n; ++i) {
       const double *row = J + i * n;
@@ -171,13 +192,18 @@ static double auto_spectral_radius(mrc_ode *ode) {
       for (j = 0; j < n; ++j) s += row[j] * v[j];
       w[i] = s;
     }
-    nw = auto_norm(ode, w);
-    if (!(nw > 0.0) || !(nw <= DBL_MAX)) return nw > 0.0 ? HUGE_VAL : 0.0;
-    if (k >= AUTO_POWER_WARM) log_growth += log(nw);
+    nw = auto_norm(iw, w, n);
+    if (!(nw > 0.0) || !(nw <= DBL_MAX)) {
+      ode->sw_vec_valid = 0;
+      return nw > 0.0 ? HUGE_VAL : 0.0;
+    }
+    if (k >= warm) log_growth += log(nw);
     for (i = 0; i < n; ++i) w[i] /= nw;
     tmp = v, v = w, w = tmp;
   }
-  return exp(log_growth / (double)AUTO_POWER_MEASURE);
+  memcpy(ode->sw_vec, v, n * sizeof(double));
+  ode->sw_vec_valid = 1;
+  return exp(log_growth / (double)measure);
 }
 
 /* After a committed step: the dense output belongs to the method that took it, then the test of

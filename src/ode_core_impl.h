@@ -143,6 +143,8 @@ struct mrc_ode {
    * switch, the one below which no switch is tried and for how many more explicit steps */
   int sw_stiff, sw_dense_stiff, sw_hits, sw_misses, sw_block;
   double sw_hlamb, sw_alpha_explicit, sw_alpha_implicit, sw_t0, sw_t1, sw_h_enter, sw_h_block;
+  double *sw_vec;   /* n: the power iteration's last iterate (valid while sw_vec_valid) */
+  int sw_vec_valid;
 };
 
 /* Index of the first non-finite entry, or n. The screening pass has no early exit and works on
