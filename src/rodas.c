@@ -335,17 +335,20 @@ static int rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) 
       memcpy(u, kw[0], n * sizeof(double)); /* f(t, y) */
     } else {
       const double ts = RODAS_C[s] == 1.0 ? t_new : t + RODAS_C[s] * h;
-      for (i = 0; i < n; ++i) {
-        double acc = y[i];
-        for (j = 0; j < (size_t)s; ++j) acc += RODAS_A[s][j] * U[j][i];
-        ys[i] = acc;
+      /* stage by stage over the components: each sum in the same order as term by term */
+      memcpy(ys, y, n * sizeof(double));
+      for (j = 0; j < (size_t)s; ++j) {
+        const double a = RODAS_A[s][j];
+        const double *restrict uj = U[j];
+        for (i = 0; i < n; ++i) ys[i] += a * uj[i];
       }
       if ((out = mrc__ode_eval(ode, ts, ys, u)) != OUT_OK) return out;
     }
-    for (i = 0; i < n; ++i) {
-      double acc = u[i] + hd * ft[i];
-      for (j = 0; j < (size_t)s; ++j) acc += (RODAS_CC[s][j] / h) * U[j][i];
-      u[i] = acc;
+    for (i = 0; i < n; ++i) u[i] += hd * ft[i];
+    for (j = 0; j < (size_t)s; ++j) {
+      const double c = RODAS_CC[s][j] / h;
+      const double *restrict uj = U[j];
+      for (i = 0; i < n; ++i) u[i] += c * uj[i];
     }
     rodas_lu_solve(lu, ode->piv, n, u);
   }
