@@ -788,7 +788,9 @@ void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
   }
   buf[0] = ode->t_prev;
   buf[1] = ode->t;
-  if (ode->method == &mrc__dopri5_method) {
+  /* Dormand-Prince's steps in one pass, AUTO's explicit ones too (the same stages in the same
+   * slots) */
+  if (ode->method == &mrc__dopri5_method || (ode->method == &mrc__auto_method && !ode->sw_dense_stiff)) {
     mrc__dopri5_dense_save(ode, buf + 2);
     return;
   }
