@@ -30,6 +30,10 @@ enum { AUTO_STIFF_EVERY = 4 };
  * the stability limit at once), on 5 accepted steps in a row. */
 static const double AUTO_NONSTIFF_HRHO = 1.6;
 static const int AUTO_NONSTIFF_HITS = 5;
+/* At once when h*rho(J) falls below an eighth of that: the stiffness has passed, not wavered (in
+ * a crash, a transient of the device after a reversal: rho fell from 4.6e3 to 32 1/s in one step,
+ * and the 5 steps of waiting cost more than the phase had saved). */
+static const double AUTO_NONSTIFF_HRHO_NOW = 0.2;
 /* A stiff phase must pay: a Rosenbrock step costs about five explicit ones (its stages, the
  * Jacobian, the LU and six solves), so when 5 accepted RODAS steps in a row are shorter than
  * AUTO_PAYOFF_GAIN times the explicit step at the switch, the phase is accuracy-bound, not
@@ -248,7 +252,7 @@ static void auto_accepted(mrc_ode *ode) {
     return;
   }
   if (ode->h_last * ode->sw_hlamb < AUTO_NONSTIFF_HRHO) {
-    if (++ode->sw_hits >= AUTO_NONSTIFF_HITS) {
+    if (++ode->sw_hits >= AUTO_NONSTIFF_HITS || ode->h_last * ode->sw_hlamb < AUTO_NONSTIFF_HRHO_NOW) {
       auto_set_mode(ode, 0);
       ode->stat[MRC_STAT_METHOD_SWITCHES]++;
     }
