@@ -88,8 +88,8 @@ void mrc__form_view_complete(mrc__form *f);
  * Its error estimate is the Bouc-Wen rate's kink at a reversal, which the step across a reversal
  * must not be rejected for: the steps then follow x, v, y and u, as a solver without z does. The
  * energies stay in: they are outputs a run reports to the run's tolerance (docs/numerics.md,
- * "Step control in a crash run", has the measurements). The plain formulation keeps every state in
- * the norm. Returns the number of components left out. */
+ * "Step control on closed-form and bookkeeping states", has the measurements). The plain
+ * formulation keeps every state in the norm. Returns the number of components left out. */
 size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm);
 
 /* Checks that the run can start at (t, y) in this formulation and sets its per-step data there
