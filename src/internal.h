@@ -110,18 +110,21 @@ static inline double mrc__mra_zdot(const double *p, double z, double w) {
   return -p[MRC_MRA_GAMMA] * fabs(w) * z * zn1 - p[MRC_MRA_BETA] * w * az * zn1 + p[MRC_MRA_A] * w;
 }
 
+/* State derivatives (ydot, zdot, udot) by eqs 3 and 7 at rate ddot, command v, ydot known. */
+static inline void mrc__mra_derivs_at(const double *p, const double *s, double ddot, double ydot, double v,
+                                      double *ds) {
+  ds[MRC_MRA_STATE_Y] = ydot;
+  ds[MRC_MRA_STATE_Z] = mrc__mra_zdot(p, s[MRC_MRA_STATE_Z], ddot - ydot);
+  ds[MRC_MRA_STATE_U] = -p[MRC_MRA_ETA] * (s[MRC_MRA_STATE_U] - v);
+}
+
 /* State derivatives (ydot, zdot, udot) by eqs 2, 3 and 7 at stroke d, rate ddot, command v. */
 static inline void mrc__mra_derivs(const double *p, const double *s, double d, double ddot, double v,
                                    double *ds) {
   double alpha, c0, c1;
   const double y = s[MRC_MRA_STATE_Y], z = s[MRC_MRA_STATE_Z], u = s[MRC_MRA_STATE_U];
   mrc__mra_coefs(p, u, &alpha, &c0, &c1);
-  {
-    const double ydot = (alpha * z + c0 * ddot + p[MRC_MRA_K0] * (d - y)) / (c0 + c1);
-    ds[MRC_MRA_STATE_Y] = ydot;
-    ds[MRC_MRA_STATE_Z] = mrc__mra_zdot(p, z, ddot - ydot);
-    ds[MRC_MRA_STATE_U] = -p[MRC_MRA_ETA] * (u - v);
-  }
+  mrc__mra_derivs_at(p, s, ddot, (alpha * z + c0 * ddot + p[MRC_MRA_K0] * (d - y)) / (c0 + c1), v, ds);
 }
 
 /* The force F = c1 ydot + k1 (d - x0) (eq 1) of one device at a known rate ddot, with ydot by

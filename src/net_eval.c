@@ -456,6 +456,28 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int 
  * the closed form's, and zdot only carries it along as output. Without massless nodes (EV_ALL)
  * ev_mras_known_rates; with them the affine parts first (EV_AFFINE), then the rest once the
  * massless nodes' velocities are known (EV_FINISH). */
+
+/* The command of MRA m at time t (its schedule's, or its fixed voltage). */
+static double ev_mra_volts(const mrc_net *net, const ev_mra *m, double t) {
+  return m->vmode == MRC__VOLT_SCHED ? ev_schedule_at(&net->els[m->e], t) : m->volts;
+}
+
+/* MRA m's outputs at rate dd with force f, and with dydt its derivatives ds (for command volts)
+ * and the absorbed energy's rate. */
+EV_INLINE void ev_mra_write(mrc_net *net, const ev_mra *m, double *dydt, double dd, double f, const double *ds,
+                            double volts) {
+  net->wdd[m->e] = dd;
+  net->wf[m->e] = f;
+  if (dydt != NULL) {
+    double *out = dydt + m->is;
+    net->wvolt[m->e] = volts;
+    out[MRC_MRA_STATE_Y] = ds[MRC_MRA_STATE_Y];
+    out[MRC_MRA_STATE_Z] = ds[MRC_MRA_STATE_Z];
+    out[MRC_MRA_STATE_U] = ds[MRC_MRA_STATE_U];
+    dydt[m->ie] = f * dd;
+  }
+}
+
 /* The MRAs of a network without massless nodes (every rate known): the force directly from eq 1
  * with ydot (mrc__mra_force_at), which the derivatives reuse. */
 EV_INLINE void ev_mras_known_rates(const mrc__eval *ev, mrc_net *net, double t, const double *y, double *dydt) {
@@ -466,24 +488,18 @@ EV_INLINE void ev_mras_known_rates(const mrc__eval *ev, mrc_net *net, double t, 
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
     const double d = x[m->a] - x[m->b], dd = v[m->a] - v[m->b];
-    double s3[MRC_MRA_STATE_COUNT], ydot, f, volts = m->volts;
+    double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], ydot, f, volts = m->volts;
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
     s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
     f = m->count * mrc__mra_force_at(m->p, s3, d, dd, &ydot);
     net->wd[m->e] = d;
     if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
-    net->wdd[m->e] = dd;
-    net->wf[m->e] = f;
     if (dydt != NULL) {
-      double *out = dydt + m->is;
-      if (m->vmode == MRC__VOLT_SCHED) volts = ev_schedule_at(&net->els[m->e], t);
-      net->wvolt[m->e] = volts;
-      out[MRC_MRA_STATE_Y] = ydot;
-      out[MRC_MRA_STATE_Z] = mrc__mra_zdot(m->p, s3[MRC_MRA_STATE_Z], dd - ydot);
-      out[MRC_MRA_STATE_U] = -m->p[MRC_MRA_ETA] * (s3[MRC_MRA_STATE_U] - volts);
-      dydt[m->ie] = f * dd;
+      volts = ev_mra_volts(net, m, t);
+      mrc__mra_derivs_at(m->p, s3, dd, ydot, volts, ds);
     }
+    ev_mra_write(net, m, dydt, dd, f, ds, volts);
   }
 }
 
@@ -498,49 +514,28 @@ EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double
   for (k = 0; k < ev->nmra; k++) {
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
-    double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], d, f0, c, dd = 0.0, f, volts = m->volts;
+    double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], d, f0, c, dd, volts = m->volts;
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
-    if (phase != EV_FINISH) {
+    if (phase == EV_AFFINE) {
       d = x[m->a] - x[m->b];
       s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
-      if (phase != EV_AFFINE) dd = v[m->a] - v[m->b];
       mrc__mra_affine(m->p, s3, d, &f0, &c);
-      f0 *= m->count;
-      c *= m->count;
-    } else {
-      dd = v[m->a] - v[m->b];
-      d = net->wd[m->e];
-      f0 = net->wf0[m->e];
-      c = net->wc[m->e];
-      s3[MRC_MRA_STATE_Z] = closed ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
-    }
-    if (phase == EV_AFFINE) {
       net->wd[m->e] = d;
       if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
-      net->wf0[m->e] = f0;
-      net->wc[m->e] = c;
+      net->wf0[m->e] = f0 * m->count;
+      net->wc[m->e] = c * m->count;
       continue;
     }
-    f = f0 + c * dd;
+    /* EV_FINISH: the affine parts are known, and now every rate */
+    dd = v[m->a] - v[m->b];
+    d = net->wd[m->e];
+    s3[MRC_MRA_STATE_Z] = closed ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
     if (dydt != NULL) {
-      if (m->vmode == MRC__VOLT_SCHED) volts = ev_schedule_at(&net->els[m->e], t);
+      volts = ev_mra_volts(net, m, t);
       mrc__mra_derivs(m->p, s3, d, dd, volts, ds);
     }
-    if (phase != EV_FINISH) {
-      net->wd[m->e] = d;
-      if (closed) net->wz[m->e] = s3[MRC_MRA_STATE_Z];
-    }
-    net->wdd[m->e] = dd;
-    net->wf[m->e] = f;
-    if (dydt != NULL) {
-      double *out = dydt + m->is;
-      net->wvolt[m->e] = volts;
-      out[MRC_MRA_STATE_Y] = ds[MRC_MRA_STATE_Y];
-      out[MRC_MRA_STATE_Z] = ds[MRC_MRA_STATE_Z];
-      out[MRC_MRA_STATE_U] = ds[MRC_MRA_STATE_U];
-      dydt[m->ie] = f * dd;
-    }
+    ev_mra_write(net, m, dydt, dd, net->wf0[m->e] + net->wc[m->e] * dd, ds, volts);
   }
 }
 

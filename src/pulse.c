@@ -295,13 +295,16 @@ static void pulse_dense_coefs(const mrc_pulse *p, size_t k, double *c) {
   c[4] = 0.0;
 }
 
-static void pulse_dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s) {
-  double c[6];
-  const double u = t - p->t[k];
-  pulse_dense_coefs(p, k, c);
+void mrc__pulse_quintic_eval(const double *c, double u, double *a, double *w, double *s) {
   if (s != NULL) *s = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (w != NULL) *w = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])));
   if (a != NULL) *a = 2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]));
+}
+
+static void pulse_dense_eval(const mrc_pulse *p, size_t k, double t, double *a, double *w, double *s) {
+  double c[6];
+  pulse_dense_coefs(p, k, c);
+  mrc__pulse_quintic_eval(c, t - p->t[k], a, w, s);
 }
 
 static double pulse_dense_a(const mrc_pulse *p, double t, const void *ctx) {

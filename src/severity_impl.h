@@ -82,6 +82,8 @@ typedef struct mrc__pulse_recorder {
 /* The quintic Hermite of one segment: S(t0 + u) = sum c[i] u^i from (S, W, a) at both ends, h the
  * segment's length. */
 void mrc__pulse_quintic(double h, double s0, double w0, double a0, double s1, double w1, double a1, double *c);
+/* a = S'', W = S' and S at u of the polynomial c (each output may be NULL). */
+void mrc__pulse_quintic_eval(const double *c, double u, double *a, double *w, double *s);
 int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,
                       const double *ddot, const double *f, double *g, void *user);
 /* How many of the recorded times are the pulse's: up to and with the last knot. */

@@ -22,12 +22,7 @@ static void record_fill(mrc__pulse_recorder *r) {
   size_t j;
   if (k1 <= k0 + 1) return;
   mrc__pulse_quintic(p->t[k1] - p->t[k0], p->s[k0], w[k0], acc[k0], p->s[k1], w[k1], acc[k1], c);
-  for (j = k0 + 1; j < k1; j++) {
-    const double u = p->t[j] - p->t[k0];
-    p->s[j] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
-    w[j] = c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])));
-    acc[j] = 2.0 * c[2] + u * (6.0 * c[3] + u * (12.0 * c[4] + u * 20.0 * c[5]));
-  }
+  for (j = k0 + 1; j < k1; j++) mrc__pulse_quintic_eval(c, p->t[j] - p->t[k0], &acc[j], &w[j], &p->s[j]);
 }
 
 int mrc__pulse_record(double t, const double *y, const double *x, const double *v, const double *a, const double *d,

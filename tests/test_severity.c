@@ -628,8 +628,17 @@ static void sampled_metrics(mrc_net *net, const mrc_sim_options *o, int node, do
   free(a);
 }
 
-static void test_pulse_of_a_run(void **state) {
+/* The 2-DoF integrated-M1 model at 35 km/h and 2.25 V, and its occupant node. */
+static void occupant_model(mrc_model_options *mo, mrc_net **net, int *node) {
   const int model = MRC_MODEL_2DOF_INTEGRATED_M1;
+  assert_ok(mrc_model_options_init(mo, sizeof *mo));
+  mo->speed = 35.0 / 3.6;
+  mo->voltage = 2.25;
+  assert_ok(mrc_model_build(model, mo, NULL, net));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, node));
+}
+
+static void test_pulse_of_a_run(void **state) {
   mrc_model_options mo;
   mrc_sim_options so;
   mrc_net *net = NULL;
@@ -638,11 +647,7 @@ static void test_pulse_of_a_run(void **state) {
   int node, k;
   double dense[5], s10[5], s100[5], peak, tt;
   (void)state;
-  assert_ok(mrc_model_options_init(&mo, sizeof mo));
-  mo.speed = 35.0 / 3.6;
-  mo.voltage = 2.25;
-  assert_ok(mrc_model_build(model, &mo, NULL, &net));
-  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
+  occupant_model(&mo, &net, &node);
   assert_ok(mrc_sim_options_init(&so, sizeof so));
   so.formulation = MRC_FORMULATION_HYSTERESIS;
   so.ode.rtol = 1e-10;
@@ -685,17 +690,12 @@ static void test_pulse_of_a_run(void **state) {
  * off by 8e-4 at rtol 1e-12 (hysteresis) and came out as 1177 g instead of 13.6 g at rtol 1e-9
  * (plain, a segment of 1.2e-10 s). */
 static void test_pulse_of_a_run_with_samples(void **state) {
-  const int model = MRC_MODEL_2DOF_INTEGRATED_M1;
   static const double rtols[4] = {1e-7, 1e-9, 1e-10, 1e-12};
   mrc_model_options mo;
   mrc_net *net = NULL;
   int node, f, k;
   (void)state;
-  assert_ok(mrc_model_options_init(&mo, sizeof mo));
-  mo.speed = 35.0 / 3.6;
-  mo.voltage = 2.25;
-  assert_ok(mrc_model_build(model, &mo, NULL, &net));
-  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
+  occupant_model(&mo, &net, &node);
   for (f = 0; f < 2; f++)
     for (k = 0; k < 4; k++) {
       mrc_sim_options so;
