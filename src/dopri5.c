@@ -50,32 +50,61 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
     const double a1 = h * DP_A21;
     for (i = 0; i < n; ++i) ys[i] = y[i] + a1 * k1[i];
   }
-  if ((out = mrc__ode_eval(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
+  /* Each stage's derivative is screened in the loop that reads it next, before the next
+   * evaluation (mrc__ode_call, mrc__ode_bad_dydt): the same outcome as mrc__ode_eval's pass, with
+   * no loop of its own. k1 was screened when it was evaluated. */
+  if ((out = mrc__ode_call(ode, t + DP_C2 * h, ys, k2)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A31, a2 = h * DP_A32;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i]);
+    uint64_t bad = 0;
+    for (i = 0; i < n; ++i) {
+      ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i]);
+      bad |= mrc__ode_bad_bit(k2[i]);
+    }
+    if (bad) return mrc__ode_bad_dydt(ode, k2, t + DP_C2 * h);
   }
-  if ((out = mrc__ode_eval(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
+  if ((out = mrc__ode_call(ode, t + DP_C3 * h, ys, k3)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A41, a2 = h * DP_A42, a3 = h * DP_A43;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+    uint64_t bad = 0;
+    for (i = 0; i < n; ++i) {
+      ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i]);
+      bad |= mrc__ode_bad_bit(k3[i]);
+    }
+    if (bad) return mrc__ode_bad_dydt(ode, k3, t + DP_C3 * h);
   }
-  if ((out = mrc__ode_eval(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
+  if ((out = mrc__ode_call(ode, t + DP_C4 * h, ys, k4)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A51, a2 = h * DP_A52, a3 = h * DP_A53, a4 = h * DP_A54;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i]);
+    uint64_t bad = 0;
+    for (i = 0; i < n; ++i) {
+      ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i]);
+      bad |= mrc__ode_bad_bit(k4[i]);
+    }
+    if (bad) return mrc__ode_bad_dydt(ode, k4, t + DP_C4 * h);
   }
-  if ((out = mrc__ode_eval(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
+  if ((out = mrc__ode_call(ode, t + DP_C5 * h, ys, k5)) != OUT_OK) return out;
   {
     const double a1 = h * DP_A61, a2 = h * DP_A62, a3 = h * DP_A63, a4 = h * DP_A64, a5 = h * DP_A65;
-    for (i = 0; i < n; ++i) ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i] + a5 * k5[i]);
+    uint64_t bad = 0;
+    for (i = 0; i < n; ++i) {
+      ys[i] = y[i] + (a1 * k1[i] + a2 * k2[i] + a3 * k3[i] + a4 * k4[i] + a5 * k5[i]);
+      bad |= mrc__ode_bad_bit(k5[i]);
+    }
+    if (bad) return mrc__ode_bad_dydt(ode, k5, t + DP_C5 * h);
   }
-  if ((out = mrc__ode_eval(ode, t_new, ys, k6)) != OUT_OK) return out;
+  if ((out = mrc__ode_call(ode, t_new, ys, k6)) != OUT_OK) return out;
   {
     const double b1 = h * DP_B1, b3 = h * DP_B3, b4 = h * DP_B4, b5 = h * DP_B5, b6 = h * DP_B6;
-    for (i = 0; i < n; ++i) yn[i] = y[i] + (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+    uint64_t bad = 0, bad_new = 0;
+    for (i = 0; i < n; ++i) {
+      yn[i] = y[i] + (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+      bad |= mrc__ode_bad_bit(k6[i]);
+      bad_new |= mrc__ode_bad_bit(yn[i]);
+    }
+    if (bad) return mrc__ode_bad_dydt(ode, k6, t_new);
+    if (bad_new) return mrc__ode_bad_state(ode, yn, t_new);
   }
-  if ((out = mrc__ode_check_state(ode, yn, t_new)) != OUT_OK) return out;
   if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
   if (ode->err_masked) {
     *errnorm = dopri5_masked_norm(ode, h);

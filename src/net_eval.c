@@ -45,20 +45,31 @@ typedef struct ev_massless {
   size_t ix;
 } ev_massless;
 
+/* An element's two ends as an evaluation reads them: the state index of each end's position and
+ * velocity when it is a mass node (the evaluation reads y itself, so that the element's
+ * arithmetic does not wait for the copy into wx, wv), MRC__NONE otherwise (wx, wv: a fixed
+ * node's constants, or a massless node's position and solved velocity). */
+typedef struct ev_ends {
+  size_t xa, xb, va, vb;
+} ev_ends;
+
 typedef struct ev_spring {
   int e, a, b;
+  ev_ends s;
   size_t ie;
   double k, d0;
 } ev_spring;
 
 typedef struct ev_dashpot {
   int e, a, b;
+  ev_ends s;
   size_t ie;
   double c;
 } ev_dashpot;
 
 typedef struct ev_mra {
   int e, a, b;
+  ev_ends s;
   int vmode;
   size_t is, ie;
   double count, volts;
@@ -190,6 +201,17 @@ static void ev_place_nodes(mrc__eval *ev, const mrc_net *net, const int *degree,
   }
 }
 
+/* The state indices of element e's ends (ev_ends). */
+static ev_ends ev_ends_of(const mrc_net *net, const mrc__element *e) {
+  const mrc__node *na = &net->nodes[e->a], *nb = &net->nodes[e->b];
+  ev_ends s;
+  s.xa = na->kind == MRC_NODE_MASS ? na->ix : MRC__NONE;
+  s.va = na->kind == MRC_NODE_MASS ? na->iv : MRC__NONE;
+  s.xb = nb->kind == MRC_NODE_MASS ? nb->ix : MRC__NONE;
+  s.vb = nb->kind == MRC_NODE_MASS ? nb->iv : MRC__NONE;
+  return s;
+}
+
 /* The elements by kind (parameters are copied by mrc__eval_refresh). */
 static void ev_place_elements(mrc__eval *ev, const mrc_net *net) {
   int i, ns = 0, nd = 0, nm = 0, nx = 0;
@@ -200,18 +222,21 @@ static void ev_place_elements(mrc__eval *ev, const mrc_net *net) {
       ev->spring[ns].e = i;
       ev->spring[ns].a = e->a;
       ev->spring[ns].b = e->b;
+      ev->spring[ns].s = ev_ends_of(net, e);
       ev->spring[ns++].ie = e->ie;
       break;
     case MRC_ELEMENT_DASHPOT:
       ev->dash[nd].e = i;
       ev->dash[nd].a = e->a;
       ev->dash[nd].b = e->b;
+      ev->dash[nd].s = ev_ends_of(net, e);
       ev->dash[nd++].ie = e->ie;
       break;
     case MRC_ELEMENT_MRA:
       ev->mra[nm].e = i;
       ev->mra[nm].a = e->a;
       ev->mra[nm].b = e->b;
+      ev->mra[nm].s = ev_ends_of(net, e);
       ev->mra[nm].is = e->is;
       ev->mra[nm++].ie = e->ie;
       break;
@@ -396,18 +421,28 @@ static double ev_schedule_at(const mrc__element *e, double t) {
   return e->sched_v[lo] + (e->sched_v[hi] - e->sched_v[lo]) * (t - e->sched_t[lo]) / (e->sched_t[hi] - e->sched_t[lo]);
 }
 
+/* Compression d = x_a - x_b and rate ddot = v_a - v_b of an element with ends s between nodes a
+ * and b: the values of wx, wv, read from y where an end is a mass node. */
+EV_INLINE double ev_comp(const ev_ends *s, const double *y, const double *x, int a, int b) {
+  return (s->xa != MRC__NONE ? y[s->xa] : x[a]) - (s->xb != MRC__NONE ? y[s->xb] : x[b]);
+}
+
+EV_INLINE double ev_rate(const ev_ends *s, const double *y, const double *v, int a, int b) {
+  return (s->va != MRC__NONE ? y[s->va] : v[a]) - (s->vb != MRC__NONE ? y[s->vb] : v[b]);
+}
+
 /* Each pass reads everything an element needs (positions, velocities, states, parameters) before
  * it writes any output: the outputs are doubles that the compiler must otherwise assume may be
  * the parameters or velocities it reads next, and would load those again after every store. */
-EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, double *dydt, int phase) {
+EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, const double *y, double *dydt, int phase) {
   const double *x = net->wx, *v = net->wv;
   int k;
   for (k = 0; k < ev->nspring; k++) {
     const ev_spring *s = &ev->spring[k];
     double d = 0.0, dd = 0.0, f;
-    if (phase != EV_AFFINE) dd = v[s->a] - v[s->b];
+    if (phase != EV_AFFINE) dd = ev_rate(&s->s, y, v, s->a, s->b);
     if (phase != EV_FINISH) {
-      d = x[s->a] - x[s->b];
+      d = ev_comp(&s->s, y, x, s->a, s->b);
       f = s->k * (d - s->d0); /* c = 0: the force needs no rate */
       net->wd[s->e] = d;
       net->wf[s->e] = f;
@@ -424,7 +459,7 @@ EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, double *dydt, int p
   }
 }
 
-EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int phase) {
+EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, const double *y, double *dydt, int phase) {
   const double *x = net->wx, *v = net->wv;
   int k;
   for (k = 0; k < ev->ndash; k++) {
@@ -432,17 +467,17 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, double *dydt, int 
     const double c = s->c;
     double dd, f;
     if (phase != EV_FINISH) {
-      const double d = x[s->a] - x[s->b];
+      const double d = ev_comp(&s->s, y, x, s->a, s->b);
       if (phase == EV_AFFINE) {
         net->wd[s->e] = d;
         net->wf0[s->e] = 0.0;
         net->wc[s->e] = c;
         continue;
       }
-      dd = v[s->a] - v[s->b];
+      dd = ev_rate(&s->s, y, v, s->a, s->b);
       net->wd[s->e] = d;
     } else {
-      dd = v[s->a] - v[s->b];
+      dd = ev_rate(&s->s, y, v, s->a, s->b);
     }
     f = 0.0 + c * dd;
     net->wdd[s->e] = dd;
@@ -487,7 +522,7 @@ EV_INLINE void ev_mras_known_rates(const mrc__eval *ev, mrc_net *net, double t, 
   for (k = 0; k < ev->nmra; k++) {
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
-    const double d = x[m->a] - x[m->b], dd = v[m->a] - v[m->b];
+    const double d = ev_comp(&m->s, y, x, m->a, m->b), dd = ev_rate(&m->s, y, v, m->a, m->b);
     double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], ydot, f, volts = m->volts;
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
@@ -518,7 +553,7 @@ EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
     if (phase == EV_AFFINE) {
-      d = x[m->a] - x[m->b];
+      d = ev_comp(&m->s, y, x, m->a, m->b);
       s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
       mrc__mra_affine(m->p, s3, d, &f0, &c);
       net->wd[m->e] = d;
@@ -528,7 +563,7 @@ EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double
       continue;
     }
     /* EV_FINISH: the affine parts are known, and now every rate */
-    dd = v[m->a] - v[m->b];
+    dd = ev_rate(&m->s, y, v, m->a, m->b);
     d = net->wd[m->e];
     s3[MRC_MRA_STATE_Z] = closed ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
     if (dydt != NULL) {
@@ -571,8 +606,8 @@ EV_INLINE void ev_modals(const mrc__eval *ev, mrc_net *net, const double *y, dou
 }
 
 EV_INLINE void ev_elements(const mrc__eval *ev, mrc_net *net, double t, const double *y, double *dydt, int phase) {
-  ev_springs(ev, net, dydt, phase);
-  ev_dashpots(ev, net, dydt, phase);
+  ev_springs(ev, net, y, dydt, phase);
+  ev_dashpots(ev, net, y, dydt, phase);
   ev_mras(ev, net, t, y, dydt, phase);
   ev_modals(ev, net, y, dydt, phase);
 }
@@ -656,7 +691,7 @@ EV_INLINE double ev_force_sum(const mrc__eval *ev, const double *f, int inc0, in
 /* Node force sums and, with dydt, the nodes' derivatives. A right-hand side needs the sums at
  * the mass nodes only: those at fixed and massless nodes (a reaction, and a residual of the
  * balance) are then written as 0, and an evaluation without dydt gives them. */
-EV_INLINE void ev_nodes(const mrc__eval *ev, mrc_net *net, double *dydt) {
+EV_INLINE void ev_nodes(const mrc__eval *ev, mrc_net *net, const double *y, double *dydt) {
   double *fs = net->wfs;
   const double *f = net->wf, *v = net->wv;
   int k;
@@ -665,7 +700,7 @@ EV_INLINE void ev_nodes(const mrc__eval *ev, mrc_net *net, double *dydt) {
     const double sum = ev_force_sum(ev, f, m->inc0, m->inc1);
     fs[m->node] = sum;
     if (dydt != NULL) {
-      dydt[m->ix] = v[m->node];
+      dydt[m->ix] = y[m->iv]; /* = v[m->node], without waiting for its copy */
       dydt[m->iv] = sum * m->inv_m;
     }
   }
@@ -733,10 +768,10 @@ int mrc__eval_run(mrc_net *net, double t, const double *y, double *dydt) {
       ev_elements(ev, net, t, y, NULL, EV_FINISH);
   }
   if (dydt == NULL) {
-    ev_nodes(ev, net, NULL);
+    ev_nodes(ev, net, y, NULL);
     return MRC_OK;
   }
-  ev_nodes(ev, net, dydt);
+  ev_nodes(ev, net, y, dydt);
   return ev_controllers(ev, net, t, y, dydt);
 }
 

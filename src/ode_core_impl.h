@@ -147,56 +147,66 @@ struct mrc_ode {
   int sw_vec_valid;
 };
 
-/* Index of the first non-finite entry, or n. The screening pass has no early exit and works on
- * the bits (the exponent field e is all ones, 2047, exactly for inf and NaN: (e + 1) >> 11 is 1
- * then and 0 otherwise), so that it compiles to a branch-free integer loop that vectorises; the
- * index is looked for only after a hit. */
+/* 1 when x is inf or NaN, 0 otherwise, from the bits: the exponent field e is all ones, 2047,
+ * exactly for those, and (e + 1) >> 11 is 1 then and 0 otherwise. OR-ed over a loop, it screens
+ * an array in a branch-free integer pass that vectorises, alone or beside the loop's own work. */
+static inline uint64_t mrc__ode_bad_bit(double x) {
+  uint64_t u;
+  memcpy(&u, &x, sizeof u);
+  return (((u >> 52) & 0x7ff) + 1) >> 11;
+}
+
+/* Index of the first non-finite entry, or n: the screening pass has no early exit, and the index
+ * is looked for only after a hit. */
 static inline size_t mrc__ode_first_nonfinite(const double *x, size_t n) {
   size_t i;
   uint64_t bad = 0;
-  for (i = 0; i < n; ++i) {
-    uint64_t u;
-    memcpy(&u, &x[i], sizeof u);
-    bad |= (((u >> 52) & 0x7ff) + 1) >> 11;
-  }
+  for (i = 0; i < n; ++i) bad |= mrc__ode_bad_bit(x[i]);
   if (!bad) return n;
   for (i = 0; i < n; ++i)
     if (!isfinite(x[i])) break;
   return i;
 }
 
-/* One counted evaluation; a non-finite output is caught here, where its component is known. */
-static inline int mrc__ode_eval(mrc_ode *ode, double t, const double *y, double *dydt) {
-  size_t i;
+/* One counted evaluation whose output the caller screens (mrc__ode_eval, or a screen folded into
+ * the loop that reads the output next, ending in mrc__ode_bad_dydt on a hit). */
+static inline int mrc__ode_call(mrc_ode *ode, double t, const double *y, double *dydt) {
   int rc;
   ode->stat[MRC_STAT_RHS_CALLS]++;
   rc = ode->f(t, y, dydt, ode->user);
-  if (rc != 0) {
-    ode->why = rc > 0 ? WHY_RHS_REJECT : WHY_RHS_ABORT;
-    ode->why_rc = rc;
-    ode->why_t = t;
-    return rc > 0 ? OUT_REJECT : OUT_ABORT;
-  }
-  i = mrc__ode_first_nonfinite(dydt, ode->n);
-  if (i < ode->n) {
-    ode->why = WHY_DYDT;
-    ode->why_index = i;
-    ode->why_t = t;
-    return OUT_NONFINITE;
-  }
-  return OUT_OK;
+  if (rc == 0) return OUT_OK;
+  ode->why = rc > 0 ? WHY_RHS_REJECT : WHY_RHS_ABORT;
+  ode->why_rc = rc;
+  ode->why_t = t;
+  return rc > 0 ? OUT_REJECT : OUT_ABORT;
+}
+
+/* Records that the derivative dydt evaluated at t has a non-finite entry (a screen found one). */
+static inline int mrc__ode_bad_dydt(mrc_ode *ode, const double *dydt, double t) {
+  ode->why = WHY_DYDT;
+  ode->why_index = mrc__ode_first_nonfinite(dydt, ode->n);
+  ode->why_t = t;
+  return OUT_NONFINITE;
+}
+
+/* Records that the computed end state y at t has a non-finite entry (a screen found one). */
+static inline int mrc__ode_bad_state(mrc_ode *ode, const double *y, double t) {
+  ode->why = WHY_STATE;
+  ode->why_index = mrc__ode_first_nonfinite(y, ode->n);
+  ode->why_t = t;
+  return OUT_NONFINITE;
+}
+
+/* One counted evaluation; a non-finite output is caught here, where its component is known. */
+static inline int mrc__ode_eval(mrc_ode *ode, double t, const double *y, double *dydt) {
+  const int out = mrc__ode_call(ode, t, y, dydt);
+  if (out != OUT_OK) return out;
+  return mrc__ode_first_nonfinite(dydt, ode->n) < ode->n ? mrc__ode_bad_dydt(ode, dydt, t) : OUT_OK;
 }
 
 /* Screens a computed end state. */
 static inline int mrc__ode_check_state(mrc_ode *ode, const double *y, double t) {
-  const size_t i = mrc__ode_first_nonfinite(y, ode->n);
-  if (i < ode->n) {
-    ode->why = WHY_STATE;
-    ode->why_index = i;
-    ode->why_t = t;
-    return OUT_NONFINITE;
-  }
-  return OUT_OK;
+  return mrc__ode_first_nonfinite(y, ode->n) < ode->n ? mrc__ode_bad_state(ode, y, t) : OUT_OK;
 }
 
 /* The RMS norm of the error test, err = sqrt((1/n) sum (e_i/sc_i)^2) with

@@ -736,6 +736,61 @@ static void test_rk45_nonfinite_retries(void **state) {
   recover_from(0);
 }
 
+/* y' = -y, with a non-finite entry `where` of the derivative at call number `bad` (call 0 is
+ * mrc_ode_init's); records the time of every call. */
+typedef struct stage_screen_ctx {
+  int calls, bad;
+  size_t where;
+  double value;
+  double t_of[32];
+} stage_screen_ctx;
+
+static int rhs_stage_screen(double t, const double *y, double *dydt, void *user) {
+  stage_screen_ctx *c = (stage_screen_ctx *)user;
+  size_t i;
+  if (c->calls < 32) c->t_of[c->calls] = t;
+  for (i = 0; i < 3; i++) dydt[i] = -y[i];
+  if (c->calls == c->bad) dydt[c->where] = c->value;
+  c->calls++;
+  return 0;
+}
+
+/* RK45 screens each stage's derivative before the next evaluation: a non-finite entry in stage
+ * 2 ... 7 of an attempt ends that attempt at once (b calls made for a bad b-th call), the retry
+ * starts from t = 0 with a shorter step (its first call at c2 h = 0.2 h), and the step then
+ * accepted is the exact solution's to the tolerance. */
+static void test_rk45_screens_each_stage(void **state) {
+  const double bad[2] = {NAN, -INFINITY};
+  int b, v;
+  size_t where;
+  (void)state;
+  for (b = 1; b <= 6; b++)
+    for (where = 0; where < 3; where++)
+      for (v = 0; v < 2; v++) {
+        stage_screen_ctx c;
+        double y[3] = {1.0, 2.0, 3.0}, t_prev, t;
+        size_t i;
+        mrc_ode *ode = make(MRC_METHOD_RK45, 1e-8, 1e-12, 0.01, 3);
+        memset(&c, 0, sizeof c);
+        c.bad = b;
+        c.where = where;
+        c.value = bad[v];
+        assert_ok(mrc_ode_init(ode, rhs_stage_screen, &c, 0.0, y));
+        assert_ok(mrc_ode_step(ode, 1.0));
+        assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), 1);
+        assert_int_equal(stat_of(ode, MRC_STAT_ACCEPTED), 1);
+        assert_int_equal(stat_of(ode, MRC_STAT_RHS_CALLS), 1 + b + 6);
+        assert_int_equal(c.calls, 1 + b + 6);
+        assert_ok(mrc_ode_last_step(ode, &t_prev, &t, NULL));
+        assert_close(t_prev, 0.0, 0.0, 0.0);
+        assert_true(t < 0.01);
+        assert_close(c.t_of[b + 1], 0.2 * t, 0.0, 0.0);
+        assert_ok(mrc_ode_state(ode, y));
+        for (i = 0; i < 3; i++) assert_close(y[i], (double)(i + 1) * exp(-t), 1e-8, 0.0);
+        mrc_ode_free(ode);
+      }
+}
+
 /* ---- failures ------------------------------------------------------------------------------ */
 /* RK45 approaching a time beyond which the right-hand side always fails: the steps shrink until the
  * round-off level of t, then the step fails with `code`, at a time just below the wall, and the
@@ -2274,6 +2329,7 @@ int main(void) {
       cmocka_unit_test(test_landing_keeps_step_size),
       cmocka_unit_test(test_rk45_callback_reject_retries),
       cmocka_unit_test(test_rk45_nonfinite_retries),
+      cmocka_unit_test(test_rk45_screens_each_stage),
       cmocka_unit_test(test_rk45_nonfinite_fails_at_hmin),
       cmocka_unit_test(test_rk45_persistent_reject_underflows),
       cmocka_unit_test(test_rk45_underflow_at_hmin),
