@@ -4,7 +4,10 @@
  * the occupant's two peaks located, no samples: bench_solvers' cheapest setting meeting 1e-6), so
  * that `valgrind --tool=callgrind ./build/examples/bench_crash32` compares the per-step cost of two
  * builds exactly, free of timing noise. It prints the steps, RHS calls and peaks of every crash
- * (to the last digit, for comparing results), the rejected steps, and the totals.
+ * (to the last digit, for comparing results), the rejected steps, and the totals. RK4 takes fixed
+ * steps of 1e-5 s in the plain formulation: every crash stays inside its stability region (at
+ * 2e-5 the 1-DoF integrated crash at 45 km/h did not), though not within 1e-6 of the peaks (its
+ * cost per step is the point here; bench_solvers picks RK4's step by accuracy).
  * Usage: bench_crash32 [--method rk4|rk45|hyst|rodas|auto] [--rtol R] [--t-end S] [--repeat N] */
 #include "mrcrash.h"
 
@@ -61,7 +64,7 @@ int main(int argc, char **argv) {
       if (method == MRC_METHOD_AUTO) so.formulation = MRC_FORMULATION_HYSTERESIS;
       so.ode.rtol = rtol;
       so.ode.atol = 1e-3 * rtol;
-      so.ode.h = method == MRC_METHOD_RK4 ? 2e-5 : 0.0;
+      so.ode.h = method == MRC_METHOD_RK4 ? 1e-5 : 0.0;
       so.t_end = t_end;
       so.sample_dt = 0.0;
       so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
