@@ -55,21 +55,21 @@ typedef struct ev_ends {
 
 typedef struct ev_spring {
   int e, a, b;
-  ev_ends s;
+  ev_ends ends;
   size_t ie;
   double k, d0;
 } ev_spring;
 
 typedef struct ev_dashpot {
   int e, a, b;
-  ev_ends s;
+  ev_ends ends;
   size_t ie;
   double c;
 } ev_dashpot;
 
 typedef struct ev_mra {
   int e, a, b;
-  ev_ends s;
+  ev_ends ends;
   int vmode;
   size_t is, ie;
   double count, volts;
@@ -222,21 +222,21 @@ static void ev_place_elements(mrc__eval *ev, const mrc_net *net) {
       ev->spring[ns].e = i;
       ev->spring[ns].a = e->a;
       ev->spring[ns].b = e->b;
-      ev->spring[ns].s = ev_ends_of(net, e);
+      ev->spring[ns].ends = ev_ends_of(net, e);
       ev->spring[ns++].ie = e->ie;
       break;
     case MRC_ELEMENT_DASHPOT:
       ev->dash[nd].e = i;
       ev->dash[nd].a = e->a;
       ev->dash[nd].b = e->b;
-      ev->dash[nd].s = ev_ends_of(net, e);
+      ev->dash[nd].ends = ev_ends_of(net, e);
       ev->dash[nd++].ie = e->ie;
       break;
     case MRC_ELEMENT_MRA:
       ev->mra[nm].e = i;
       ev->mra[nm].a = e->a;
       ev->mra[nm].b = e->b;
-      ev->mra[nm].s = ev_ends_of(net, e);
+      ev->mra[nm].ends = ev_ends_of(net, e);
       ev->mra[nm].is = e->is;
       ev->mra[nm++].ie = e->ie;
       break;
@@ -440,9 +440,9 @@ EV_INLINE void ev_springs(const mrc__eval *ev, mrc_net *net, const double *y, do
   for (k = 0; k < ev->nspring; k++) {
     const ev_spring *s = &ev->spring[k];
     double d = 0.0, dd = 0.0, f;
-    if (phase != EV_AFFINE) dd = ev_rate(&s->s, y, v, s->a, s->b);
+    if (phase != EV_AFFINE) dd = ev_rate(&s->ends, y, v, s->a, s->b);
     if (phase != EV_FINISH) {
-      d = ev_comp(&s->s, y, x, s->a, s->b);
+      d = ev_comp(&s->ends, y, x, s->a, s->b);
       f = s->k * (d - s->d0); /* c = 0: the force needs no rate */
       net->wd[s->e] = d;
       net->wf[s->e] = f;
@@ -467,17 +467,17 @@ EV_INLINE void ev_dashpots(const mrc__eval *ev, mrc_net *net, const double *y, d
     const double c = s->c;
     double dd, f;
     if (phase != EV_FINISH) {
-      const double d = ev_comp(&s->s, y, x, s->a, s->b);
+      const double d = ev_comp(&s->ends, y, x, s->a, s->b);
       if (phase == EV_AFFINE) {
         net->wd[s->e] = d;
         net->wf0[s->e] = 0.0;
         net->wc[s->e] = c;
         continue;
       }
-      dd = ev_rate(&s->s, y, v, s->a, s->b);
+      dd = ev_rate(&s->ends, y, v, s->a, s->b);
       net->wd[s->e] = d;
     } else {
-      dd = ev_rate(&s->s, y, v, s->a, s->b);
+      dd = ev_rate(&s->ends, y, v, s->a, s->b);
     }
     f = 0.0 + c * dd;
     net->wdd[s->e] = dd;
@@ -522,7 +522,7 @@ EV_INLINE void ev_mras_known_rates(const mrc__eval *ev, mrc_net *net, double t, 
   for (k = 0; k < ev->nmra; k++) {
     const ev_mra *m = &ev->mra[k];
     const double *st = y + m->is;
-    const double d = ev_comp(&m->s, y, x, m->a, m->b), dd = ev_rate(&m->s, y, v, m->a, m->b);
+    const double d = ev_comp(&m->ends, y, x, m->a, m->b), dd = ev_rate(&m->ends, y, v, m->a, m->b);
     double s3[MRC_MRA_STATE_COUNT], ds[MRC_MRA_STATE_COUNT], ydot, f, volts = m->volts;
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
@@ -553,7 +553,7 @@ EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double
     s3[MRC_MRA_STATE_Y] = st[MRC_MRA_STATE_Y];
     s3[MRC_MRA_STATE_U] = st[MRC_MRA_STATE_U];
     if (phase == EV_AFFINE) {
-      d = ev_comp(&m->s, y, x, m->a, m->b);
+      d = ev_comp(&m->ends, y, x, m->a, m->b);
       s3[MRC_MRA_STATE_Z] = closed ? ev_closed_z(net, k, d - st[MRC_MRA_STATE_Y]) : st[MRC_MRA_STATE_Z];
       mrc__mra_affine(m->p, s3, d, &f0, &c);
       net->wd[m->e] = d;
@@ -563,7 +563,7 @@ EV_INLINE void ev_mras(const mrc__eval *ev, mrc_net *net, double t, const double
       continue;
     }
     /* EV_FINISH: the affine parts are known, and now every rate */
-    dd = ev_rate(&m->s, y, v, m->a, m->b);
+    dd = ev_rate(&m->ends, y, v, m->a, m->b);
     d = net->wd[m->e];
     s3[MRC_MRA_STATE_Z] = closed ? net->wz[m->e] : st[MRC_MRA_STATE_Z];
     if (dydt != NULL) {
