@@ -336,7 +336,7 @@ static double pulse_dense_abs_integral(const mrc_pulse *p, size_t k, double ta, 
   while (l < tb) {
     double r = p->t[k] + h * (floor((l - p->t[k]) / h) + 1.0), ar, wr;
     if (!(r > l)) r = l + h;
-    if (r > tb) r = tb;
+    if (!(r > l) || r > tb) r = tb; /* sub-pieces below the resolution of t: the rest at once */
     pulse_dense_eval(p, k, r, &ar, &wr, NULL);
     if ((al < 0.0 && ar > 0.0) || (al > 0.0 && ar < 0.0)) {
       double wz;

@@ -721,9 +721,45 @@ static void test_pulse_of_a_run_with_samples(void **state) {
   mrc_net_free(net);
 }
 
+/* The pulse of a run whose events cut steps to an ulp: the 1-DoF extended model at 35 km/h to
+ * 1.0 s at rtol 3e-5, where reversals of the device's relative rate near the largest crush come
+ * in pairs a few ulps of t apart. Recording its pulse terminates (it spun: the integral of |a| on
+ * a segment shorter than its sub-pieces never advanced), and the pulse's peak deceleration is the
+ * run's located peak to 10 rtol. */
+static void test_pulse_of_a_run_with_ulp_steps(void **state) {
+  mrc_model_options mo;
+  mrc_sim_options so;
+  mrc_net *net = NULL;
+  mrc_pulse *p = NULL;
+  mrc_result *r = NULL;
+  double peak, decel, tt;
+  int node;
+  (void)state;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.speed = 35.0 / 3.6;
+  assert_ok(mrc_model_build(MRC_MODEL_1DOF_EXTENDED, &mo, NULL, &net));
+  assert_ok(mrc_model_role_id(MRC_MODEL_1DOF_EXTENDED, MRC_ROLE_OCCUPANT, &node));
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.ode.method = MRC_METHOD_RK45_HYST;
+  so.ode.rtol = 3e-5;
+  so.ode.atol = 3e-8;
+  so.t_end = 1.0;
+  so.sample_dt = 0.0;
+  assert_ok(mrc_pulse_create(&p, NULL));
+  assert_ok(mrc_pulse_run(p, net, &so, node, &r));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &peak, NULL));
+  assert_ok(mrc_pulse_max_decel(p, &decel, &tt));
+  print_message("pulse peak %.12g g, located peak %.12g g\n", decel, peak / G);
+  assert_close(decel, peak / G, 10.0 * so.ode.rtol, 0.0);
+  mrc_result_free(r);
+  mrc_pulse_free(p);
+  mrc_net_free(net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_constant_deceleration_moving),
+      cmocka_unit_test(test_pulse_of_a_run_with_ulp_steps),
       cmocka_unit_test(test_constant_deceleration_stopped),
       cmocka_unit_test(test_hic_square),
       cmocka_unit_test(test_hic_pruning_exact),
