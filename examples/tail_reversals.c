@@ -1,18 +1,21 @@
-/* tail_reversals.c -- how often the MRA's relative rate changes sign along a crash, per tenth of a
- * second: the 1-DoF integrated model to 1.0 s with one method and tolerance, sampled every 10 us,
+/* tail_reversals.c -- how often an MRA's relative rate changes sign along a crash, per tenth of a
+ * second: one of the paper's models to 1.0 s with one method and tolerance, sampled every 10 us,
  * the sign of the relative stroke's increment w(t_i) - w(t_i-1) (w = d - y, the stroke of the
  * device's hysteretic part) counted where it turns. A reference run (RK45_HYST at rtol 1e-10)
- * gives the true count; an explicit run at a loose tolerance shows the numerical reversals of the
- * near-rest tail, where the true rate is about 0 and the integration's noise is not (see
- * docs/performance.md, "Where the rest goes at 35 km/h"). Each such sign change is an event of the
- * hysteresis formulation: a located root, a cut step and a resume.
+ * gives the true count; an explicit run at a loose tolerance shows the integration's noise where
+ * the true rate is about 0 (the near-rest tail, the extended models' largest crush; see
+ * docs/performance.md, "Numerical reversals at loose tolerances"). A sign change there is an event
+ * of the hysteresis formulation only where the integration resolves it (docs/numerics.md,
+ * "Hysteresis formulation").
  *
- *   tail_reversals [--speed KMH] [--rtol R] [--method rk45|rk45_hyst|rodas|auto] [--check]
+ *   tail_reversals [--model ID] [--speed KMH] [--rtol R] [--method rk45|rk45_hyst|rodas|auto] [--check]
  *
  * --check exits with status 1 unless the run's count equals the reference's in every window (a
  * test runs the plain formulation, which integrates z, against the closed-form reference).
- * Defaults: 35 km/h, rtol 1e-4 (atol 1e-3 rtol, as the benchmarks), rk45_hyst; the plain-
- * formulation methods (rk45, rodas) run in their own formulation, the others in the hysteresis one. */
+ * --model takes an mrc_model id of a model with an MRA element (1, the 1-DoF integrated model, by
+ * default; 2 is the 1-DoF extended one). Defaults: 35 km/h, rtol 1e-4 (atol 1e-3 rtol, as the
+ * benchmarks), rk45_hyst; the plain-formulation methods (rk45, rodas) run in their own
+ * formulation, the others in the hysteresis one. */
 #include <mrcrash.h>
 
 #include <stdint.h>
@@ -28,7 +31,8 @@ typedef struct count {
 } count;
 
 static void usage(FILE *out, const char *prog) {
-  fprintf(out, "usage: %s [--speed KMH] [--rtol R] [--method rk45|rk45_hyst|rodas|auto] [--check]\n", prog);
+  fprintf(out, "usage: %s [--model ID] [--speed KMH] [--rtol R] [--method rk45|rk45_hyst|rodas|auto] [--check]\n",
+          prog);
 }
 
 /* Sign changes of w's increments between consecutive samples, by tenth of a second. */
@@ -56,7 +60,7 @@ static int count_changes(const mrc_result *r, int mra, count *c) {
 }
 
 /* One run of the model at speed kmh with the method and tolerance given. */
-static int run(double kmh, int method, int formulation, double rtol, count *c) {
+static int run(int model, double kmh, int method, int formulation, double rtol, count *c) {
   mrc_model_options mo;
   mrc_sim_options so;
   mrc_net *net = NULL;
@@ -65,10 +69,10 @@ static int run(double kmh, int method, int formulation, double rtol, count *c) {
   memset(c, 0, sizeof *c);
   mrc_model_options_init(&mo, sizeof mo);
   mo.speed = kmh / 3.6;
-  rc = mrc_model_build(MRC_MODEL_1DOF_INTEGRATED, &mo, NULL, &net);
-  if (rc == MRC_OK) rc = mrc_model_role_id(MRC_MODEL_1DOF_INTEGRATED, MRC_ROLE_MRA, &mra);
+  rc = mrc_model_build(model, &mo, NULL, &net);
+  if (rc == MRC_OK) rc = mrc_model_role_id(model, MRC_ROLE_MRA, &mra);
   if (rc != MRC_OK) {
-    fprintf(stderr, "could not build the 1-DoF integrated model (status %d)\n", rc);
+    fprintf(stderr, "could not build model %d with an MRA (status %d)\n", model, rc);
     mrc_net_free(net);
     return rc;
   }
@@ -105,6 +109,7 @@ static void print_row(const char *label, const count *c) {
 int main(int argc, char **argv) {
   double kmh = 35.0, rtol = 1e-4;
   int method = MRC_METHOD_RK45_HYST, formulation = MRC_FORMULATION_HYSTERESIS, i, w, check = 0, same = 1;
+  int model = MRC_MODEL_1DOF_INTEGRATED;
   const char *name = "rk45_hyst";
   char label[64];
   count ref, c;
@@ -113,6 +118,8 @@ int main(int argc, char **argv) {
       kmh = atof(argv[++i]);
     } else if (i + 1 < argc && strcmp(argv[i], "--rtol") == 0) {
       rtol = atof(argv[++i]);
+    } else if (i + 1 < argc && strcmp(argv[i], "--model") == 0) {
+      model = atoi(argv[++i]);
     } else if (strcmp(argv[i], "--check") == 0) {
       check = 1;
     } else if (i + 1 < argc && strcmp(argv[i], "--method") == 0) {
@@ -140,9 +147,10 @@ int main(int argc, char **argv) {
     fprintf(stderr, "--speed must be > 0 and --rtol in (0, 1)\n");
     return 2;
   }
-  if (run(kmh, MRC_METHOD_RK45_HYST, MRC_FORMULATION_HYSTERESIS, 1e-10, &ref) != MRC_OK) return 1;
-  if (run(kmh, method, formulation, rtol, &c) != MRC_OK) return 1;
-  printf("1-DoF integrated at %g km/h to 1.0 s: sign changes of the MRA's relative rate (samples every 10 us)\n", kmh);
+  if (run(model, kmh, MRC_METHOD_RK45_HYST, MRC_FORMULATION_HYSTERESIS, 1e-10, &ref) != MRC_OK) return 1;
+  if (run(model, kmh, method, formulation, rtol, &c) != MRC_OK) return 1;
+  printf("%s at %g km/h to 1.0 s: sign changes of the MRA's relative rate (samples every 10 us)\n",
+         mrc_model_name(model), kmh);
   printf("%-26s", "run \\ window from t (s)");
   for (w = 0; w < WINDOWS; w++) printf(" %4.1f", (double)w / WINDOWS);
   printf("   %6s %5s %7s\n", "steps", "rej", "rhs");

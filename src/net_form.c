@@ -8,7 +8,9 @@
  * the few state components they depend on, which keeps the cost of locating extrema per step
  * proportional to the network's size. */
 #include "net_impl.h"
+#include "mra_jac.h"
 
+#include <math.h>
 #include <string.h>
 
 /* Per-step data of the hysteresis formulation: per switching function (s, w_r, theta_r). */
@@ -367,6 +369,52 @@ void mrc__form_switches(const mrc__form *f, const double *y, double *g) {
     g[j] = mrc__elem_switch_value(&net->els[i], y, net->wd[i], net->wdd[i], net->wf[i],
                                   net->mdata + MRC__MODE_DATA * (j - f->nhyst));
   }
+}
+
+/* atol + rtol |v|: the error test's scale of a state component of value v. */
+static double tol_scale(double v, double rtol, double atol) { return atol + rtol * fabs(v); }
+
+double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y, double rtol, double atol,
+                                   double *stroke) {
+  const mrc_net *net = f->net;
+  const mrc__element *e;
+  const mrc__node *na, *nb;
+  const double *p;
+  double alpha, c0, c1, kw, kv, ku, sw, rate;
+  int i;
+  *stroke = 0.0;
+  if (j >= f->nhyst) return 0.0;
+  i = f->sw_elem[j];
+  e = &net->els[i];
+  p = e->p;
+  na = &net->nodes[e->a];
+  nb = &net->nodes[e->b];
+  /* w = x_a - x_b - y and wdot = ddot - ydot with ydot = (alpha z(w) + c0 ddot + k0 w) / (c0 + c1):
+   * dwdot/dw = -(alpha dz/dw + k0) / (c0 + c1) on the stretch, dwdot/dv = c1 / (c0 + c1) at a mass
+   * end, dwdot/du = -(alpha_b z + c0_b ddot - ydot (c0_b + c1_b)) / (c0 + c1) (alpha, c0, c1 are
+   * linear in u); a massless end's velocity is no state and is not counted */
+  mrc__mra_coefs(p, y[e->is + MRC_MRA_STATE_U], &alpha, &c0, &c1);
+  kw = fabs(alpha * mrc__mra_dz_dw(p, net->wz[i], f->active[REF * j]) + p[MRC_MRA_K0]) / (c0 + c1);
+  kv = fabs(c1 / (c0 + c1));
+  {
+    const double ydot = (alpha * net->wz[i] + c0 * net->wdd[i] + p[MRC_MRA_K0] * (net->wd[i] - y[e->is + MRC_MRA_STATE_Y])) /
+                        (c0 + c1);
+    ku = fabs(p[MRC_MRA_ALPHA_B] * net->wz[i] + p[MRC_MRA_C0B] * net->wdd[i] - ydot * (p[MRC_MRA_C0B] + p[MRC_MRA_C1B])) /
+         (c0 + c1);
+  }
+  sw = tol_scale(y[e->is + MRC_MRA_STATE_Y], rtol, atol);
+  if (na->ix != MRC__NONE) sw += tol_scale(y[na->ix], rtol, atol);
+  if (nb->ix != MRC__NONE) sw += tol_scale(y[nb->ix], rtol, atol);
+  rate = kw * sw + ku * tol_scale(y[e->is + MRC_MRA_STATE_U], rtol, atol);
+  if (na->kind == MRC_NODE_MASS) rate += kv * tol_scale(y[na->iv], rtol, atol);
+  if (nb->kind == MRC_NODE_MASS) rate += kv * tol_scale(y[nb->iv], rtol, atol);
+  *stroke = sw;
+  return rate;
+}
+
+double mrc__form_switch_position(const mrc__form *f, size_t j, const double *y) {
+  if (j >= f->nhyst) return 0.0;
+  return f->active[REF * j] * rel_stroke(f->net, &f->net->els[f->sw_elem[j]], y);
 }
 
 size_t mrc__form_switch_linear(const mrc__form *f, size_t j, size_t *idx, double *coef) {

@@ -100,6 +100,17 @@ int mrc__form_start(mrc__form *f, double t, const double *y);
 size_t mrc__form_switch_count(const mrc__form *f);
 /* Values g[j] of every switching function after an evaluation (mrc__form_eval or _rhs) at y. */
 void mrc__form_switches(const mrc__form *f, const double *y, double *g);
+/* What the integration resolves of MRA reversal j at state y (after an evaluation there), to first
+ * order in state errors of the error test's scales atol + rtol |y_i|: returns the resolution of
+ * its switching function's rate wdot, sum_i |d wdot / d y_i| (atol + rtol |y_i|) over the states
+ * it depends on (the ends' positions and the mass ends' velocities, the device's y and u), and
+ * *stroke gets that of the relative stroke w = x_a - x_b - y (the sum of the scales of its
+ * states). 0 and 0 for contact and crush elements. */
+double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y, double rtol, double atol,
+                                   double *stroke);
+/* How far along its stretch MRA reversal j is at y: s w, with s the stretch's direction (it grows
+ * while the stretch goes on); 0 for contact and crush elements. */
+double mrc__form_switch_position(const mrc__form *f, size_t j, const double *y);
 /* Switching function j as the rate of a quantity linear in the state, g_j = d/dt sum_i coef[i]
  * y[idx[i]] (at most 3 terms): an MRA's s wdot = s (xdot_a - xdot_b - ydot) in the hysteresis
  * formulation, with s from the data in use. Returns the number of terms, or 0 where g_j needs

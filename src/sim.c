@@ -9,6 +9,7 @@
 #include "sim_impl.h"
 #include "net_jac.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -86,7 +87,7 @@ static double sample_time(const mrc__run *R, size_t j) {
 /* The working set: one block of doubles, the watch list and the flags in its tail. */
 static int run_alloc(mrc__run *R) {
   const size_t nq = R->nq, nidx = (nq * sizeof(size_t) + sizeof(double) - 1) / sizeof(double);
-  const size_t nwork = 3 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + R->nsw + 2 * R->nm + 2 * nidx + 2 * nq;
+  const size_t nwork = 3 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + 2 * R->nsw + 2 * R->nm + 2 * nidx + 2 * nq;
   double *p;
   R->work = (double *)mrc__calloc(mrc__net_allocator(R->net), nwork, sizeof(double));
   if (R->work == NULL) return MRC_ERR_NOMEM;
@@ -102,6 +103,7 @@ static int run_alloc(mrc__run *R) {
   R->best = p, p += nq;
   R->best_t = p, p += nq;
   R->gsw = p, p += R->nsw;
+  R->sw_ext = p, p += R->nsw;
   R->gm = p, p += R->nm;
   R->gm_prev = p, p += R->nm;
   R->watch = (size_t *)(void *)p, p += nidx;
@@ -344,6 +346,23 @@ static int locate_switch(mrc__run *R, size_t j, double g1, double *te, int *eval
   return mrc__locate_root(R, switch_at, j, R->t0, R->t1, glo, g1, te);
 }
 
+/* Whether the reversal that switching function j shows at the latest step end (g < 0 there) is
+ * still below what the integration resolves (mrc__form_switch_resolution): its rate |g| below the
+ * resolution of the rate, and the stroke it has gone back since the farthest step end of its
+ * stretch within the resolution of the stroke. Such a turn is no event yet: the closed form follows
+ * its stretch back by less than the integration resolves, which moves z by less than the error
+ * the tolerance allows in w does. A rate that hovers about 0 at the integration's noise (a device
+ * at rest, an explicit method at its stability bound, where each sign change at a step end was an
+ * event and the next one came a few ulps later) so makes no events; a reversal that carries on is
+ * one as soon as either bound is passed. Contacts and crush elements (resolutions 0) switch at
+ * once. */
+static int reversal_unresolved(mrc__run *R, size_t j, double g) {
+  double stroke;
+  const double rate = mrc__form_switch_resolution(R->form, j, R->y, R->o.ode.rtol, R->o.ode.atol, &stroke);
+  const double back = R->sw_ext[j] - mrc__form_switch_position(R->form, j, R->y);
+  return fabs(g) < rate && back <= stroke;
+}
+
 /* Events: the earliest switching function that turned negative inside the latest step, located
  * on its dense output to where the new mode has begun. The step then ends there. *which gets the
  * function (or stays (size_t)-1); *fresh tells whether the view still holds the step end. */
@@ -358,7 +377,9 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   for (j = 0; j < R->nsw; j++) {
     double te = R->t1;
     int rc, evaluated;
-    if (!(g1[j] < 0.0)) continue;
+    const double pos = mrc__form_switch_position(R->form, j, R->y);
+    if (pos > R->sw_ext[j]) R->sw_ext[j] = pos;
+    if (!(g1[j] < 0.0) || reversal_unresolved(R, j, g1[j])) continue;
     mrc__run_need_dense(R);
     rc = locate_switch(R, j, g1[j], &te, &evaluated);
     if (evaluated) *fresh = 0;
@@ -440,6 +461,7 @@ static int step_restart(mrc__run *R, size_t which) {
   const int kind = mrc__form_switch(R->form, which, R->y, &elem, &rate);
   if (kind >= 0 && mrc__result_add_event(R->res, elem, kind, R->t1, rate) != MRC_OK)
     return mrc__fail(mrc__net_errbuf(R->net), MRC_ERR_NOMEM, "run result (element events)");
+  R->sw_ext[which] = -HUGE_VAL; /* a new stretch */
   rc = mrc__ode_resume(R->ode, R->t1, R->y);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
   return MRC_OK;
@@ -493,6 +515,7 @@ static int run_finish(mrc__run *R) {
 
 /* The per-run bookkeeping back to its state before a start: a run object runs again from here. */
 static void run_reset(mrc__run *R) {
+  size_t j;
   R->next = 0;
   R->cur = 0;
   R->built[0] = R->built[1] = 0;
@@ -501,6 +524,7 @@ static void run_reset(mrc__run *R) {
   memset(R->stats, 0, sizeof R->stats);
   R->ke0 = R->res_max = R->res_end = 0.0;
   R->res->n_cross = 0;
+  for (j = 0; j < R->nsw; j++) R->sw_ext[j] = -HUGE_VAL;
 }
 
 int mrc__run_exec(mrc__run *R) {

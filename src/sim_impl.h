@@ -87,6 +87,9 @@ typedef struct mrc__run {
                         step, which then needs no dense output for it */
   int *rate_abs;     /* per watch entry: 1 when the rate is that of |y[rate_idx]| */
   double *gsw;       /* switching functions */
+  double *sw_ext;    /* per switching function: the farthest position along its stretch at a step
+                        end since the stretch began (mrc__form_switch_position; -HUGE_VAL before
+                        the first), for reversal_unresolved in sim.c */
   size_t sw_idx[3];  /* the switching function being located as a rate of the state (its terms) */
   double sw_coef[3];
   size_t sw_m;

@@ -676,12 +676,79 @@ static void test_no_allocation(void **state) {
   mrc_net_free(F.net);
 }
 
+/* sum_i |d q / d y_i| (atol + rtol |y_i|) over every state of the quantity q_j(y) (which = 0: the
+ * switching function g_j, 1: the position along the stretch), by central differences, with the
+ * formulation's stretches and modes held. */
+static double resolution_by_differences(mrc__form *form, const fixture *F, size_t j, const double *y0, double rtol,
+                                        double atol, int which) {
+  double y[MAXS], g[32], q[2], sum = 0.0;
+  size_t i;
+  int side;
+  assert_true(mrc__form_switch_count(form) <= sizeof g / sizeof g[0]);
+  for (i = 0; i < F->n; i++) {
+    const double dlt = 1e-7 * (fabs(y0[i]) + 1e-3);
+    for (side = 0; side < 2; side++) {
+      memcpy(y, y0, F->n * sizeof *y);
+      y[i] += side == 0 ? dlt : -dlt;
+      assert_ok(mrc__form_eval(form, 0.0, y));
+      mrc__form_switches(form, y, g);
+      q[side] = which == 0 ? g[j] : mrc__form_switch_position(form, j, y);
+    }
+    sum += fabs(q[0] - q[1]) / (2.0 * dlt) * (atol + rtol * fabs(y0[i]));
+  }
+  return sum;
+}
+
+/* What the integration resolves of an MRA reversal (mrc__form_switch_resolution, which decides
+ * whether a sign change of s wdot at a step end is an event): the resolution of the rate is the
+ * first-order change of g = s wdot that state errors of the error test's scales make, and that of
+ * the stroke the same for w; both against central differences over every state of the network
+ * without massless nodes, at random states in both directions of each stretch. Contacts and crush
+ * elements resolve everything (0). */
+static void test_switch_resolution(void **state) {
+  const double rtol = 1e-5, atol = 1e-8;
+  fixture F;
+  uint64_t seed = 0x9e3779b97f4a7c15ull;
+  double y0[MAXS];
+  mrc__form *form = NULL;
+  size_t j, nsw, checked = 0;
+  int k;
+  (void)state;
+  build_net(&F, NULL, 1);
+  assert_ok(mrc__form_open(F.net, MRC_FORMULATION_HYSTERESIS, &form));
+  nsw = mrc__form_switch_count(form);
+  for (k = 0; k < 20; k++) {
+    random_state(&F, &seed, y0);
+    assert_ok(mrc__form_start(form, 0.0, y0));
+    for (j = 0; j < nsw; j++) {
+      double stroke, rate, fd_rate, fd_stroke;
+      assert_ok(mrc__form_eval(form, 0.0, y0));
+      rate = mrc__form_switch_resolution(form, j, y0, rtol, atol, &stroke);
+      fd_rate = resolution_by_differences(form, &F, j, y0, rtol, atol, 0);
+      fd_stroke = resolution_by_differences(form, &F, j, y0, rtol, atol, 1);
+      if (rate == 0.0 && stroke == 0.0) {
+        assert_close(mrc__form_switch_position(form, j, y0), 0.0, 0.0, 0.0); /* not an MRA */
+        continue;
+      }
+      if (fabs(rate - fd_rate) > 1e-5 * fd_rate || fabs(stroke - fd_stroke) > 1e-7 * fd_stroke)
+        fail_msg("state %d switch %zu: rate resolution %.10g against %.10g by differences, stroke %.10g "
+                 "against %.10g",
+                 k, j, rate, fd_rate, stroke, fd_stroke);
+      checked++;
+    }
+  }
+  assert_true(checked >= 20);
+  mrc__form_close(form);
+  mrc_net_free(F.net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_public_evaluations),       cmocka_unit_test(test_plain_formulation),
       cmocka_unit_test(test_hysteresis_formulation),   cmocka_unit_test(test_setters_after_finalisation),
       cmocka_unit_test(test_massless_singleton_exact), cmocka_unit_test(test_no_allocation),
       cmocka_unit_test(test_without_massless_nodes),
+      cmocka_unit_test(test_switch_resolution),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1456,6 +1456,62 @@ static void test_outputs_meet_tolerance(void **state) {
   mrc_mra_free(d);
 }
 
+/* One RK45_HYST crash of model at kmh to 1.0 s at rtol: RHS calls and the occupant's two peaks. */
+static int64_t crash_calls(int model, double kmh, double rtol, double *peak_x, double *peak_a) {
+  mrc_model_options mo;
+  mrc_sim_options so;
+  mrc_net *net = NULL;
+  mrc_result *r = NULL;
+  int64_t calls = 0;
+  int node;
+  assert_ok(mrc_model_options_init(&mo, sizeof mo));
+  mo.speed = kmh / 3.6;
+  assert_ok(mrc_model_build(model, &mo, NULL, &net));
+  assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
+  assert_ok(mrc_sim_options_init(&so, sizeof so));
+  so.ode.method = MRC_METHOD_RK45_HYST;
+  so.ode.rtol = rtol;
+  so.ode.atol = 1e-3 * rtol;
+  so.t_end = 1.0;
+  so.sample_dt = 0.0;
+  so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+  assert_ok(mrc_sim_run(net, &so, &r));
+  assert_ok(mrc_result_stat(r, MRC_STAT_RHS_CALLS, &calls));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, node, peak_x, NULL));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, peak_a, NULL));
+  mrc_result_free(r);
+  mrc_net_free(net);
+  return calls;
+}
+
+/* Where a device's relative rate is 0 to within what the integration resolves (at its largest
+ * crush in the extended models, at rest after it), a sign change at a step end is no reversal
+ * event: the cost of a crash then falls with the tolerance, as an adaptive integration's should
+ * (RHS calls at rtol 1e-4 no more than at 1e-5; before, such sign changes were events that came in
+ * pairs a few ulps of t apart, and rtol 1e-4 cost 4 times rtol 1e-5 on the 1-DoF extended model
+ * at 35 km/h), and both peaks keep the tolerance's accuracy against a run at 1e-9. */
+static void test_cost_falls_with_tolerance(void **state) {
+  static const int models[3] = {MRC_MODEL_1DOF_EXTENDED, MRC_MODEL_2DOF_EXTENDED_M1, MRC_MODEL_2DOF_EXTENDED_M2};
+  static const double speeds[2] = {35.0, 65.0};
+  int m, s;
+  (void)state;
+  for (m = 0; m < 3; m++)
+    for (s = 0; s < 2; s++) {
+      double xr, ar, x5, a5, x4, a4;
+      const int64_t ref = crash_calls(models[m], speeds[s], 1e-9, &xr, &ar);
+      const int64_t c5 = crash_calls(models[m], speeds[s], 1e-5, &x5, &a5);
+      const int64_t c4 = crash_calls(models[m], speeds[s], 1e-4, &x4, &a4);
+      print_message("%s %g km/h: RHS calls %lld (1e-9), %lld (1e-5), %lld (1e-4); peak errors at 1e-4 %.2g %.2g\n",
+                    mrc_model_name(models[m]), speeds[s], (long long)ref, (long long)c5, (long long)c4,
+                    fabs(x4 - xr) / xr, fabs(a4 - ar) / ar);
+      assert_true(c4 <= c5);
+      assert_close(x5, xr, 1e-4, 0.0);
+      assert_close(a5, ar, 1e-4, 0.0);
+      assert_close(x4, xr, 1e-3, 0.0);
+      assert_close(a4, ar, 1e-3, 0.0);
+    }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
@@ -1471,6 +1527,7 @@ int main(void) {
       cmocka_unit_test(test_monitor_equals_builtin_through_massless),
       cmocka_unit_test(test_peak_fd_overflow_is_an_error),
       cmocka_unit_test(test_outputs_meet_tolerance),
+      cmocka_unit_test(test_cost_falls_with_tolerance),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
