@@ -374,12 +374,17 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   if (R->nsw == 0) return MRC_OK;
   mrc__form_switches(R->form, R->y, R->gsw);
   memcpy(g1, R->gsw, R->nsw * sizeof(double));
+  /* with the view still at the step end: each stretch's farthest point, and the turns that are
+   * not resolved yet count as none */
+  for (j = 0; j < R->nsw; j++) {
+    const double pos = mrc__form_switch_position(R->form, j, R->y);
+    if (pos > R->sw_ext[j]) R->sw_ext[j] = pos;
+    if (g1[j] < 0.0 && reversal_unresolved(R, j, g1[j])) g1[j] = 0.0;
+  }
   for (j = 0; j < R->nsw; j++) {
     double te = R->t1;
     int rc, evaluated;
-    const double pos = mrc__form_switch_position(R->form, j, R->y);
-    if (pos > R->sw_ext[j]) R->sw_ext[j] = pos;
-    if (!(g1[j] < 0.0) || reversal_unresolved(R, j, g1[j])) continue;
+    if (!(g1[j] < 0.0)) continue;
     mrc__run_need_dense(R);
     rc = locate_switch(R, j, g1[j], &te, &evaluated);
     if (evaluated) *fresh = 0;
