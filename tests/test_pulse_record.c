@@ -29,14 +29,17 @@ static mrc_pulse *constant_record(const double *t, size_t n, double a0, double v
 }
 
 /* Segments of 1, 2 and 15 ulps of t (shorter than the sub-pieces the integral of |a| is searched
- * on) among ordinary ones: int |a| = |a0| (t - t0) at every knot and in between, and the
- * pulse's metrics answer. Before the fix, making such a pulse never returned. */
+ * on) among ordinary ones, on a constant deceleration of 15 m/s^2 from 10 m/s over 0.5 s:
+ * int |a| = 15 t at every knot and in between, and every metric terminates with its closed form:
+ * max deceleration and PHD 15/g, ASI 15/(12 g), HIC over windows T of 15/g: T (15/g)^2.5,
+ * delta-v 7.5 m/s, THIV 15 t* with 7.5 t*^2 = 0.6 m, no rebound. Before the fix, making such a
+ * pulse never returned. */
 static void test_ulp_segments_terminate(void **state) {
-  const double a0 = -150.0, v0 = 10.0;
-  double t[8];
+  const double a0 = -15.0, v0 = 10.0, decel = 15.0 / MRC_G;
+  const double t_thiv = sqrt(0.6 / 7.5);
+  double t[8], value, t1, t2;
   size_t k;
   mrc_pulse *p;
-  double dv, when;
   (void)state;
   t[0] = 0.0;
   t[1] = 0.1;
@@ -49,8 +52,23 @@ static void test_ulp_segments_terminate(void **state) {
   p = constant_record(t, 8, a0, v0);
   for (k = 0; k < 8; k++) assert_close(mrc__pulse_abs_integral(p, t[k]), fabs(a0) * t[k], 1e-14, 1e-15);
   assert_close(mrc__pulse_abs_integral(p, 0.5 * (t[3] + t[4])), fabs(a0) * 0.5 * (t[3] + t[4]), 1e-14, 1e-15);
-  assert_ok(mrc_pulse_delta_v(p, &dv, &when));
-  assert_close(dv, fabs(a0) * 0.5, 1e-12, 0.0);
+  assert_ok(mrc_pulse_delta_v(p, &value, &t1));
+  assert_close(value, 7.5, 1e-12, 0.0);
+  assert_ok(mrc_pulse_max_decel(p, &value, &t1));
+  assert_close(value, decel, 1e-12, 0.0);
+  assert_ok(mrc_pulse_asi(p, &value, &t1));
+  assert_close(value, decel / 12.0, 1e-12, 0.0);
+  assert_ok(mrc_pulse_hic(p, 0.036, &value, &t1, &t2));
+  assert_close(value, 0.036 * pow(decel, 2.5), 1e-9, 0.0);
+  assert_ok(mrc_pulse_hic(p, 0.015, &value, &t1, &t2));
+  assert_close(value, 0.015 * pow(decel, 2.5), 1e-9, 0.0);
+  assert_ok(mrc_pulse_thiv(p, &value, &t1));
+  assert_close(t1, t_thiv, 1e-9, 0.0);
+  assert_close(value, 3.6 * 15.0 * t_thiv, 1e-9, 0.0);
+  assert_ok(mrc_pulse_phd(p, &value, &t1));
+  assert_close(value, decel, 1e-12, 0.0);
+  assert_ok(mrc_pulse_rebound(p, &value, &t1));
+  assert_close(value, 0.0, 0.0, 0.0);
   mrc_pulse_free(p);
 }
 
