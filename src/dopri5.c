@@ -29,6 +29,7 @@ static const double DP_D1 = -12715105075.0 / 11282082432.0, DP_D3 = 87487479700.
                     DP_D4 = -10690763975.0 / 1880347072.0, DP_D5 = 701980252875.0 / 199316789632.0,
                     DP_D6 = -1453857185.0 / 822651844.0, DP_D7 = 69997945.0 / 29380423.0;
 
+static double dopri5_norm(const mrc_ode *ode, double h);
 static double dopri5_masked_norm(const mrc_ode *ode, double h);
 
 /* One attempt of size h from (t, y) to t_new into the scratch set; *errnorm is the RMS of the
@@ -42,8 +43,6 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
   double *restrict k2 = kw[1], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
   double *restrict k6 = kw[5], *restrict k7 = kw[6];
   double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
-  const double rtol = ode->opt.rtol, atol = ode->opt.atol;
-  double sum = 0.0;
   size_t i;
   int out;
   {
@@ -106,38 +105,45 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
     if (bad_new) return mrc__ode_bad_state(ode, yn, t_new);
   }
   if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
-  if (ode->err_masked) {
-    *errnorm = dopri5_masked_norm(ode, h);
-    return OUT_OK;
-  }
-  {
-    const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
-    if (atol > 0.0) {
-      /* every scale is >= atol > 0 (the states are finite here): the same sum without the test */
-      for (i = 0; i < n; ++i) {
-        const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
-        const double ay = fabs(y[i]), an = fabs(yn[i]);
-        const double q = e / (atol + rtol * (ay > an ? ay : an));
-        sum += q * q;
-      }
-      *errnorm = sqrt(sum / (double)n);
-      return OUT_OK;
-    }
-    for (i = 0; i < n; ++i) {
-      const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
-      const double ay = fabs(y[i]), an = fabs(yn[i]);
-      const double sc = atol + rtol * (ay > an ? ay : an);
-      /* sc is 0 only with atol = 0 on a component that is 0 at both ends */
-      const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
-      sum += q * q;
-    }
-  }
-  *errnorm = sqrt(sum / (double)n);
+  *errnorm = ode->err_masked ? dopri5_masked_norm(ode, h) : dopri5_norm(ode, h);
   return OUT_OK;
 }
 
+/* The scaled RMS norm of the local error estimate h sum_j e_j k_j of the attempt just made (its
+ * stages in the scratch set, its end state in y_new), over every component. */
+static double dopri5_norm(const mrc_ode *ode, double h) {
+  const size_t n = ode->n;
+  double *const *kw = ode->k[ode->cur ^ 1];
+  const double *restrict k1 = kw[0], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
+  const double *restrict k6 = kw[5], *restrict k7 = kw[6];
+  const double *restrict y = ode->y, *restrict yn = ode->y_new;
+  const double rtol = ode->opt.rtol, atol = ode->opt.atol;
+  const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
+  double sum = 0.0;
+  size_t i;
+  if (atol > 0.0) {
+    /* every scale is >= atol > 0 (the states are finite here): the same sum without the test */
+    for (i = 0; i < n; ++i) {
+      const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
+      const double ay = fabs(y[i]), an = fabs(yn[i]);
+      const double q = e / (atol + rtol * (ay > an ? ay : an));
+      sum += q * q;
+    }
+    return sqrt(sum / (double)n);
+  }
+  for (i = 0; i < n; ++i) {
+    const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
+    const double ay = fabs(y[i]), an = fabs(yn[i]);
+    const double sc = atol + rtol * (ay > an ? ay : an);
+    /* sc is 0 only with atol = 0 on a component that is 0 at both ends */
+    const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
+    sum += q * q;
+  }
+  return sqrt(sum / (double)n);
+}
+
 /* The same with an error mask: the weighted sum over the controlled components, as
- * mrc__ode_error_norm; kept apart so that the unmasked loop stays as it was. */
+ * mrc__ode_error_norm; kept apart so that the unmasked loops need no weights. */
 static double dopri5_masked_norm(const mrc_ode *ode, double h) {
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];

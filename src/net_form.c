@@ -397,8 +397,10 @@ double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y
   kw = fabs(alpha * mrc__mra_dz_dw(p, net->wz[i], f->active[REF * j]) + p[MRC_MRA_K0]) / (c0 + c1);
   kv = fabs(c1 / (c0 + c1));
   {
-    const double ydot = (alpha * net->wz[i] + c0 * net->wdd[i] + p[MRC_MRA_K0] * (net->wd[i] - y[e->is + MRC_MRA_STATE_Y])) /
-                        (c0 + c1);
+    double s3[MRC_MRA_STATE_COUNT], ydot;
+    memcpy(s3, y + e->is, sizeof s3);
+    s3[MRC_MRA_STATE_Z] = net->wz[i];
+    (void)mrc__mra_force_at(p, s3, net->wd[i], net->wdd[i], &ydot);
     ku = fabs(p[MRC_MRA_ALPHA_B] * net->wz[i] + p[MRC_MRA_C0B] * net->wdd[i] - ydot * (p[MRC_MRA_C0B] + p[MRC_MRA_C1B])) /
          (c0 + c1);
   }

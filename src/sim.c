@@ -354,13 +354,12 @@ static int locate_switch(mrc__run *R, size_t j, double g1, double *te, int *eval
  * the tolerance allows in w does. A rate that hovers about 0 at the integration's noise (a device
  * at rest, an explicit method at its stability bound, where each sign change at a step end was an
  * event and the next one came a few ulps later) so makes no events; a reversal that carries on is
- * one as soon as either bound is passed. Contacts and crush elements (resolutions 0) switch at
- * once. */
-static int reversal_unresolved(mrc__run *R, size_t j, double g) {
+ * one as soon as either bound is passed. pos: the switch's position at the step end
+ * (mrc__form_switch_position). Contacts and crush elements (resolutions 0) switch at once. */
+static int reversal_unresolved(mrc__run *R, size_t j, double g, double pos) {
   double stroke;
   const double rate = mrc__form_switch_resolution(R->form, j, R->y, R->o.ode.rtol, R->o.ode.atol, &stroke);
-  const double back = R->sw_ext[j] - mrc__form_switch_position(R->form, j, R->y);
-  return fabs(g) < rate && back <= stroke;
+  return fabs(g) < rate && R->sw_ext[j] - pos <= stroke;
 }
 
 /* Events: the earliest switching function that turned negative inside the latest step, located
@@ -379,7 +378,7 @@ static int step_events(mrc__run *R, size_t *which, int *fresh) {
   for (j = 0; j < R->nsw; j++) {
     const double pos = mrc__form_switch_position(R->form, j, R->y);
     if (pos > R->sw_ext[j]) R->sw_ext[j] = pos;
-    if (g1[j] < 0.0 && reversal_unresolved(R, j, g1[j])) g1[j] = 0.0;
+    if (g1[j] < 0.0 && reversal_unresolved(R, j, g1[j], pos)) g1[j] = 0.0;
   }
   for (j = 0; j < R->nsw; j++) {
     double te = R->t1;
