@@ -29,8 +29,8 @@ static const double DP_D1 = -12715105075.0 / 11282082432.0, DP_D3 = 87487479700.
                     DP_D4 = -10690763975.0 / 1880347072.0, DP_D5 = 701980252875.0 / 199316789632.0,
                     DP_D6 = -1453857185.0 / 822651844.0, DP_D7 = 69997945.0 / 29380423.0;
 
-static double dopri5_norm(const mrc_ode *ode, double h);
-static double dopri5_masked_norm(const mrc_ode *ode, double h);
+static double dopri5_norm(const mrc_ode *ode, double h, uint64_t *bad);
+static double dopri5_masked_norm(const mrc_ode *ode, double h, uint64_t *bad);
 
 /* One attempt of size h from (t, y) to t_new into the scratch set; *errnorm is the RMS of the
  * scaled local error estimate when the outcome is OUT_OK. */
@@ -104,14 +104,21 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
     if (bad) return mrc__ode_bad_dydt(ode, k6, t_new);
     if (bad_new) return mrc__ode_bad_state(ode, yn, t_new);
   }
-  if ((out = mrc__ode_eval(ode, t_new, yn, k7)) != OUT_OK) return out;
-  *errnorm = ode->err_masked ? dopri5_masked_norm(ode, h) : dopri5_norm(ode, h);
+  if ((out = mrc__ode_call(ode, t_new, yn, k7)) != OUT_OK) return out;
+  {
+    /* k7's screen is folded into the error norm's loop, which reads it */
+    uint64_t bad = 0;
+    const double e = ode->err_masked ? dopri5_masked_norm(ode, h, &bad) : dopri5_norm(ode, h, &bad);
+    if (bad) return mrc__ode_bad_dydt(ode, k7, t_new);
+    *errnorm = e;
+  }
   return OUT_OK;
 }
 
 /* The scaled RMS norm of the local error estimate h sum_j e_j k_j of the attempt just made (its
- * stages in the scratch set, its end state in y_new), over every component. */
-static double dopri5_norm(const mrc_ode *ode, double h) {
+ * stages in the scratch set, its end state in y_new), over every component; *bad is nonzero when
+ * k7 has a non-finite entry (the norm is then not to be used). */
+static double dopri5_norm(const mrc_ode *ode, double h, uint64_t *bad) {
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];
   const double *restrict k1 = kw[0], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
@@ -120,6 +127,7 @@ static double dopri5_norm(const mrc_ode *ode, double h) {
   const double rtol = ode->opt.rtol, atol = ode->opt.atol;
   const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
   double sum = 0.0;
+  uint64_t k7bad = 0;
   size_t i;
   if (atol > 0.0) {
     /* every scale is >= atol > 0 (the states are finite here): the same sum without the test */
@@ -128,7 +136,9 @@ static double dopri5_norm(const mrc_ode *ode, double h) {
       const double ay = fabs(y[i]), an = fabs(yn[i]);
       const double q = e / (atol + rtol * (ay > an ? ay : an));
       sum += q * q;
+      k7bad |= mrc__ode_bad_bit(k7[i]);
     }
+    *bad = k7bad;
     return sqrt(sum / (double)n);
   }
   for (i = 0; i < n; ++i) {
@@ -138,13 +148,16 @@ static double dopri5_norm(const mrc_ode *ode, double h) {
     /* sc is 0 only with atol = 0 on a component that is 0 at both ends */
     const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
     sum += q * q;
+    k7bad |= mrc__ode_bad_bit(k7[i]);
   }
+  *bad = k7bad;
   return sqrt(sum / (double)n);
 }
 
 /* The same with an error mask: the weighted sum over the controlled components, as
- * mrc__ode_error_norm; kept apart so that the unmasked loops need no weights. */
-static double dopri5_masked_norm(const mrc_ode *ode, double h) {
+ * mrc__ode_error_norm; kept apart so that the unmasked loops need no weights. k7 is screened on
+ * every component, controlled or not. */
+static double dopri5_masked_norm(const mrc_ode *ode, double h, uint64_t *bad) {
   const size_t n = ode->n;
   double *const *kw = ode->k[ode->cur ^ 1];
   const double *restrict k1 = kw[0], *restrict k3 = kw[2], *restrict k4 = kw[3], *restrict k5 = kw[4];
@@ -153,6 +166,7 @@ static double dopri5_masked_norm(const mrc_ode *ode, double h) {
   const double rtol = ode->opt.rtol, atol = ode->opt.atol;
   const double e1 = h * DP_E1, e3 = h * DP_E3, e4 = h * DP_E4, e5 = h * DP_E5, e6 = h * DP_E6, e7 = h * DP_E7;
   double sum = 0.0;
+  uint64_t k7bad = 0;
   size_t i;
   for (i = 0; i < n; ++i) {
     const double e = e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i];
@@ -160,7 +174,9 @@ static double dopri5_masked_norm(const mrc_ode *ode, double h) {
     const double sc = atol + rtol * (ay > an ? ay : an);
     const double q = sc > 0.0 ? e / sc : (e == 0.0 ? 0.0 : HUGE_VAL);
     sum += w[i] != 0.0 ? q * q : 0.0; /* an output may have sc = 0: never 0 * inf */
+    k7bad |= mrc__ode_bad_bit(k7[i]);
   }
+  *bad = k7bad;
   return sqrt(sum / ode->err_count);
 }
 
