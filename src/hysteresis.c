@@ -47,21 +47,3 @@ double mrc__bw_phase(const mrc__bw *bw, double p) {
     return atanh(p / bw->r) / bw->m;
   }
 }
-
-double mrc__bw_value(const mrc__bw *bw, double theta) {
-  if (theta >= 0.0) {
-    if (!bw->pos) return bw->A * theta;
-    return bw->q * tanh(bw->k * theta);
-  }
-  switch (bw->neg) {
-  case 0:
-    return bw->A * theta;
-  case 1: {
-    /* the tan branch reaches -infinity at m theta = -pi/2: the law's own blow-up backwards */
-    const double arg = bw->m * theta;
-    return arg > -1.5707963267948966 ? bw->r * tan(arg) : -HUGE_VAL;
-  }
-  default:
-    return bw->r * tanh(bw->m * theta);
-  }
-}

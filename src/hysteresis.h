@@ -29,7 +29,24 @@ int mrc__bw_init(mrc__bw *bw, const double *p, char *err);
 int mrc__bw_inside(const mrc__bw *bw, double p);
 /* theta(p) for p inside. */
 double mrc__bw_phase(const mrc__bw *bw, double p);
-/* p(theta), the inverse of mrc__bw_phase. */
-double mrc__bw_value(const mrc__bw *bw, double theta);
+/* p(theta), the inverse of mrc__bw_phase: inline, as it is on the path of every evaluation of
+ * the hysteresis formulation. */
+static inline double mrc__bw_value(const mrc__bw *bw, double theta) {
+  if (theta >= 0.0) {
+    if (!bw->pos) return bw->A * theta;
+    return bw->q * tanh(bw->k * theta);
+  }
+  switch (bw->neg) {
+  case 0:
+    return bw->A * theta;
+  case 1: {
+    /* the tan branch reaches -infinity at m theta = -pi/2: the law's own blow-up backwards */
+    const double arg = bw->m * theta;
+    return arg > -1.5707963267948966 ? bw->r * tan(arg) : -HUGE_VAL;
+  }
+  default:
+    return bw->r * tanh(bw->m * theta);
+  }
+}
 
 #endif /* MRC_HYSTERESIS_H */

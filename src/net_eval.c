@@ -51,6 +51,7 @@ typedef struct ev_massless {
  * node's constants, or a massless node's position and solved velocity). */
 typedef struct ev_ends {
   size_t xa, xb, va, vb;
+  int mf; /* a is a mass node and b a fixed one: the commonest ends, read without a test each */
 } ev_ends;
 
 typedef struct ev_spring {
@@ -209,6 +210,7 @@ static ev_ends ev_ends_of(const mrc_net *net, const mrc__element *e) {
   s.va = na->kind == MRC_NODE_MASS ? na->iv : MRC__NONE;
   s.xb = nb->kind == MRC_NODE_MASS ? nb->ix : MRC__NONE;
   s.vb = nb->kind == MRC_NODE_MASS ? nb->iv : MRC__NONE;
+  s.mf = na->kind == MRC_NODE_MASS && nb->kind == MRC_NODE_FIXED;
   return s;
 }
 
@@ -424,10 +426,13 @@ static double ev_schedule_at(const mrc__element *e, double t) {
 /* Compression d = x_a - x_b and rate ddot = v_a - v_b of an element with ends s between nodes a
  * and b: the values of wx, wv, read from y where an end is a mass node. */
 EV_INLINE double ev_comp(const ev_ends *s, const double *y, const double *x, int a, int b) {
+  if (s->mf) return y[s->xa] - x[b];
   return (s->xa != MRC__NONE ? y[s->xa] : x[a]) - (s->xb != MRC__NONE ? y[s->xb] : x[b]);
 }
 
+/* A fixed end's velocity is 0, and v - 0.0 is v to the bit (-0.0 included). */
 EV_INLINE double ev_rate(const ev_ends *s, const double *y, const double *v, int a, int b) {
+  if (s->mf) return y[s->va];
   return (s->va != MRC__NONE ? y[s->va] : v[a]) - (s->vb != MRC__NONE ? y[s->vb] : v[b]);
 }
 
