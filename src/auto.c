@@ -268,6 +268,9 @@ static void auto_dense_coefs(const mrc_ode *ode, size_t i, double *r) {
     mrc__dopri5_method.dense_coefs(ode, i, r);
 }
 
+/* The boundary of the method that takes the next step: Dormand-Prince's, none in the stiff mode. */
+static double auto_stability(const mrc_ode *ode) { return ode->sw_stiff ? 0.0 : mrc__dopri5_stability(ode); }
+
 const mrc__ode_method mrc__auto_method = {
     "AUTO",           /* name */
     MRC_METHOD_AUTO,  /* id */
@@ -281,4 +284,5 @@ const mrc__ode_method mrc__auto_method = {
     auto_attempt,     /* attempt */
     auto_accepted,    /* accepted */
     auto_dense_coefs, /* dense_coefs */
+    auto_stability,   /* stability */
 };

@@ -216,6 +216,13 @@ void mrc__dopri5_dense_save(const mrc_ode *ode, double *buf) {
   }
 }
 
+/* The fifth-order solution's stability function R(z) = sum_{j<=5} z^j/j! + z^6/600 leaves the
+ * unit interval on the negative real axis at z = -3.3066, where it reaches +1 (docs/numerics.md). */
+double mrc__dopri5_stability(const mrc_ode *ode) {
+  (void)ode;
+  return 3.3066;
+}
+
 const mrc__ode_method mrc__dopri5_method = {
     "RK45",             /* name */
     MRC_METHOD_RK45,    /* id */
@@ -229,4 +236,5 @@ const mrc__ode_method mrc__dopri5_method = {
     dopri5_attempt,     /* attempt */
     NULL,               /* accepted */
     dopri5_dense_coefs, /* dense_coefs */
+    mrc__dopri5_stability, /* stability */
 };

@@ -1,6 +1,7 @@
 /* hysteresis.c -- closed-form flow of the Bouc-Wen hysteretic variable along a monotone stroke
- * (see hysteresis.h for the derivation): the phase function theta(p) and its inverse for n = 2,
- * on the tanh branch of loading and the linear, tan or tanh branch of unloading. */
+ * (see hysteresis.h for the derivation): the set-up of the closed form for n = 2 and the phase
+ * function theta(p), on the tanh branch of loading and the linear, tan or tanh branch of
+ * unloading (its inverse, on the path of every evaluation, is inline in hysteresis.h). */
 #include "hysteresis.h"
 
 #include <math.h>

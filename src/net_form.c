@@ -414,6 +414,16 @@ double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y
   return rate;
 }
 
+double mrc__form_switch_stiffness(const mrc__form *f, size_t j, const double *y) {
+  const mrc__element *e;
+  double alpha, c0, c1;
+  if (j >= f->nhyst) return 0.0;
+  e = &f->net->els[f->sw_elem[j]];
+  mrc__mra_coefs(e->p, y[e->is + MRC_MRA_STATE_U], &alpha, &c0, &c1);
+  return fabs(alpha * mrc__mra_dz_dw(e->p, y[e->is + MRC_MRA_STATE_Z], f->active[REF * j]) + e->p[MRC_MRA_K0]) /
+         (c0 + c1);
+}
+
 double mrc__form_switch_position(const mrc__form *f, size_t j, const double *y) {
   if (j >= f->nhyst) return 0.0;
   return f->active[REF * j] * rel_stroke(f->net, &f->net->els[f->sw_elem[j]], y);

@@ -111,6 +111,12 @@ double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y
 /* How far along its stretch MRA reversal j is at y: s w, with s the stretch's direction (it grows
  * while the stretch goes on); 0 for contact and crush elements. */
 double mrc__form_switch_position(const mrc__form *f, size_t j, const double *y);
+/* The decay rate (1/s) of MRA reversal j's internal coordinate on the stretch in use at y, the
+ * magnitude of d(ydot)/dy = -(alpha dz/dw + k0) / (c0 + c1) with z = y's z (set by a switch) and
+ * dz/dw in the stretch's direction: on the branch a reversal enters, the fastest mode the
+ * integration meets next (about 1600 1/s for the paper's device unloading, at every speed). 0 for
+ * contact and crush elements. */
+double mrc__form_switch_stiffness(const mrc__form *f, size_t j, const double *y);
 /* Switching function j as the rate of a quantity linear in the state, g_j = d/dt sum_i coef[i]
  * y[idx[i]] (at most 3 terms): an MRA's s wdot = s (xdot_a - xdot_b - ydot) in the hysteresis
  * formulation, with s from the data in use. Returns the number of terms, or 0 where g_j needs

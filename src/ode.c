@@ -29,6 +29,11 @@ static const double CTRL_FAC_MIN = 0.2;  /* a step shrinks at most 5x ... */
 static const double CTRL_FAC_MAX = 10.0; /* ... and grows at most 10x */
 static const double CTRL_BETA = 0.04;    /* weight of the previous error: damps step oscillations */
 static const double CTRL_ERR_FLOOR = 1e-4; /* remembered error never below this (no runaway growth) */
+/* The first step into a fast decay (mrc__ode_limit_stiff) at this fraction of the stability
+ * boundary: h*lambda = 1.32 for Dormand-Prince. In the crashes of bench_floor every first attempt
+ * after a reversal at this fraction passed (errors 0.05 to 0.7), where the controller's step had
+ * left the stability region 5 to 10 times over and 2 to 3 attempts were rejected per reversal. */
+static const double CTRL_STIFF_START = 0.4;
 
 static const mrc__ode_method *ode_method_of(int id);
 
@@ -617,6 +622,14 @@ int mrc__ode_restart(mrc_ode *ode, mrc_rhs_fn f, void *user, double t0, const do
   rc = ode_start(ode, f, user, t0, y0, h0, hmin);
   ode->busy = 0;
   return rc;
+}
+
+void mrc__ode_limit_stiff(mrc_ode *ode, double lambda) {
+  const double b = ode->method->stability != NULL ? ode->method->stability(ode) : 0.0;
+  double cap;
+  if (!ode->adaptive || !(b > 0.0) || !(lambda > 0.0 && lambda < HUGE_VAL)) return;
+  cap = CTRL_STIFF_START * b / lambda; /* the step loop keeps any step above its floor */
+  if (ode->h > cap) ode->h = cap;
 }
 
 int mrc__ode_resume(mrc_ode *ode, double t, const double *y) {

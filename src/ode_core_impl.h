@@ -68,6 +68,10 @@ struct mrc__ode_method {
   /* r[2 .. dense_blocks-1] of component i of the last accepted step (r[0], r[1] are set: y_prev
    * and y - y_prev), in the nested form of ode.c's dense output */
   void (*dense_coefs)(const mrc_ode *ode, size_t i, double *r);
+  /* The real stability boundary of the step the method would take next: a step with h*|lambda|
+   * beyond it on a real eigenvalue -lambda < 0 amplifies that mode. 0 for a method without one (an
+   * L-stable method, or AUTO in its stiff mode); NULL: always 0. */
+  double (*stability)(const mrc_ode *ode);
 };
 
 /* The steppers (rk4.c, dopri5.c, rodas.c). */
@@ -75,6 +79,7 @@ extern const mrc__ode_method mrc__rk4_method;
 extern const mrc__ode_method mrc__dopri5_method;
 extern const mrc__ode_method mrc__rodas_method;
 extern const mrc__ode_method mrc__auto_method; /* auto.c: switches between the two above */
+double mrc__dopri5_stability(const mrc_ode *ode); /* dopri5.c: its real stability boundary */
 
 struct mrc_ode {
   mrc_allocator alloc;

@@ -51,6 +51,14 @@ const double *mrc__ode_current_deriv(const mrc_ode *ode);
    mrc_ode_init). */
 int mrc__ode_resume(mrc_ode *ode, double t, const double *y);
 
+/* After a resume into a phase with a fast decay of rate lambda (1/s, > 0; a device's internal
+   coordinate on the branch a reversal has just entered): the next step of a method with a real
+   stability boundary b (mrc__ode_method.stability) is no longer than 0.4 b / lambda (ode.c,
+   CTRL_STIFF_START), so that its first attempt is stable and not rejected for the mode it has
+   not met yet. The controller grows the step from there. No effect on a fixed-step method, on one without a
+   boundary (RODAS, AUTO in its stiff mode), or for lambda <= 0 or not finite. */
+void mrc__ode_limit_stiff(mrc_ode *ode, double lambda);
+
 /* Which components enter the error norm: in_norm[i] != 0 for a state whose error the steps
    control, 0 for an output the integration carries along (a quadrature such as an absorbed
    energy, a value known in closed form), whose error then follows from the others' and is not

@@ -52,4 +52,5 @@ const mrc__ode_method mrc__rk4_method = {
     rk4_attempt,     /* attempt */
     NULL,            /* accepted */
     rk4_dense_coefs, /* dense_coefs */
+    NULL,            /* stability: its steps lie on a grid, never limited */
 };

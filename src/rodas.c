@@ -390,4 +390,5 @@ const mrc__ode_method mrc__rodas_method = {
     rodas_attempt,         /* attempt */
     rodas_forget_jacobian, /* accepted */
     rodas_dense_coefs,     /* dense_coefs */
+    NULL,                  /* stability: L-stable */
 };

@@ -458,7 +458,11 @@ static void add_stats(mrc__run *R) {
 }
 
 /* After an event: the switch applied to the state, and the integration continues there with the
- * controller's step and memory (one evaluation at the switched state, no restart). */
+ * controller's step and memory (one evaluation at the switched state, no restart). After an MRA's
+ * reversal the step is no longer than the new branch's fast decay lets an explicit method take
+ * stably (mrc__ode_limit_stiff): the controller's step, made for the smooth stretch before, left
+ * the stability region there several times over, and 2 to 3 attempts were rejected at each
+ * reversal of a crash before one passed. */
 static int step_restart(mrc__run *R, size_t which) {
   int rc, elem;
   double rate;
@@ -468,6 +472,7 @@ static int step_restart(mrc__run *R, size_t which) {
   R->sw_ext[which] = -HUGE_VAL; /* a new stretch */
   rc = mrc__ode_resume(R->ode, R->t1, R->y);
   if (rc != MRC_OK) return run_ode_failed(R, rc);
+  mrc__ode_limit_stiff(R->ode, mrc__form_switch_stiffness(R->form, which, R->y));
   return MRC_OK;
 }
 

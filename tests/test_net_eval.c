@@ -742,13 +742,65 @@ static void test_switch_resolution(void **state) {
   mrc_net_free(F.net);
 }
 
+/* The decay rate of a reversing device's internal coordinate on its stretch
+ * (mrc__form_switch_stiffness, which limits the first step after a reversal): |d(ydot)/dy| with z
+ * in closed form, against a central difference of the switching function g = s wdot = s (ddot -
+ * ydot) in the device's y, at random states (z set to the closed form) in both directions of each
+ * stretch and for every MRA of the network without massless nodes; 0 for contacts and crush
+ * elements. */
+static void test_switch_stiffness(void **state) {
+  fixture F;
+  uint64_t seed = 0x2545f4914f6cdd1dull;
+  double y0[MAXS], y[MAXS], g[32], gp;
+  mrc__form *form = NULL;
+  size_t j, nsw, checked = 0;
+  int k, i;
+  (void)state;
+  build_net(&F, NULL, 1);
+  assert_ok(mrc__form_open(F.net, MRC_FORMULATION_HYSTERESIS, &form));
+  nsw = mrc__form_switch_count(form);
+  assert_true(nsw <= sizeof g / sizeof g[0]);
+  for (k = 0; k < 20; k++) {
+    random_state(&F, &seed, y0);
+    assert_ok(mrc__form_start(form, 0.0, y0));
+    mrc__form_closed_form(form, y0);
+    for (j = 0, i = 0; j < nsw; j++) {
+      const double kw = mrc__form_switch_stiffness(form, j, y0);
+      double dlt, fd;
+      size_t iy;
+      while (i < F.ne && F.law[i].kind != MRC_ELEMENT_MRA) i++;
+      if (i == F.ne) {
+        assert_close(kw, 0.0, 0.0, 0.0); /* a contact or crush element */
+        continue;
+      }
+      iy = F.is[i++];
+      dlt = 1e-7 * (fabs(y0[iy]) + 1e-3);
+      memcpy(y, y0, F.n * sizeof *y);
+      y[iy] = y0[iy] + dlt;
+      assert_ok(mrc__form_eval(form, 0.0, y));
+      mrc__form_switches(form, y, g);
+      gp = g[j];
+      y[iy] = y0[iy] - dlt;
+      assert_ok(mrc__form_eval(form, 0.0, y));
+      mrc__form_switches(form, y, g);
+      fd = fabs(gp - g[j]) / (2.0 * dlt);
+      if (!(fabs(kw - fd) <= 1e-5 * fd))
+        fail_msg("state %d switch %zu: decay rate %.10g against %.10g by differences", k, j, kw, fd);
+      checked++;
+    }
+  }
+  assert_true(checked >= 20);
+  mrc__form_close(form);
+  mrc_net_free(F.net);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_public_evaluations),       cmocka_unit_test(test_plain_formulation),
       cmocka_unit_test(test_hysteresis_formulation),   cmocka_unit_test(test_setters_after_finalisation),
       cmocka_unit_test(test_massless_singleton_exact), cmocka_unit_test(test_no_allocation),
       cmocka_unit_test(test_without_massless_nodes),
-      cmocka_unit_test(test_switch_resolution),
+      cmocka_unit_test(test_switch_resolution),        cmocka_unit_test(test_switch_stiffness),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -2223,6 +2223,67 @@ static void test_resume_keeps_controller(void **state) {
   assert_int_equal(cut, 1); /* RODAS had proposed a longer step than its last: cut back */
 }
 
+/* y' = -lam (y - cos t) - sin t, whose solution through y(t0) = cos t0 is y = cos t for any lam:
+ * smooth, with a relaxation mode of rate lam that an explicit method must keep stable. */
+static int rhs_relax_to_cos(double t, const double *y, double *dydt, void *user) {
+  const double lam = *(const double *)user;
+  dydt[0] = -lam * (y[0] - cos(t)) - sin(t);
+  return 0;
+}
+
+/* One resume into a stiffer phase: lam jumps from 1 to 2000 1/s at t = 1. The controller's step,
+ * made for lam = 1, is outside Dormand-Prince's stability region (h lam >> 3.3): without the
+ * limit the first attempts are rejected; with mrc__ode_limit_stiff the next step is exactly
+ * 0.4 * 3.3066 / lam, passes at once, and the solution stays cos t to the tolerance. RODAS (no
+ * stability boundary) and RK4 (fixed step) keep their steps; lam <= 0 or inf changes nothing. */
+static void test_limit_stiff_after_resume(void **state) {
+  static const int methods[4] = {MRC_METHOD_RK45, MRC_METHOD_AUTO, MRC_METHOD_RODAS, MRC_METHOD_RK4};
+  int k, limited;
+  (void)state;
+  for (k = 0; k < 4; k++)
+    for (limited = 0; limited < 2; limited++) {
+      double lam = 1.0, y = 1.0, t, h_before, h_after, t0, t1;
+      int64_t rej_before;
+      mrc_ode *ode = make(methods[k], 1e-7, 1e-10, methods[k] == MRC_METHOD_RK4 ? 1e-4 : 0.0, 1);
+      assert_ok(mrc_ode_init(ode, rhs_relax_to_cos, &lam, 0.0, &y));
+      assert_ok(mrc_ode_evolve(ode, 1.0, &y));
+      assert_ok(mrc_ode_time(ode, &t));
+      lam = 2000.0;
+      assert_ok(mrc__ode_resume(ode, t, &y));
+      assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_before));
+      if (limited) {
+        mrc__ode_limit_stiff(ode, 0.0);
+        mrc__ode_limit_stiff(ode, -1.0);
+        mrc__ode_limit_stiff(ode, HUGE_VAL);
+        mrc__ode_limit_stiff(ode, NAN);
+        assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_after));
+        assert_close(h_after, h_before, 0.0, 0.0);
+        mrc__ode_limit_stiff(ode, lam);
+      }
+      assert_ok(mrc_ode_last_step(ode, NULL, NULL, &h_after));
+      rej_before = stat_of(ode, MRC_STAT_REJECTED);
+      assert_ok(mrc_ode_step(ode, 2.0));
+      assert_ok(mrc_ode_last_step(ode, &t0, &t1, NULL));
+      print_message("method %d, limited %d: proposed %.6g, next %.6g, step taken %.6g, rejected %lld\n", methods[k],
+                    limited, h_before, h_after, t1 - t0, (long long)(stat_of(ode, MRC_STAT_REJECTED) - rej_before));
+      if (methods[k] == MRC_METHOD_RK45 || methods[k] == MRC_METHOD_AUTO) {
+        assert_gt(h_before * lam, 3.3066); /* the problem needs the limit */
+        if (limited) {
+          assert_close(h_after, 0.4 * 3.3066 / lam, 1e-15, 0.0);
+          assert_close(t1 - t0, h_after, 1e-12, 0.0);
+          assert_int_equal(stat_of(ode, MRC_STAT_REJECTED), rej_before);
+        } else {
+          assert_true(stat_of(ode, MRC_STAT_REJECTED) > rej_before);
+        }
+      } else {
+        assert_close(h_after, h_before, 0.0, 0.0);
+      }
+      assert_ok(mrc_ode_evolve(ode, 2.0, &y));
+      assert_close(y, cos(2.0), 0.0, 1e-5);
+      mrc_ode_free(ode);
+    }
+}
+
 /* y0' = -y0 (controlled), y1' = y0^2 (a quadrature of it, y1 = (1 - exp(-2t))/2). With y1 out
  * of the norm the steps follow y0 alone, y1 still meets the tolerance, a mask of nothing is
  * refused and NULL gives back today's steps exactly. */
@@ -2362,6 +2423,7 @@ int main(void) {
       cmocka_unit_test(test_rtol_at_least_one_refused),
       cmocka_unit_test(test_last_evaluation_at_step_end),
       cmocka_unit_test(test_resume_keeps_controller),
+      cmocka_unit_test(test_limit_stiff_after_resume),
       cmocka_unit_test(test_error_mask),
       cmocka_unit_test(test_dense_rate),
       cmocka_unit_test(test_nonfinite_screen),

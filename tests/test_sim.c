@@ -1456,13 +1456,18 @@ static void test_outputs_meet_tolerance(void **state) {
   mrc_mra_free(d);
 }
 
-/* One RK45_HYST crash of model at kmh to 1.0 s at rtol: RHS calls and the occupant's two peaks. */
-static int64_t crash_calls(int model, double kmh, double rtol, double *peak_x, double *peak_a) {
+/* One RK45_HYST crash of model at kmh to 1.0 s at rtol: its statistics and the occupant's two
+ * peaks. */
+typedef struct crash_out {
+  int64_t calls, accepted, rejected;
+  double peak_x, peak_a;
+} crash_out;
+
+static void crash_run(int model, double kmh, double rtol, crash_out *o) {
   mrc_model_options mo;
   mrc_sim_options so;
   mrc_net *net = NULL;
   mrc_result *r = NULL;
-  int64_t calls = 0;
   int node;
   assert_ok(mrc_model_options_init(&mo, sizeof mo));
   mo.speed = kmh / 3.6;
@@ -1476,12 +1481,21 @@ static int64_t crash_calls(int model, double kmh, double rtol, double *peak_x, d
   so.sample_dt = 0.0;
   so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
   assert_ok(mrc_sim_run(net, &so, &r));
-  assert_ok(mrc_result_stat(r, MRC_STAT_RHS_CALLS, &calls));
-  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, node, peak_x, NULL));
-  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, peak_a, NULL));
+  assert_ok(mrc_result_stat(r, MRC_STAT_RHS_CALLS, &o->calls));
+  assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &o->accepted));
+  assert_ok(mrc_result_stat(r, MRC_STAT_REJECTED, &o->rejected));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, node, &o->peak_x, NULL));
+  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &o->peak_a, NULL));
   mrc_result_free(r);
   mrc_net_free(net);
-  return calls;
+}
+
+static int64_t crash_calls(int model, double kmh, double rtol, double *peak_x, double *peak_a) {
+  crash_out o;
+  crash_run(model, kmh, rtol, &o);
+  *peak_x = o.peak_x;
+  *peak_a = o.peak_a;
+  return o.calls;
 }
 
 /* Where a device's relative rate is 0 to within what the integration resolves (at its largest
@@ -1512,6 +1526,29 @@ static void test_cost_falls_with_tolerance(void **state) {
     }
 }
 
+/* The step after a reversal is one an explicit method takes stably (mrc__ode_limit_stiff): the
+ * unloading branch's internal coordinate decays at about 1600 1/s, and the controller's step from
+ * the smooth stretch before was 5 to 10 times beyond Dormand-Prince's stability bound there, so 2
+ * to 3 attempts were rejected at each of the 6 to 8 reversals of a 1-DoF integrated crash to 1.0 s
+ * (18 to 20 rejected steps per crash at rtol 1e-4; 7 to 9 with the limit, the controller's own).
+ * Both peaks keep the tolerance's accuracy against a run at 1e-9. */
+static void test_reversal_steps_pass(void **state) {
+  static const double speeds[4] = {35.0, 45.0, 65.0, 85.0};
+  int s;
+  (void)state;
+  for (s = 0; s < 4; s++) {
+    crash_out ref, o;
+    crash_run(MRC_MODEL_1DOF_INTEGRATED, speeds[s], 1e-9, &ref);
+    crash_run(MRC_MODEL_1DOF_INTEGRATED, speeds[s], 1e-4, &o);
+    print_message("%g km/h: %lld accepted, %lld rejected; peak errors %.2g %.2g\n", speeds[s], (long long)o.accepted,
+                  (long long)o.rejected, fabs(o.peak_x - ref.peak_x) / ref.peak_x,
+                  fabs(o.peak_a - ref.peak_a) / ref.peak_a);
+    assert_true(o.rejected <= 10);
+    assert_close(o.peak_x, ref.peak_x, 1e-5, 0.0);
+    assert_close(o.peak_a, ref.peak_a, 1e-5, 0.0);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_kv_closed_form),     cmocka_unit_test(test_rk4_order),
@@ -1528,6 +1565,7 @@ int main(void) {
       cmocka_unit_test(test_peak_fd_overflow_is_an_error),
       cmocka_unit_test(test_outputs_meet_tolerance),
       cmocka_unit_test(test_cost_falls_with_tolerance),
+      cmocka_unit_test(test_reversal_steps_pass),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
