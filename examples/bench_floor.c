@@ -4,7 +4,8 @@
  * 2.25 V, filter from u = 0) in the hysteresis-exact formulation that mrcrash's
  * MRC_FORMULATION_HYSTERESIS evaluates: state x, v, y, u, the Bouc-Wen z in closed form along the
  * relative stroke w = x - y from the turning reference (s, w_r, theta_r), each reversal of wdot
- * located on the dense output and turning the reference there, the peak crush (max x) and the peak
+ * located on the dense output and turning the reference there (the first step after it limited
+ * by the stability bound on the new branch, as mrcrash limits it), the peak crush (max x) and the peak
  * deceleration (max |a|) by root finding of their derivatives on the dense output. Both solvers run
  * at 35, 45, 65 and 85 km/h to t_end (default 1.0 s) over the tolerance ladder of bench_solvers;
  * each is then taken at its cheapest tolerance that keeps both peaks of all four crashes within
@@ -187,6 +188,7 @@ typedef struct fused_run {
   double best[2], best_t[2];
   int pending[2];
   int64_t steps, rejected, rhs, reversals; /* rhs: the steps' own calls, not the searches' */
+  double h_cap; /* after a reversal: the next step's limit (0: none) */
 } fused_run;
 
 static const saved_step *step_covering(const fused_run *F, double t) {
@@ -342,6 +344,13 @@ static void turn(fused_run *F, const double *y1) {
   n.thr = bw_phase(P, n.s * z);
   F->st[1 - F->cur].ref = n; /* the next step's slot */
   F->reversals++;
+  {
+    /* the first step on the new branch within 0.4 of Dormand-Prince's stability bound 3.3066 for
+     * the decay of y there, |d ydot/dy| = |alpha dz/dw + k0| / (c0 + c1), as mrcrash limits it */
+    const double u = y1[3], alpha = P->aa + P->ab * u, c0 = P->c0a + P->c0b * u, c1 = P->c1a + P->c1b * u;
+    const double kw = fabs(alpha * bw_slope(P, n.s * z) + P->k0) / (c0 + c1);
+    F->h_cap = kw > 0.0 ? 0.4 * 3.3066 / kw : 0.0;
+  }
 }
 
 /* Hairer's starting step (Solving ODEs I, Sec. II.4), as mrcrash's RK45 starts. */
@@ -493,6 +502,10 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
       if (F->nsaved < 2) F->nsaved++;
       t = after_step(F, S->t1, y1, y, k);
       h *= fac;
+      if (F->h_cap > 0.0) {
+        if (h > F->h_cap) h = F->h_cap;
+        F->h_cap = 0.0;
+      }
     } else {
       /* rejected, or not finite (no error information: the full shrink) */
       if (h < 1e-14 * fmax(1.0, t)) return -1;
