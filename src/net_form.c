@@ -269,6 +269,18 @@ size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm) {
   return f->nhyst;
 }
 
+size_t mrc__form_outputs(const mrc__form *f, unsigned char *is_output) {
+  const mrc_net *net = f->net;
+  size_t k, count = 0;
+  int i;
+  for (k = 0; k < net->n_state; k++) is_output[k] = 0;
+  for (i = 0; i < net->ne; i++) is_output[net->els[i].ie] = 1; /* no law reads an absorbed energy */
+  count = (size_t)net->ne;
+  if (f->kind == MRC_FORMULATION_HYSTERESIS)
+    for (k = 0; k < f->nhyst; k++, count++) is_output[net->els[f->sw_elem[k]].is + MRC_MRA_STATE_Z] = 1;
+  return count;
+}
+
 /* ---- the hysteresis formulation -------------------------------------------------------------- */
 
 double mrc__form_mra_z(const mrc__form *f, int elem, double w) {

@@ -81,6 +81,12 @@ int mrc__form_rhs_callback(double t, const double *y, double *dydt, void *form);
  * view at a step end is read from the integrator's own evaluation there. */
 void mrc__form_view_complete(mrc__form *f);
 
+/* Which states are outputs no derivative depends on (is_output[i] = 1; n_state entries; returns
+ * their number): every element's absorbed energy (no element law reads one) and, in the
+ * hysteresis formulation, each MRA's z, carried beside its closed form. For the integrator's
+ * stage matrix (mrc__ode_set_outputs). */
+size_t mrc__form_outputs(const mrc__form *f, unsigned char *is_output);
+
 /* Which states enter the integrator's error norm (in_norm[i] = 1; n_state entries). In the
  * hysteresis formulation every state but each MRA's z: the right-hand side, the reports and every
  * switch use z's closed form of the relative stroke w = d - y, and the integrated z only carries

@@ -671,6 +671,20 @@ int mrc__ode_resume(mrc_ode *ode, double t, const double *y) {
   return MRC_OK;
 }
 
+int mrc__ode_set_outputs(mrc_ode *ode, const unsigned char *is_output) {
+  size_t i, nd = 0, m;
+  if (ode == NULL) return MRC_ERR_NULL;
+  if (ode->busy) return ode_refuse_busy(ode, "setting the outputs");
+  if (ode->order == NULL) return MRC_OK; /* a method without a stage matrix */
+  for (i = 0; i < ode->n; ++i)
+    if (is_output == NULL || !is_output[i]) ode->order[nd++] = i;
+  for (i = 0, m = nd; i < ode->n; ++i)
+    if (is_output != NULL && is_output[i]) ode->order[m++] = i;
+  ode->nd = nd;
+  ode->jac_valid = 0;
+  return MRC_OK;
+}
+
 int mrc__ode_set_error_mask(mrc_ode *ode, const unsigned char *in_norm) {
   size_t i, count = 0;
   if (ode == NULL) return MRC_ERR_NULL;

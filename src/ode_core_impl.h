@@ -133,6 +133,11 @@ struct mrc_ode {
   double *lu;    /* n x n LU factors of the stage matrix, row-major, rows permuted */
   double *colscale; /* n, magnitudes that make up each column of the stage matrix */
   size_t *piv;   /* n, row permutation of the factors */
+  /* The components some derivative depends on first (nd of them), then the outputs no derivative
+   * depends on (mrc__ode_set_outputs; nd = n and the identity by default): RODAS factors the
+   * stage matrix on the first ones alone and solves for the outputs by substitution. */
+  size_t nd, *order;
+  double *bd; /* n: a stage vector gathered onto the first nd components */
   char err[MRC_ERRMSG_CAP];
   /* Components of the error norm (mrc__ode_set_error_mask): err_w[i] = 1 for a component whose
    * error the steps control, 0 for an output carried along (a quadrature, a closed form). The

@@ -67,6 +67,15 @@ void mrc__ode_limit_stiff(mrc_ode *ode, double lambda);
    mrc_ode_init. Errors: MRC_ERR_VALUE (no component left in), MRC_ERR_STATE (busy). */
 int mrc__ode_set_error_mask(mrc_ode *ode, const unsigned char *in_norm);
 
+/* Which components are outputs: is_output[i] != 0 for a component no derivative depends on
+   (df_j/dy_i = 0 for every j, the caller's promise: an absorbed energy, a value carried beside its
+   closed form). RODAS (and AUTO in its stiff phases) then leaves their columns of a difference
+   Jacobian at 0 without evaluating them, factors its stage matrix on the other components only
+   and solves for the outputs by substitution, which is the same solution in exact arithmetic. The
+   other methods are unaffected. NULL (the default) makes every component dynamic, the public
+   behaviour. Kept across mrc_ode_init. Errors: MRC_ERR_STATE (busy). */
+int mrc__ode_set_outputs(mrc_ode *ode, const unsigned char *is_output);
+
 /* validates an options struct as mrc_ode_create does, with the reason in err (MRC_ERRMSG_CAP
    bytes, may be NULL), so that a caller can report why its integrator could not be created */
 int mrc__ode_check_options(const mrc_ode_options *opt, char *err);

@@ -54,23 +54,29 @@ static const double RODAS_DENSE2[5] = {0.1012623508344586e+02, -0.74879958776101
 static const double RODAS_DENSE3[5] = {-0.6762803392801253e+00, 0.6087714651680015e+01, 0.1643084320892478e+02,
                                        0.2476722511418386e+02, -0.6594389125716872e+01};
 
-/* Work arrays beyond the stage sets: J (n x n), the LU factors (n x n), df/dt and the column
- * magnitudes of the stage matrix (n each), then the n pivots. */
+/* Work arrays beyond the stage sets: J (n x n), the LU factors (n x n), df/dt, the column
+ * magnitudes of the stage matrix and a gathered stage vector (n each), then the n pivots and the
+ * order of the components (dynamic ones first, mrc__ode_set_outputs). */
 static int rodas_work_size(size_t n, size_t *doubles, size_t *indices) {
-  /* 2 n^2 + 2 n <= 4 n^2 doubles: guard that first, without forming n^2 */
-  if (n > (size_t)-1 / (4 * sizeof(double)) / n) return 0;
-  *doubles = 2 * n * n + 2 * n;
-  *indices = n;
+  /* 2 n^2 + 3 n <= 5 n^2 doubles: guard that first, without forming n^2 */
+  if (n > (size_t)-1 / (5 * sizeof(double)) / n) return 0;
+  *doubles = 2 * n * n + 3 * n;
+  *indices = 2 * n;
   return 1;
 }
 
 static void rodas_place(mrc_ode *ode, double *work, size_t *indices) {
   const size_t n = ode->n;
+  size_t i;
   ode->jac_m = work;
   ode->lu = work + n * n;
   ode->dfdt = work + 2 * n * n;
   ode->colscale = ode->dfdt + n;
+  ode->bd = ode->colscale + n;
   ode->piv = indices;
+  ode->order = indices + n;
+  ode->nd = n;
+  for (i = 0; i < n; ++i) ode->order[i] = i;
 }
 
 /* The Jacobian belongs to the point it was taken at: a new run or an accepted step leaves it. */
@@ -270,9 +276,13 @@ static int rodas_jacobian(mrc_ode *ode, double h) {
     double *ys = ode->y_stage, *fp = kw[6], *fm = kw[5];
     const double *hi, *lo;
     double tm = t, den;
+    size_t a;
     memcpy(ys, ode->y, n * sizeof(double));
-    for (j = 0; j < n; ++j) {
-      double inc = fabs(ys[j]);
+    /* the columns of the outputs no derivative depends on stay 0 */
+    for (a = 0; a < ode->nd; ++a) {
+      double inc;
+      j = ode->order[a];
+      inc = fabs(ys[j]);
       if (fabs(h * f0[j]) > inc) inc = fabs(h * f0[j]);
       if (level > inc) inc = level;
       inc = inc > 0.0 ? rel * inc : rel;
@@ -289,6 +299,60 @@ static int rodas_jacobian(mrc_ode *ode, double h) {
   return OUT_OK;
 }
 
+/* ---- the stage matrix ------------------------------------------------------------------------
+ * W = I/(h gamma) - J. With outputs (mrc__ode_set_outputs: components no derivative depends on,
+ * whose columns of J are 0) W is block lower triangular, [W_DD 0; -J_QD I/(h gamma)] in the order
+ * dynamic components D first, outputs Q after: only W_DD is factored, and an output's component
+ * of a solution follows from the dynamic ones by substitution. Without outputs the order is the
+ * identity, D is every component and this is the plain LU of W. */
+static int rodas_stage_matrix(mrc_ode *ode, double h) {
+  const size_t n = ode->n, nd = ode->nd, *ord = ode->order;
+  const double sigma = 1.0 / (h * RODAS_GAMMA);
+  const double *J = ode->jac_m;
+  double *lu = ode->lu, *colmax = ode->colscale;
+  size_t a, b, k;
+  for (b = 0; b < nd; ++b) colmax[b] = 0.0;
+  for (a = 0; a < nd; ++a) {
+    const double *Ja = J + ord[a] * n;
+    for (b = 0; b < nd; ++b) {
+      const double jab = Ja[ord[b]];
+      const double size = a == b ? sigma + fabs(jab) : fabs(jab);
+      lu[a * nd + b] = (a == b ? sigma : 0.0) - jab;
+      if (size > colmax[b]) colmax[b] = size;
+    }
+  }
+  ode->stat[MRC_STAT_LU]++;
+  k = rodas_lu_factor(lu, ode->piv, colmax, nd);
+  if (k < nd) {
+    ode->why = WHY_SINGULAR;
+    ode->why_index = ord[k];
+    ode->why_t = ode->t;
+    return OUT_SINGULAR;
+  }
+  return OUT_OK;
+}
+
+/* Solves W x = u in place with the factors of rodas_stage_matrix: the dynamic components through
+ * the LU (gathered into bd and back), then each output q as (u_q + sum_d J_qd x_d) / (1/(h gamma)),
+ * the sum over the dynamic components in their order. */
+static void rodas_stage_solve(mrc_ode *ode, double h, double *u) {
+  const size_t n = ode->n, nd = ode->nd, *ord = ode->order;
+  const double sigma = 1.0 / (h * RODAS_GAMMA);
+  const double *J = ode->jac_m;
+  double *bd = ode->bd;
+  size_t a, m;
+  for (a = 0; a < nd; ++a) bd[a] = u[ord[a]];
+  rodas_lu_solve(ode->lu, ode->piv, nd, bd);
+  for (a = 0; a < nd; ++a) u[ord[a]] = bd[a];
+  for (m = nd; m < n; ++m) {
+    const size_t q = ord[m];
+    const double *Jq = J + q * n;
+    double acc = u[q];
+    for (a = 0; a < nd; ++a) acc += Jq[ord[a]] * bd[a];
+    u[q] = acc / sigma;
+  }
+}
+
 /* ---- one step ------------------------------------------------------------------------------- */
 static int rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) {
   const size_t n = ode->n;
@@ -297,35 +361,15 @@ static int rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) 
   double *const *kw = ode->k[ode->cur ^ 1];
   double *const *U = kw + 1; /* U[0..5] = U1..U6 */
   double *restrict ys = ode->y_stage, *restrict yn = ode->y_new;
-  double *lu = ode->lu, *colmax = ode->colscale;
   const double *ft = ode->dfdt;
   size_t i, j;
   int s, out;
 
   if (!ode->jac_valid && (out = rodas_jacobian(ode, h)) != OUT_OK) return out;
 
-  /* the stage matrix I/(h gamma) - J and its factors */
-  {
-    const double sigma = 1.0 / (h * RODAS_GAMMA);
-    const double *J = ode->jac_m;
-    for (j = 0; j < n; ++j) colmax[j] = 0.0;
-    for (i = 0; i < n; ++i) {
-      for (j = 0; j < n; ++j) {
-        const double jij = J[i * n + j];
-        const double size = i == j ? sigma + fabs(jij) : fabs(jij);
-        lu[i * n + j] = (i == j ? sigma : 0.0) - jij;
-        if (size > colmax[j]) colmax[j] = size;
-      }
-    }
-    ode->stat[MRC_STAT_LU]++;
-    j = rodas_lu_factor(lu, ode->piv, colmax, n);
-    if (j < n) {
-      ode->why = WHY_SINGULAR;
-      ode->why_index = j;
-      ode->why_t = t;
-      return OUT_SINGULAR;
-    }
-  }
+  /* the stage matrix I/(h gamma) - J on the components some derivative depends on, and its
+   * factors (rodas_stage_matrix) */
+  if ((out = rodas_stage_matrix(ode, h)) != OUT_OK) return out;
 
   /* the six stages */
   for (s = 0; s < 6; ++s) {
@@ -350,7 +394,7 @@ static int rodas_attempt(mrc_ode *ode, double h, double t_new, double *errnorm) 
       const double *restrict uj = U[j];
       for (i = 0; i < n; ++i) u[i] += c * uj[i];
     }
-    rodas_lu_solve(lu, ode->piv, n, u);
+    rodas_stage_solve(ode, h, u);
   }
 
   /* y_new = stage 6's argument (the embedded solution) + U6 */

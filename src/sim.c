@@ -153,6 +153,7 @@ int mrc__run_open(mrc__run *R, mrc_net *net, const mrc_sim_options *o) {
     /* the formulation's error mask (net_run.h), built in ytmp's bytes before the run uses them */
     unsigned char *in_norm = (unsigned char *)(void *)R->ytmp;
     if (mrc__form_error_mask(R->form, in_norm) > 0) (void)mrc__ode_set_error_mask(R->ode, in_norm);
+    if (mrc__form_outputs(R->form, in_norm) > 0) (void)mrc__ode_set_outputs(R->ode, in_norm);
   }
   R->res = mrc__result_new(net, R->view, R->ns, R->nm);
   if (R->res == NULL) return mrc__fail(err, MRC_ERR_NOMEM, "run result (%zu samples)", R->ns);

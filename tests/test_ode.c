@@ -2327,6 +2327,80 @@ static void test_error_mask(void **state) {
   }
 }
 
+/* A stiff system with two outputs no derivative depends on: y0' = -1000 (y0 - cos t) - sin t,
+ * y1' = y0 (y1 = sin t), y2' = y0^2 (y2 = t/2 + sin 2t / 4), y3' = y0 - y3 (y3 = (cos t + sin t)/2),
+ * y(0) = (1, 0, 0, 1/2). The callback counts its calls and, once, tries to set the outputs from
+ * inside (refused: busy). */
+typedef struct outputs_ctx {
+  mrc_ode *ode;
+  long calls;
+  int nested_rc;
+} outputs_ctx;
+
+static int rhs_with_outputs(double t, const double *y, double *dydt, void *user) {
+  outputs_ctx *c = (outputs_ctx *)user;
+  if (c->calls++ == 3) c->nested_rc = mrc__ode_set_outputs(c->ode, NULL);
+  dydt[0] = -1000.0 * (y[0] - cos(t)) - sin(t);
+  dydt[1] = y[0];
+  dydt[2] = y[0] * y[0];
+  dydt[3] = y[0] - y[3];
+  return 0;
+}
+
+static void run_with_outputs(mrc_ode *ode, outputs_ctx *c, double *y, int64_t *jacobians) {
+  const double y0[4] = {1.0, 0.0, 0.0, 0.5};
+  memset(c, 0, sizeof *c);
+  c->ode = ode;
+  c->nested_rc = MRC_OK;
+  assert_ok(mrc_ode_init(ode, rhs_with_outputs, c, 0.0, y0));
+  assert_ok(mrc_ode_evolve(ode, 2.0, y));
+  assert_ok(mrc_ode_stat(ode, MRC_STAT_JACOBIANS, jacobians));
+  assert_int_equal(c->nested_rc, MRC_ERR_STATE);
+}
+
+/* RODAS with outputs (mrc__ode_set_outputs): the difference Jacobian leaves their two columns out
+ * (4 calls fewer per Jacobian: each column is a central difference), the stage matrix is factored
+ * on the two dynamic components and the outputs follow by substitution; the solution is the one
+ * without outputs to rounding and meets the closed forms. NULL gives back the full solve bit for
+ * bit; RK45, without a stage matrix, is unaffected. */
+static void test_outputs_substituted(void **state) {
+  const unsigned char outs[4] = {0, 1, 1, 0};
+  const double t = 2.0, exact[4] = {cos(t), sin(t), 0.5 * t + 0.25 * sin(2.0 * t), 0.5 * (cos(t) + sin(t))};
+  outputs_ctx c;
+  double full[4], sub[4], again[4];
+  int64_t jf, js, ja;
+  long calls_full, calls_sub;
+  size_t i;
+  mrc_ode *ode = make_ode(MRC_METHOD_RODAS, 4, 1e-8, 0.0);
+  (void)state;
+  run_with_outputs(ode, &c, full, &jf);
+  calls_full = c.calls;
+  assert_ok(mrc__ode_set_outputs(ode, outs));
+  run_with_outputs(ode, &c, sub, &js);
+  calls_sub = c.calls;
+  print_message("RHS calls %ld (full), %ld (outputs); Jacobians %lld, %lld\n", calls_full, calls_sub, (long long)jf,
+                (long long)js);
+  for (i = 0; i < 4; i++) {
+    assert_close(sub[i], full[i], 1e-11, 1e-14);
+    assert_close(sub[i], exact[i], 1e-6, 1e-9);
+  }
+  assert_int_equal(js, jf);
+  assert_int_equal(calls_full - calls_sub, 4 * jf);
+  assert_ok(mrc__ode_set_outputs(ode, NULL));
+  run_with_outputs(ode, &c, again, &ja);
+  for (i = 0; i < 4; i++) assert_memory_equal(&again[i], &full[i], sizeof(double));
+  mrc_ode_free(ode);
+  {
+    mrc_ode *rk = make_ode(MRC_METHOD_RK45, 4, 1e-8, 0.0);
+    double a[4], b[4];
+    run_with_outputs(rk, &c, a, &ja);
+    assert_ok(mrc__ode_set_outputs(rk, outs));
+    run_with_outputs(rk, &c, b, &ja);
+    for (i = 0; i < 4; i++) assert_memory_equal(&a[i], &b[i], sizeof(double));
+    mrc_ode_free(rk);
+  }
+}
+
 /* The rate of a linear quantity on a saved step's dense output (MRA reversals are located on it):
  * for x = cos 2t, v = -2 sin 2t, the rate of x - v/2 is v + 2x. At RK4's and RK45's step ends it
  * is f there to rounding; inside it is the derivative of the interpolant, within the method's
@@ -2424,6 +2498,7 @@ int main(void) {
       cmocka_unit_test(test_last_evaluation_at_step_end),
       cmocka_unit_test(test_resume_keeps_controller),
       cmocka_unit_test(test_limit_stiff_after_resume),
+      cmocka_unit_test(test_outputs_substituted),
       cmocka_unit_test(test_error_mask),
       cmocka_unit_test(test_dense_rate),
       cmocka_unit_test(test_nonfinite_screen),

@@ -161,15 +161,20 @@ static double force_series_error(const crash *c, const mrc_result *r, const mrc_
 /* RODAS's counters follow its call pattern: f(t0) and the starting-step trial at init, then per
  * attempt 5 stage calls, per accepted step one call at the new state and one Jacobian, reused
  * across rejections: the network's analytic one (no right-hand side calls), or central
- * differences (2 (n + 1) calls); one factorisation per attempt. */
+ * differences (2 (n_d + 1) calls, n_d the states some derivative depends on: every state but the
+ * elements' absorbed energies, the run's outputs, whose columns are 0 and not evaluated); one
+ * factorisation per attempt. */
 static void check_counters(const crash *c, const mrc_result *r, int differences) {
   size_t n;
+  int ne;
   const int64_t steps = stat_of(r, MRC_STAT_STEPS), acc = stat_of(r, MRC_STAT_ACCEPTED);
   assert_ok(mrc_net_state_size(c->net, &n));
+  assert_ok(mrc_net_element_count(c->net, &ne));
   assert_int_equal(acc + stat_of(r, MRC_STAT_REJECTED), steps);
   assert_int_equal(stat_of(r, MRC_STAT_JACOBIANS), acc);
   assert_int_equal(stat_of(r, MRC_STAT_LU), steps);
-  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS), 2 + 5 * steps + acc + (differences ? 2 * ((int64_t)n + 1) * acc : 0));
+  assert_int_equal(stat_of(r, MRC_STAT_RHS_CALLS),
+                   2 + 5 * steps + acc + (differences ? 2 * ((int64_t)n - ne + 1) * acc : 0));
 }
 
 /* The run with the analytic Jacobian against the same run with central differences: the same
