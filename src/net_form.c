@@ -271,14 +271,13 @@ size_t mrc__form_error_mask(const mrc__form *f, unsigned char *in_norm) {
 
 size_t mrc__form_outputs(const mrc__form *f, unsigned char *is_output) {
   const mrc_net *net = f->net;
-  size_t k, count = 0;
+  const size_t nz = f->kind == MRC_FORMULATION_HYSTERESIS ? f->nhyst : 0;
+  size_t k;
   int i;
   for (k = 0; k < net->n_state; k++) is_output[k] = 0;
   for (i = 0; i < net->ne; i++) is_output[net->els[i].ie] = 1; /* no law reads an absorbed energy */
-  count = (size_t)net->ne;
-  if (f->kind == MRC_FORMULATION_HYSTERESIS)
-    for (k = 0; k < f->nhyst; k++, count++) is_output[net->els[f->sw_elem[k]].is + MRC_MRA_STATE_Z] = 1;
-  return count;
+  for (k = 0; k < nz; k++) is_output[net->els[f->sw_elem[k]].is + MRC_MRA_STATE_Z] = 1;
+  return (size_t)net->ne + nz;
 }
 
 /* ---- the hysteresis formulation -------------------------------------------------------------- */
@@ -386,6 +385,13 @@ void mrc__form_switches(const mrc__form *f, const double *y, double *g) {
 /* atol + rtol |v|: the error test's scale of a state component of value v. */
 static double tol_scale(double v, double rtol, double atol) { return atol + rtol * fabs(v); }
 
+/* |d ydot/dy| = |alpha dz/dw + k0| / (c0 + c1) of an MRA with parameters p and coefficients
+ * alpha, c0, c1 (eqs 4-6) at z on a stretch of direction sense: the decay rate of its internal
+ * coordinate, and the rate's resolution per unit of w. */
+static double mra_decay_rate(const double *p, double alpha, double c0, double c1, double z, double sense) {
+  return fabs(alpha * mrc__mra_dz_dw(p, z, sense) + p[MRC_MRA_K0]) / (c0 + c1);
+}
+
 double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y, double rtol, double atol,
                                    double *stroke) {
   const mrc_net *net = f->net;
@@ -406,7 +412,7 @@ double mrc__form_switch_resolution(const mrc__form *f, size_t j, const double *y
    * end, dwdot/du = -(alpha_b z + c0_b ddot - ydot (c0_b + c1_b)) / (c0 + c1) (alpha, c0, c1 are
    * linear in u); a massless end's velocity is no state and is not counted */
   mrc__mra_coefs(p, y[e->is + MRC_MRA_STATE_U], &alpha, &c0, &c1);
-  kw = fabs(alpha * mrc__mra_dz_dw(p, net->wz[i], f->active[REF * j]) + p[MRC_MRA_K0]) / (c0 + c1);
+  kw = mra_decay_rate(p, alpha, c0, c1, net->wz[i], f->active[REF * j]);
   kv = fabs(c1 / (c0 + c1));
   {
     double s3[MRC_MRA_STATE_COUNT], ydot;
@@ -432,8 +438,7 @@ double mrc__form_switch_stiffness(const mrc__form *f, size_t j, const double *y)
   if (j >= f->nhyst) return 0.0;
   e = &f->net->els[f->sw_elem[j]];
   mrc__mra_coefs(e->p, y[e->is + MRC_MRA_STATE_U], &alpha, &c0, &c1);
-  return fabs(alpha * mrc__mra_dz_dw(e->p, y[e->is + MRC_MRA_STATE_Z], f->active[REF * j]) + e->p[MRC_MRA_K0]) /
-         (c0 + c1);
+  return mra_decay_rate(e->p, alpha, c0, c1, y[e->is + MRC_MRA_STATE_Z], f->active[REF * j]);
 }
 
 double mrc__form_switch_position(const mrc__form *f, size_t j, const double *y) {
