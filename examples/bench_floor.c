@@ -10,14 +10,14 @@
  * at 35, 45, 65 and 85 km/h to t_end (default 1.0 s) over the tolerance ladder of bench_solvers;
  * each is then taken at its cheapest tolerance that keeps both peaks of all four crashes within
  * 1e-6 of a tight reference (mrcrash RK45_HYST at rtol 1e-12, itself checked against the fused
- * solver and plain RK45 at the same tolerance), and the CPU per crash and the ratio are printed per
+ * solver and plain RK45 at the same tolerance), and the time per crash and the ratio are printed per
  * speed. The mrcrash side is one mrc_sim_run call per crash (the cost of a single crash a user
  * pays, allocation of the run and its result included), with the method chosen by --method. A
  * second section times the network right-hand side against hand-fused right-hand sides of the same
  * models in the network's state layout (ns per call).
  * (--api batch: per row of an mrc_batch_run instead, the cost a sweep pays per case.)
  * Usage: bench_floor [--method NAME] [--formulation plain|hysteresis] [--api run|batch] [--t-end S]
- *                    [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash] */
+ *                    [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash] [--clock] */
 #define _POSIX_C_SOURCE 199309L
 
 #include "mrcrash.h"
@@ -33,6 +33,16 @@
 static double cpu_now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A single crash is timed on the monotonic clock: reading the process CPU clock is a system call
+ * (about 1.2 us per read on a virtual machine, `examples/bench_floor --clock` measures it here),
+ * and that much was added to every crash timed on it, 4 % of a 30 us crash. The minimum over
+ * repeats leaves out the runs another process interrupted. */
+static double run_clock(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -910,9 +920,9 @@ static int run_mrcrash(mrc_net *net, int occ, const mrc_method_row *M, double rt
     rc = run_batch(net, occ, &so, o);
     if (rc != MRC_OK) return rc;
   } else {
-    t0 = cpu_now();
+    t0 = run_clock();
     rc = mrc_sim_run(net, &so, &r);
-    t1 = cpu_now();
+    t1 = run_clock();
     if (rc != MRC_OK) return rc;
     o->seconds = t1 - t0;
     mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, occ, &o->peak_x, NULL);
@@ -930,9 +940,9 @@ static int run_fused(const fused_params *P, double rtol, outcome *o) {
   double t0, t1;
   int rc;
   memset(o, 0, sizeof *o);
-  t0 = cpu_now();
+  t0 = run_clock();
   rc = fused_crash(P, rtol, g_t_end, &o->peak_x, &o->peak_a, &F);
-  t1 = cpu_now();
+  t1 = run_clock();
   if (rc != 0) return -1;
   o->seconds = t1 - t0;
   o->steps = F.steps - F.rejected;
@@ -1081,8 +1091,8 @@ static int set_up(crash *cr) {
 
 typedef outcome sweep[N_TOLS][N_SPEEDS];
 
-/* The sweep table (worst error over the four speeds, mean steps and CPU per crash) and each
- * solver's cheapest qualifying tolerance index (-1: none) with the CPU of the four crashes there. */
+/* The sweep table (worst error over the four speeds, mean steps and time per crash) and each
+ * solver's cheapest qualifying tolerance index (-1: none) with the time of the four crashes there. */
 static void print_sweep(const mrc_method_row *M, const crash *cr, const sweep om, const sweep of, int *best_m,
                         double *sum_m, int *best_f, double *sum_f) {
   int i, j;
@@ -1157,7 +1167,7 @@ static int crash_section(const mrc_method_row *M) {
          g_batch ? "a row of an mrc_batch_run of 8 rows per crash (peaks only)"
                  : "one mrc_sim_run per crash (peaks only, result included)");
   printf("fused:   hand-fused DOPRI5, state x v y u, z in closed form, reversals and peaks on the dense output\n");
-  printf("CPU per crash: fastest of at least %d interleaved runs of each\n\n", g_min_rep);
+  printf("time per crash: fastest of at least %d interleaved runs of each (monotonic clock)\n\n", g_min_rep);
 
   if (M->fixed_step)
     for (i = 0; i < N_SPEEDS; i++) cr[i].rk4_h = rk4_step(&cr[i], M);
@@ -1179,11 +1189,28 @@ static int crash_section(const mrc_method_row *M) {
   return rc;
 }
 
+/* --clock: what one read of each clock adds to an interval timed on it (the least difference of
+ * two reads in a row, over many pairs). */
+static double read_cost(double (*clk)(void)) {
+  double least = HUGE_VAL;
+  int k;
+  for (k = 0; k < 20000; k++) {
+    const double a = clk(), b = clk();
+    if (b - a < least) least = b - a;
+  }
+  return least;
+}
+
+static void clock_section(void) {
+  printf("one read of the process CPU clock adds %.0f ns to an interval timed on it\n", 1e9 * read_cost(cpu_now));
+  printf("one read of the monotonic clock adds   %.0f ns (a crash is timed on it)\n", 1e9 * read_cost(run_clock));
+}
+
 static int usage(const char *prog) {
   size_t k;
   fprintf(stderr,
           "usage: %s [--method NAME] [--formulation plain|hysteresis] [--api run|batch] [--t-end S]\n"
-          "          [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash]\n"
+          "          [--repeat N] [--calls N] [--rounds R] [--no-rhs] [--no-crash] [--clock]\n"
           "  --method       mrcrash method of the crash section (default rk45_hyst):",
           prog);
   for (k = 0; k < N_MRC_METHODS; k++) fprintf(stderr, " %s", mrc_methods[k].name);
@@ -1193,7 +1220,8 @@ static int usage(const char *prog) {
                   "  --t-end S      horizon of the crashes, s (default 1.0)\n"
                   "  --repeat N     at least N timed runs of each solver per point (default 3)\n"
                   "  --calls N, --rounds R   RHS section: calls per round (default 2000000), rounds (default 15)\n"
-                  "  --no-rhs, --no-crash    skip a section\n");
+                  "  --no-rhs, --no-crash    skip a section\n"
+                  "  --clock        only print what one read of each clock costs\n");
   return 2;
 }
 
@@ -1241,6 +1269,9 @@ int main(int argc, char **argv) {
       do_rhs = 0;
     } else if (strcmp(argv[i], "--no-crash") == 0) {
       do_crash = 0;
+    } else if (strcmp(argv[i], "--clock") == 0) {
+      clock_section();
+      return 0;
     } else {
       return usage(argv[0]);
     }

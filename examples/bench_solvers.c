@@ -5,7 +5,7 @@
  * network right-hand side through mrc_net_rhs_callback. For each method, model, speed and
  * tolerance it reports the relative error of the occupant node's peak crush and peak
  * deceleration against a tight reference, the accepted steps, the solver's right-hand-side calls
- * and the CPU time per crash (minimum over repeats); then the ratios targeted by the performance
+ * and the time per crash (minimum over repeats, monotonic clock); then the ratios targeted by the performance
  * issue. How each quantity is measured is explained at the definitions below and in
  * docs/performance.md.
  * Usage: bench_solvers [--csv] [--repeat N] [--quick] [--only M1,M2,...] [--rk4-accept E] [--t-end S] */
@@ -90,7 +90,7 @@ typedef struct crash {
   double rk4_h; /* RK4's largest stable step */
 } crash;
 
-/* One integration: peaks, work and CPU seconds of its timed part. */
+/* One integration: peaks, work and seconds of its timed part (run_clock). */
 typedef struct outcome {
   int ok;
   double peak_x, peak_a;
@@ -110,6 +110,16 @@ static void say(const char *fmt, ...) {
 static double cpu_now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A single crash is timed on the monotonic clock: reading the process CPU clock is a system call
+ * (about 1.2 us per read on a virtual machine, `examples/bench_floor --clock` measures it here),
+ * and that much was added to every crash timed on it, 4 % of a 30 us crash. The minimum over
+ * repeats leaves out the runs another process interrupted. */
+static double run_clock(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -306,9 +316,9 @@ static int run_mrcrash(const crash *c, int method, int formulation, double rtol,
   so.sample_dt = 0.0; /* peaks only, as a design sweep runs */
   /* only the two extrema compared, as for the other solvers */
   so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
-  t0 = cpu_now();
+  t0 = run_clock();
   rc = mrc_sim_run(c->net, &so, &r);
-  t1 = cpu_now();
+  t1 = run_clock();
   if (rc != MRC_OK) return rc;
   o->seconds = t1 - t0;
   mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, c->occ, &o->peak_x, NULL);
@@ -373,7 +383,7 @@ static int run_cvode(const crash *c, double rtol, outcome *o) {
   LS = SUNLinSol_Dense(y, A, ctx);
   if (A == NULL || LS == NULL || CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS) goto done;
 
-  tstart = cpu_now();
+  tstart = run_clock();
   if (tracker_start(&tr, 0.0, y0) != 0) goto done;
   while (t < g_t_end) {
     sunrealtype tret = 0.0, tcur = 0.0, hlast = 0.0;
@@ -404,7 +414,7 @@ static int run_cvode(const crash *c, double rtol, outcome *o) {
     tprev = t;
   }
   tracker_finish(&tr, &o->peak_x, &o->peak_a);
-  o->seconds = cpu_now() - tstart;
+  o->seconds = run_clock() - tstart;
   {
     long nst = 0, nfe = 0, nfels = 0;
     CVodeGetNumSteps(mem, &nst);
@@ -498,7 +508,7 @@ static int run_gsl(const crash *c, int method, double rtol, outcome *o) {
                                       GSL_H_START, ATOL_RATIO * rtol, rtol);
   if (drv == NULL) goto done;
 
-  tstart = cpu_now();
+  tstart = run_clock();
   if (tracker_start(&tr, 0.0, y) != 0) goto done;
   while (t < g_t_end) {
     const double tprev = t;
@@ -510,7 +520,7 @@ static int run_gsl(const crash *c, int method, double rtol, outcome *o) {
     if (steps > 100000000) goto done;
   }
   tracker_finish(&tr, &o->peak_x, &o->peak_a);
-  o->seconds = cpu_now() - tstart;
+  o->seconds = run_clock() - tstart;
   o->steps = steps;
   o->rhs = cr.calls;
   o->ok = isfinite(o->peak_x) && isfinite(o->peak_a);
@@ -523,7 +533,7 @@ done:
   return rc;
 }
 
-/* ---- one measured point: the minimum CPU time over repeats -----------------------------------
+/* ---- one measured point: the minimum time over repeats ---------------------------------------
  * Every configuration is run at least `min_rep` times, and more (up to MAX_REP) while the time
  * spent on it stays under REP_BUDGET seconds, so fast runs get many repeats and slow runs few
  * (the machines these run on are shared: the minimum is the least disturbed run). */
@@ -752,7 +762,7 @@ int main(int argc, char **argv) {
   say("errors: max over crashes of |peak - reference| / reference, occupant node; reference RK45_HYST at\n");
   say("rtol %.0e (plain RK45 at rtol %.0e agrees within %.1e on every peak); atol = %.0e * rtol.\n", REF_RTOL,
       REF_RTOL, ref_dev, ATOL_RATIO);
-  say("time: CPU per crash, minimum over repeats, mean over crashes; RHS: the solver's own calls.\n\n");
+  say("time: per crash, minimum over repeats (monotonic clock), mean over crashes; RHS: the solver's own calls.\n\n");
   say("%-18s %-8s %-10s %-10s %10s %10s %12s %10s\n", "method", "rtol", "err_crush", "err_decel", "steps",
       "rhs_calls", "us_per_crash", "total_ms");
   for (m = 0; m < M_COUNT; m++) {
@@ -802,7 +812,7 @@ int main(int argc, char **argv) {
   }
 
   /* The issue's targets: for each method the cheapest tolerance at which both peaks of all 32
-   * crashes are within TARGET_ERR of the reference, and the total CPU of the 32 crashes there. */
+   * crashes are within TARGET_ERR of the reference, and the total time of the 32 crashes there. */
   {
     double total[M_COUNT];
     int at[M_COUNT], best_mrc = -1;
@@ -851,7 +861,7 @@ int main(int argc, char **argv) {
         say("  vs mrcrash RK45: %8.1fx faster%s\n", total[M_RK45] / total[best_mrc], dflt ? " (target >= 100x)" : "");
       else if (selected[M_RK45])
         say("  vs mrcrash RK45: RK45 does not reach the accuracy at any tolerance run\n");
-      say("  all 32 crashes:  %8.3f ms of CPU%s\n", total[best_mrc] * 1e3, dflt ? " (target < 5 ms)" : "");
+      say("  all 32 crashes:  %8.3f ms%s\n", total[best_mrc] * 1e3, dflt ? " (target < 5 ms)" : "");
     }
   }
   say("\nbenchmark CPU time: %.1f s\n", cpu_now() - wall0);
