@@ -115,6 +115,38 @@ static int dopri5_attempt(mrc_ode *ode, double h, double t_new, double *errnorm)
   return OUT_OK;
 }
 
+/* The fifth-order solution y(t0 + h) of one Dormand-Prince step from (t0, y0), the state a step of
+ * the method ending there would propagate: stages 1 to 6 through f (6 calls; the seventh, at the
+ * new state, is only the error estimate's), the combinations written as dopri5_attempt writes
+ * them. work holds the six stages (6 n); y the stage states, then the solution. 0, or the first
+ * nonzero status of f. A crash run locates an extremum on the continuous extension, one order
+ * below the steps, and takes the value there from this solution (peaks.c). */
+int mrc__dopri5_solution(mrc_rhs_fn f, void *user, size_t n, double t0, const double *y0, double h, double *work,
+                         double *y) {
+  double *restrict k1 = work, *restrict k2 = k1 + n, *restrict k3 = k2 + n, *restrict k4 = k3 + n;
+  double *restrict k5 = k4 + n, *restrict k6 = k5 + n;
+  size_t i;
+  int rc;
+  if ((rc = f(t0, y0, k1, user)) != 0) return rc;
+  for (i = 0; i < n; ++i) y[i] = y0[i] + (h * DP_A21) * k1[i];
+  if ((rc = f(t0 + DP_C2 * h, y, k2, user)) != 0) return rc;
+  for (i = 0; i < n; ++i) y[i] = y0[i] + ((h * DP_A31) * k1[i] + (h * DP_A32) * k2[i]);
+  if ((rc = f(t0 + DP_C3 * h, y, k3, user)) != 0) return rc;
+  for (i = 0; i < n; ++i) y[i] = y0[i] + ((h * DP_A41) * k1[i] + (h * DP_A42) * k2[i] + (h * DP_A43) * k3[i]);
+  if ((rc = f(t0 + DP_C4 * h, y, k4, user)) != 0) return rc;
+  for (i = 0; i < n; ++i)
+    y[i] = y0[i] + ((h * DP_A51) * k1[i] + (h * DP_A52) * k2[i] + (h * DP_A53) * k3[i] + (h * DP_A54) * k4[i]);
+  if ((rc = f(t0 + DP_C5 * h, y, k5, user)) != 0) return rc;
+  for (i = 0; i < n; ++i)
+    y[i] = y0[i] + ((h * DP_A61) * k1[i] + (h * DP_A62) * k2[i] + (h * DP_A63) * k3[i] + (h * DP_A64) * k4[i] +
+                    (h * DP_A65) * k5[i]);
+  if ((rc = f(t0 + h, y, k6, user)) != 0) return rc;
+  for (i = 0; i < n; ++i)
+    y[i] = y0[i] + ((h * DP_B1) * k1[i] + (h * DP_B3) * k3[i] + (h * DP_B4) * k4[i] + (h * DP_B5) * k5[i] +
+                    (h * DP_B6) * k6[i]);
+  return 0;
+}
+
 /* The scaled RMS norm of the local error estimate h sum_j e_j k_j of the attempt just made (its
  * stages in the scratch set, its end state in y_new), over every component; *bad is nonzero when
  * k7 has a non-finite entry (the norm is then not to be used). */

@@ -798,6 +798,10 @@ size_t mrc__ode_dense_size(const mrc_ode *ode) {
   return 2 + ode->method->dense_blocks * ode->n;
 }
 
+int mrc__ode_last_step_dopri5(const mrc_ode *ode) {
+  return ode->method == &mrc__dopri5_method || (ode->method == &mrc__auto_method && !ode->sw_dense_stiff);
+}
+
 void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
   const size_t n = ode->n;
   const size_t blocks = ode->method->dense_blocks;
@@ -817,7 +821,7 @@ void mrc__ode_dense_save(const mrc_ode *ode, double *buf) {
   buf[1] = ode->t;
   /* Dormand-Prince's steps in one pass, AUTO's explicit ones too (the same stages in the same
    * slots) */
-  if (ode->method == &mrc__dopri5_method || (ode->method == &mrc__auto_method && !ode->sw_dense_stiff)) {
+  if (mrc__ode_last_step_dopri5(ode)) {
     mrc__dopri5_dense_save(ode, buf + 2);
     return;
   }

@@ -31,6 +31,16 @@ void mrc__ode_dense_eval_some(int method, size_t n, const double *buf, double t,
    continuous extension need not match f at the ends. 0 for a degenerate step. */
 double mrc__ode_dense_rate(int method, size_t n, const double *buf, double t, const size_t *idx, const double *coef,
                            size_t m);
+/* 1 when the last accepted step was a Dormand-Prince step (MRC_METHOD_RK45, RK45_HYST, and AUTO
+   in its explicit phase): its saved step can be taken again to any time inside it by
+   mrc__dopri5_solution. */
+int mrc__ode_last_step_dopri5(const mrc_ode *ode);
+/* The fifth-order solution y(t0 + h) of one Dormand-Prince step of size h from (t0, y0) through f
+   (6 calls): the state a step of the method ending at t0 + h propagates, as accurate as a step
+   end, where the continuous extension is one order lower. work: 6 n doubles; y: n (the stage
+   states on the way). 0, or the first nonzero status of f (dopri5.c). */
+int mrc__dopri5_solution(mrc_rhs_fn f, void *user, size_t n, double t0, const double *y0, double h, double *work,
+                         double *y);
 /* the derivative f(t, y) at the current time and state (RK45: FSAL stage; RK4 and RODAS: the end
    derivative already computed); pointer valid until the next step; NULL before mrc_ode_init
    (after it, f(t0, y0), which mrc_ode_init evaluates) */

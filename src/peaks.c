@@ -4,7 +4,8 @@
  * keeps its running maximum over the step ends and the stored samples. When a maximum set at a
  * step end or sample is followed by a lower step end, it is refined by Brent's method on the dense
  * output of the two steps around it, seeded with the best point seen, so a located maximum is
- * never below a stored value. A built-in quantity that reads a few states (any whose stencil has
+ * never below a stored value; inside a Dormand-Prince step its value is then that of the step
+ * taken again to its time, of the steps' order (polish_at). A built-in quantity that reads a few states (any whose stencil has
  * no massless velocity) is evaluated at each trial point from those components alone: the dense
  * output of its stencil and the element contract, so a refinement costs O(1) and a step O(network
  * size), however many maxima fall in it. The others evaluate the network (and the monitor). A
@@ -146,19 +147,19 @@ typedef struct probe {
   int rc;            /* a failure of the network or monitor at a trial point */
 } probe;
 
-static int probe_at(double t, double *value, void *user) {
-  probe *p = (probe *)user;
+/* The probed quantity's value at t from the state y (the stencil's components of it for a local
+ * quantity; a monitor's z is written into y), the formulation data of t's step in use. 0, or 1
+ * with p->rc set on a failure. */
+static int probe_value(probe *p, double t, double *y, double *value) {
   mrc__run *R = p->R;
   if (p->local) {
-    double v;
-    run_dense_some(R, t, p->idx, p->m, R->ytmp);
-    v = mrc__form_local(R->form, p->q, p->item, R->ytmp);
+    double v = mrc__form_local(R->form, p->q, p->item, y);
     switch (p->kind) {
     case MRC_PEAK_NODE_MAX_X:
     case MRC_PEAK_ELEM_MAX_ENERGY:
       break;
     case MRC_PEAK_ELEM_MAX_FD:
-      v *= mrc__form_local(R->form, MRC__Q_ELEM_D, p->item, R->ytmp);
+      v *= mrc__form_local(R->form, MRC__Q_ELEM_D, p->item, y);
       break;
     default:
       v = fabs(v);
@@ -167,21 +168,62 @@ static int probe_at(double t, double *value, void *user) {
     *value = v;
     return 0;
   }
-  mrc__run_dense(R, t, R->ytmp);
-  p->rc = mrc__form_eval(R->form, t, R->ytmp);
+  p->rc = mrc__form_eval(R->form, t, y);
   if (p->rc != MRC_OK) return 1;
   if (p->k < R->nb) {
-    *value = builtin_value(R, p->k, R->ytmp);
+    *value = builtin_value(R, p->k, y);
     return 0;
   }
-  mrc__form_closed_form(R->form, R->ytmp); /* the monitor sees the z the run reports */
-  p->rc = mrc__run_monitor(R, t, R->ytmp);
+  mrc__form_closed_form(R->form, y); /* the monitor sees the z the run reports */
+  p->rc = mrc__run_monitor(R, t, y);
   if (p->rc != MRC_OK) return 1;
   {
     const size_t j = (p->k - R->nb) / 2;
     *value = (p->k - R->nb) % 2 == 0 ? R->gm[j] : -R->gm[j];
   }
   return 0;
+}
+
+/* A trial point of the search: the quantity on the dense output at t. */
+static int probe_at(double t, double *value, void *user) {
+  probe *p = (probe *)user;
+  mrc__run *R = p->R;
+  if (p->local)
+    run_dense_some(R, t, p->idx, p->m, R->ytmp);
+  else
+    mrc__run_dense(R, t, R->ytmp);
+  return probe_value(p, t, R->ytmp, value);
+}
+
+/* The value at t of the maximum the search located on the dense output of a Dormand-Prince step,
+ * from that step taken again from its start to t (mrc__dopri5_solution, 6 right-hand side calls,
+ * counted with the run's): the continuous extension is of order 4 against the steps' 5, and on
+ * the paper's crashes it left the peak deceleration 5 times less accurate than the states at the
+ * step ends (docs/numerics.md, "Extrema"). 1 with *value, 0 when t is not inside such a step (a
+ * step end's value is the integrator's own) or the step taken again did not give a finite value
+ * (the search's stays), -1 on a failure of the network or the monitor (p->rc). */
+static int polish_at(probe *p, double t, double *value) {
+  mrc__run *R = p->R;
+  const int slot = run_slot(R, t);
+  const double *buf = R->ring + (size_t)slot * R->dsize;
+  double v;
+  size_t i;
+  int rc;
+  if (!R->dp[slot] || !(t > buf[0] && t < buf[1])) return 0;
+  mrc__form_use(R->form, R->data[slot]);
+  rc = mrc__dopri5_solution(mrc__form_rhs_callback, R->form, R->n, buf[0], buf + 2, t - buf[0], R->pol, R->ytmp);
+  R->stats[MRC_STAT_RHS_CALLS] += 6;
+  if (rc < 0) {
+    p->rc = rc;
+    return -1;
+  }
+  if (rc > 0) return 0;
+  for (i = 0; i < R->n; i++)
+    if (!mrc__finite(R->ytmp[i])) return 0;
+  if (probe_value(p, t, R->ytmp, &v) != 0) return -1;
+  if (!mrc__finite(v)) return 0;
+  *value = v;
+  return 1;
 }
 
 /* Refines the pending maximum of quantity k. It was set at the end of the previous step (or at a
@@ -209,8 +251,13 @@ static int settle(mrc__run *R, size_t k, int at_end) {
   if (hi > lo && tx >= lo && tx <= hi) {
     const int rc = mrc_maximize(probe_at, &p, lo, hi, tx, tol, &tx, &gx);
     if (rc == MRC_OK && gx > R->best[k]) {
-      R->best[k] = gx;
-      R->best_t[k] = tx;
+      /* better than the best point seen: its value from the integrator where it can be had,
+       * kept if it is still better (a located maximum is never below a stored value) */
+      if (polish_at(&p, tx, &gx) < 0) return p.rc;
+      if (gx > R->best[k]) {
+        R->best[k] = gx;
+        R->best_t[k] = tx;
+      }
     } else if (rc == MRC_ERR_NONFINITE && k < R->nb) {
       /* a trial point between finite step ends went beyond double's range: so does the maximum */
       R->pending[k] = 0;

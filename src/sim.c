@@ -87,7 +87,7 @@ static double sample_time(const mrc__run *R, size_t j) {
 /* The working set: one block of doubles, the watch list and the flags in its tail. */
 static int run_alloc(mrc__run *R) {
   const size_t nq = R->nq, nidx = (nq * sizeof(size_t) + sizeof(double) - 1) / sizeof(double);
-  const size_t nwork = 3 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + 2 * R->nsw + 2 * R->nm + 2 * nidx + 2 * nq;
+  const size_t nwork = 9 * R->n + 2 * R->dsize + 2 * R->ndata + 4 * nq + 2 * R->nsw + 2 * R->nm + 2 * nidx + 2 * nq;
   double *p;
   R->work = (double *)mrc__calloc(mrc__net_allocator(R->net), nwork, sizeof(double));
   if (R->work == NULL) return MRC_ERR_NOMEM;
@@ -96,6 +96,7 @@ static int run_alloc(mrc__run *R) {
   R->ytmp = p, p += R->n;
   R->dtmp = p, p += R->n;
   R->ring = p, p += 2 * R->dsize;
+  R->pol = p, p += 6 * R->n;
   R->data[0] = p, p += R->ndata;
   R->data[1] = p, p += R->ndata;
   R->g = p, p += nq;
@@ -290,6 +291,7 @@ static int step_integrate(mrc__run *R) {
   mrc_ode_state(R->ode, R->y);
   R->cur = R->nsteps == 0 ? 0 : 1 - R->cur;
   R->built[R->cur] = 0; /* mrc__run_need_dense builds it if the step is searched */
+  R->dp[R->cur] = mrc__ode_last_step_dopri5(R->ode);
   mrc__form_save(R->form, R->data[R->cur]);
   R->ring_t[R->cur][0] = R->t0;
   R->ring_t[R->cur][1] = R->t1;

@@ -71,6 +71,10 @@ typedef struct mrc__run {
   int cur;           /* ring slot of the latest step */
   int built[2];      /* the slot holds its step's dense output: built on first need only (a step
                         with no sample, event, crossing or candidate extremum needs none) */
+  int dp[2];         /* the slot's step is a Dormand-Prince one (mrc__ode_last_step_dopri5): a
+                        maximum located inside it takes its value from that step taken again to
+                        the maximum's time (peaks.c) */
+  double *pol;       /* 6 n: the stages of that step */
   int nsteps;        /* accepted steps since the start */
   int step_end;      /* 1 while the values are those of the integrator's own state (t = 0 and each
                         step end), 0 at samples and trial points (the dense output's) */

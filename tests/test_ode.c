@@ -2284,6 +2284,65 @@ static void test_limit_stiff_after_resume(void **state) {
     }
 }
 
+/* mrc__dopri5_solution, the step a crash run takes again to a maximum it located inside a step:
+ * at the step's own size it is that step's end state bit for bit (RK45 and AUTO, whose first step
+ * is Dormand-Prince's; the first step of 2^-7 s from t = 0 is accepted, so t_prev + h is exact);
+ * one step's error on the logistic equation against its closed form falls as h^6 (the local error
+ * of a fifth-order method; the continuous extension's would fall as h^5); a right-hand side's nonzero status is
+ * returned as it is. */
+static void test_dopri5_solution(void **state) {
+  static const int methods[2] = {MRC_METHOD_RK45, MRC_METHOD_AUTO};
+  double w = 3.0, work[6 * 2], y[2], e[4];
+  int k;
+  (void)state;
+  for (k = 0; k < 2; k++) {
+    const double y0[2] = {1.0, 0.0}, h = 0.0078125;
+    double t0, t1, yend[2];
+    mrc_ode *ode = make(methods[k], 1e-3, 1e-6, h, 2);
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y0));
+    assert_ok(mrc_ode_step(ode, 1.0));
+    assert_ok(mrc_ode_last_step(ode, &t0, &t1, NULL));
+    assert_close(t1, h, 0.0, 0.0); /* the first attempt passed */
+    assert_int_equal(mrc__ode_last_step_dopri5(ode), 1);
+    assert_ok(mrc_ode_state(ode, yend));
+    assert_int_equal(mrc__dopri5_solution(rhs_oscillator, &w, 2, t0, y0, t1 - t0, work, y), 0);
+    assert_close(y[0], yend[0], 0.0, 0.0);
+    assert_close(y[1], yend[1], 0.0, 0.0);
+    mrc_ode_free(ode);
+  }
+  {
+    mrc_ode *ode = make(MRC_METHOD_RODAS, 1e-3, 1e-6, 0.0, 2);
+    const double y0[2] = {1.0, 0.0};
+    assert_ok(mrc_ode_init(ode, rhs_oscillator, &w, 0.0, y0));
+    assert_ok(mrc_ode_step(ode, 1.0));
+    assert_int_equal(mrc__ode_last_step_dopri5(ode), 0);
+    mrc_ode_free(ode);
+  }
+  for (k = 0; k < 4; k++) {
+    const double h = 0.2 / (double)(1 << k), y0 = 0.2;
+    assert_int_equal(mrc__dopri5_solution(rhs_logistic, NULL, 1, 0.0, &y0, h, work, y), 0);
+    e[k] = fabs(y[0] - logistic_exact(y0, h));
+    if (k > 0) {
+      const double order = log2(e[k - 1] / e[k]);
+      print_message("h = %g: one step's error %.3e, observed order of the local error %.2f\n", h, e[k], order);
+      assert_true(order > 5.9 && order < 6.4); /* 6.27, 6.16, 6.07 measured; 5 for a fourth-order state */
+    }
+  }
+  {
+    faulty_ctx fc;
+    const double y0 = 1.0;
+    fc.after = 0.05;
+    fc.guard_negative = 0;
+    fc.code = 3;
+    assert_int_equal(mrc__dopri5_solution(rhs_faulty, &fc, 1, 0.0, &y0, 0.1, work, y), 3);
+    fc.code = -2;
+    assert_int_equal(mrc__dopri5_solution(rhs_faulty, &fc, 1, 0.0, &y0, 0.1, work, y), -2);
+    fc.after = 1.0;
+    assert_int_equal(mrc__dopri5_solution(rhs_faulty, &fc, 1, 0.0, &y0, 0.1, work, y), 0);
+    assert_close(y[0], exp(-0.1), 1e-8, 0.0);
+  }
+}
+
 /* y0' = -y0 (controlled), y1' = y0^2 (a quadrature of it, y1 = (1 - exp(-2t))/2). With y1 out
  * of the norm the steps follow y0 alone, y1 still meets the tolerance, a mask of nothing is
  * refused and NULL gives back today's steps exactly. */
@@ -2498,6 +2557,7 @@ int main(void) {
       cmocka_unit_test(test_last_evaluation_at_step_end),
       cmocka_unit_test(test_resume_keeps_controller),
       cmocka_unit_test(test_limit_stiff_after_resume),
+      cmocka_unit_test(test_dopri5_solution),
       cmocka_unit_test(test_outputs_substituted),
       cmocka_unit_test(test_error_mask),
       cmocka_unit_test(test_dense_rate),

@@ -1463,7 +1463,9 @@ typedef struct crash_out {
   double peak_x, peak_a;
 } crash_out;
 
-static void crash_run(int model, double kmh, double rtol, crash_out *o) {
+/* The same with the method (its own formulation; RK45_HYST's and AUTO's the hysteresis one; RK4
+ * at a step of 1e-5 s), the horizon and whether the two peaks are asked for (else 0). */
+static void crash_run_with(int model, double kmh, int method, double rtol, double t_end, int peaks, crash_out *o) {
   mrc_model_options mo;
   mrc_sim_options so;
   mrc_net *net = NULL;
@@ -1474,20 +1476,29 @@ static void crash_run(int model, double kmh, double rtol, crash_out *o) {
   assert_ok(mrc_model_build(model, &mo, NULL, &net));
   assert_ok(mrc_model_role_id(model, MRC_ROLE_OCCUPANT, &node));
   assert_ok(mrc_sim_options_init(&so, sizeof so));
-  so.ode.method = MRC_METHOD_RK45_HYST;
+  so.ode.method = method;
   so.ode.rtol = rtol;
   so.ode.atol = 1e-3 * rtol;
-  so.t_end = 1.0;
+  so.ode.h = method == MRC_METHOD_RK4 ? 1e-5 : 0.0;
+  if (method == MRC_METHOD_AUTO) so.formulation = MRC_FORMULATION_HYSTERESIS;
+  so.t_end = t_end;
   so.sample_dt = 0.0;
-  so.peaks = ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A);
+  so.peaks = peaks ? ((int64_t)1 << MRC_PEAK_NODE_MAX_X) | ((int64_t)1 << MRC_PEAK_NODE_MAX_ABS_A) : 0;
   assert_ok(mrc_sim_run(net, &so, &r));
   assert_ok(mrc_result_stat(r, MRC_STAT_RHS_CALLS, &o->calls));
   assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &o->accepted));
   assert_ok(mrc_result_stat(r, MRC_STAT_REJECTED, &o->rejected));
-  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, node, &o->peak_x, NULL));
-  assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &o->peak_a, NULL));
+  o->peak_x = o->peak_a = 0.0;
+  if (peaks) {
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_X, node, &o->peak_x, NULL));
+    assert_ok(mrc_result_peak(r, MRC_PEAK_NODE_MAX_ABS_A, node, &o->peak_a, NULL));
+  }
   mrc_result_free(r);
   mrc_net_free(net);
+}
+
+static void crash_run(int model, double kmh, double rtol, crash_out *o) {
+  crash_run_with(model, kmh, MRC_METHOD_RK45_HYST, rtol, 1.0, 1, o);
 }
 
 static int64_t crash_calls(int model, double kmh, double rtol, double *peak_x, double *peak_a) {
@@ -1524,6 +1535,47 @@ static void test_cost_falls_with_tolerance(void **state) {
       assert_close(x4, xr, 1e-3, 0.0);
       assert_close(a4, ar, 1e-3, 0.0);
     }
+}
+
+/* A maximum located inside a Dormand-Prince step takes its value from that step taken again from
+ * its start to the located time (peaks.c, polish_at): the continuous extension is of order 4, the
+ * steps of order 5. On the 2-DoF extended-M1 crash at 65 and 85 km/h, rtol 1e-5, the peak
+ * deceleration read off the continuous extension was 1.04e-6 and 1.15e-6 from a run at rtol 1e-12;
+ * polished, 4.2e-7 and 3.3e-7 (a run that ends at the reference's peak time has 1.8e-7 and 2.2e-7
+ * at its last step end: the same order, from other steps). Each polish costs six right-hand side calls, counted with the run's: with the peaks
+ * asked for, a run makes a positive multiple of 6 more calls than the same run without them (the
+ * steps are the same), and none more with RK4 and RODAS, whose steps are not Dormand-Prince ones. */
+static void test_peaks_take_step_accuracy(void **state) {
+  static const double speeds[2] = {65.0, 85.0};
+  static const int methods[4] = {MRC_METHOD_RK45_HYST, MRC_METHOD_AUTO, MRC_METHOD_RK4, MRC_METHOD_RODAS};
+  int s, k;
+  (void)state;
+  for (s = 0; s < 2; s++) {
+    crash_out ref, run;
+    double err;
+    crash_run_with(MRC_MODEL_2DOF_EXTENDED_M1, speeds[s], MRC_METHOD_RK45_HYST, 1e-12, 0.3, 1, &ref);
+    crash_run_with(MRC_MODEL_2DOF_EXTENDED_M1, speeds[s], MRC_METHOD_RK45_HYST, 1e-5, 0.3, 1, &run);
+    err = fabs(run.peak_a - ref.peak_a) / ref.peak_a;
+    print_message("2dof_extended_m1 %g km/h, rtol 1e-5: peak deceleration %.12g against %.12g, error %.3g\n",
+                  speeds[s], run.peak_a, ref.peak_a, err);
+    assert_le(err, 6e-7);
+  }
+  for (k = 0; k < 4; k++) {
+    crash_out with, without;
+    crash_run_with(MRC_MODEL_1DOF_INTEGRATED, 45.0, methods[k], 1e-6, 0.3, 1, &with);
+    crash_run_with(MRC_MODEL_1DOF_INTEGRATED, 45.0, methods[k], 1e-6, 0.3, 0, &without);
+    print_message("method %d: %lld RHS calls with the peaks, %lld without, %lld and %lld steps\n", methods[k],
+                  (long long)with.calls, (long long)without.calls, (long long)with.accepted,
+                  (long long)without.accepted);
+    assert_int_equal(with.accepted, without.accepted);
+    assert_int_equal(with.rejected, without.rejected);
+    if (methods[k] == MRC_METHOD_RK45_HYST || methods[k] == MRC_METHOD_AUTO) {
+      assert_true(with.calls > without.calls);
+      assert_int_equal((with.calls - without.calls) % 6, 0);
+    } else {
+      assert_int_equal(with.calls, without.calls);
+    }
+  }
 }
 
 /* The step after a reversal is one an explicit method takes stably (mrc__ode_limit_stiff): the
@@ -1565,6 +1617,7 @@ int main(void) {
       cmocka_unit_test(test_peak_fd_overflow_is_an_error),
       cmocka_unit_test(test_outputs_meet_tolerance),
       cmocka_unit_test(test_cost_falls_with_tolerance),
+      cmocka_unit_test(test_peaks_take_step_accuracy),
       cmocka_unit_test(test_reversal_steps_pass),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
