@@ -6,7 +6,8 @@
  * relative stroke w = x - y from the turning reference (s, w_r, theta_r), each reversal of wdot
  * located on the dense output and turning the reference there (the first step after it limited
  * by the stability bound on the new branch, as mrcrash limits it), the peak crush (max x) and the peak
- * deceleration (max |a|) by root finding of their derivatives on the dense output. Both solvers run
+ * deceleration (max |a|) by root finding of their derivatives on the dense output, each value then
+ * from its step taken again to the located time (as mrcrash takes it). Both solvers run
  * at 35, 45, 65 and 85 km/h to t_end (default 1.0 s) over the tolerance ladder of bench_solvers;
  * each is then taken at its cheapest tolerance that keeps both peaks of all four crashes within
  * 1e-6 of a tight reference (mrcrash RK45_HYST at rtol 1e-12, itself checked against the fused
@@ -175,6 +176,15 @@ static const double dn1 = -12715105075.0 / 11282082432, dn3 = 87487479700.0 / 32
                     dn4 = -10690763975.0 / 1880347072, dn5 = 701980252875.0 / 199316789632,
                     dn6 = -1453857185.0 / 822651844, dn7 = 69997945.0 / 29380423;
 
+/* The step is written out in each place that takes one (the integration, and the peaks taken
+ * again from a step), as a hand-fused solver would: with two callers a compiler may keep it a
+ * call, which cost the integration 29 % (47 against 36.5 us per crash). */
+#if defined(__GNUC__)
+#define FUSED_INLINE static inline __attribute__((always_inline))
+#else
+#define FUSED_INLINE static inline
+#endif
+
 /* One accepted step as the peak and event searches see it: [t0, t1] (t1 before the step's own end
  * when a reversal cut it), its length h for theta, the dense coefficients and the stretch. */
 typedef struct saved_step {
@@ -228,6 +238,24 @@ static double peak_slope(fused_run *F, int k, double t) {
   return (f[1] < 0.0 ? -1.0 : 1.0) * hyst_jerk(F->P, &S->ref, y);
 }
 
+/* The value of peak k at t inside a saved step from that step taken again from its start to t, as
+ * mrcrash takes a located maximum's value (the dense output is of order 4, the step of order 5):
+ * six calls (the start's derivative and five stages) counted with the steps', and the end's
+ * derivative for |a| as mrcrash evaluates the quantity there. dense: the value on the dense output,
+ * kept at the step's ends. */
+FUSED_INLINE double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
+                               double *y1, double rtol, double atol);
+
+static double peak_polished(fused_run *F, int k, double t, double dense) {
+  const saved_step *S = step_covering(F, t);
+  double kk[7][4], y1[4];
+  if (!(t > S->t0 && t < S->t0 + S->h)) return dense;
+  (void)hyst_rhs(F->P, &S->ref, S->r[0], kk[0]);
+  (void)dp_attempt(F->P, &S->ref, t - S->t0, S->r[0], kk, y1, 1.0, 1.0);
+  F->rhs += 6;
+  return k == 0 ? y1[0] : fabs(kk[6][1]);
+}
+
 /* Illinois on a slope that goes from > 0 at lo to <= 0 at hi. */
 static double slope_root(fused_run *F, int k, double lo, double glo, double hi, double ghi) {
   const double tol = 1e-12 * (hi - lo) + 4.0 * DBL_EPSILON * fabs(hi);
@@ -265,7 +293,8 @@ static void settle(fused_run *F, int k) {
     const double gb = peak_slope(F, k, tb);
     if (ga > 0.0 && gb <= 0.0) {
       const double t = slope_root(F, k, ta, ga, tb, gb);
-      const double v = peak_value(F, k, t);
+      double v = peak_value(F, k, t);
+      if (v > F->best[k]) v = peak_polished(F, k, t, v);
       if (v > F->best[k]) {
         F->best[k] = v;
         F->best_t[k] = t;
@@ -394,8 +423,8 @@ static double start_step(const fused_params *P, const turn_ref *R, const double 
 
 /* One attempted step of length h from (y, k[0] = f(y)) along the stretch R: the stages into k,
  * the solution into y1 (k[6] = f(y1)), and the error norm. */
-static double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
-                         double *y1, double rtol, double atol) {
+FUSED_INLINE double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
+                               double *y1, double rtol, double atol) {
   double yt[4], e[4];
   int i;
   for (i = 0; i < 4; i++) yt[i] = y[i] + h * a21 * k[0][i];
