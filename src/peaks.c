@@ -199,9 +199,13 @@ static int probe_at(double t, double *value, void *user) {
  * from that step taken again from its start to t (mrc__dopri5_solution, 6 right-hand side calls,
  * counted with the run's): the continuous extension is of order 4 against the steps' 5, and on
  * the paper's crashes it left the peak deceleration 5 times less accurate than the states at the
- * step ends (docs/numerics.md, "Extrema"). 1 with *value, 0 when t is not inside such a step (a
- * step end's value is the integrator's own) or the step taken again did not give a finite value
- * (the search's stays), -1 on a failure of the network or the monitor (p->rc). */
+ * step ends (docs/numerics.md, "Extrema"). Each costs what a step costs, and a run that locates
+ * every peak of a large network finds more maxima than it takes steps: a run takes at most one
+ * per accepted step so far (R->npolish), so that they never cost more than the integration,
+ * and the rest keep the search's value. 1 with *value, 0 when t is not inside such a step (a
+ * step end's value is the integrator's own), the run's polishes are spent, or the step taken
+ * again did not give a finite value (the search's stays), -1 on a failure of the network or the
+ * monitor (p->rc). */
 static int polish_at(probe *p, double t, double *value) {
   mrc__run *R = p->R;
   const int slot = run_slot(R, t);
@@ -209,7 +213,8 @@ static int polish_at(probe *p, double t, double *value) {
   double v;
   size_t i;
   int rc;
-  if (!R->dp[slot] || !(t > buf[0] && t < buf[1])) return 0;
+  if (!R->dp[slot] || !(t > buf[0] && t < buf[1]) || R->npolish >= R->nsteps) return 0;
+  R->npolish++;
   mrc__form_use(R->form, R->data[slot]);
   rc = mrc__dopri5_solution(mrc__form_rhs_callback, R->form, R->n, buf[0], buf + 2, t - buf[0], R->pol, R->ytmp);
   R->stats[MRC_STAT_RHS_CALLS] += 6;

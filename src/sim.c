@@ -532,6 +532,7 @@ static void run_reset(mrc__run *R) {
   R->cur = 0;
   R->built[0] = R->built[1] = 0;
   R->nsteps = 0;
+  R->npolish = 0;
   R->t0 = R->t1 = 0.0;
   memset(R->stats, 0, sizeof R->stats);
   R->ke0 = R->res_max = R->res_end = 0.0;

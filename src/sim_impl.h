@@ -75,6 +75,7 @@ typedef struct mrc__run {
                         maximum located inside it takes its value from that step taken again to
                         the maximum's time (peaks.c) */
   double *pol;       /* 6 n: the stages of that step */
+  int npolish;       /* maxima valued from a step taken again so far: at most nsteps (polish_at) */
   int nsteps;        /* accepted steps since the start */
   int step_end;      /* 1 while the values are those of the integrator's own state (t = 0 and each
                         step end), 0 at samples and trial points (the dense output's) */

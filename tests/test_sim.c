@@ -1542,9 +1542,13 @@ static void test_cost_falls_with_tolerance(void **state) {
  * steps of order 5. On the 2-DoF extended-M1 crash at 65 and 85 km/h, rtol 1e-5, the peak
  * deceleration read off the continuous extension was 1.04e-6 and 1.15e-6 from a run at rtol 1e-12;
  * polished, 4.2e-7 and 3.3e-7 (a run that ends at the reference's peak time has 1.8e-7 and 2.2e-7
- * at its last step end: the same order, from other steps). Each polish costs six right-hand side calls, counted with the run's: with the peaks
- * asked for, a run makes a positive multiple of 6 more calls than the same run without them (the
- * steps are the same), and none more with RK4 and RODAS, whose steps are not Dormand-Prince ones. */
+ * at its last step end: the same order, from other steps). Each polish costs six right-hand side
+ * calls, counted with the run's: with the peaks asked for, a run makes a positive multiple of 6
+ * more calls than the same run without them (the steps are the same), and none more with RK4 and
+ * RODAS, whose steps are not Dormand-Prince ones. A run polishes at most one maximum per accepted
+ * step so far: a chain of 200 masses with every peak (the default) locates far more maxima than it
+ * takes steps, and its polishes then cost exactly 6 calls per accepted step, no more than its
+ * integration. */
 static void test_peaks_take_step_accuracy(void **state) {
   static const double speeds[2] = {65.0, 85.0};
   static const int methods[4] = {MRC_METHOD_RK45_HYST, MRC_METHOD_AUTO, MRC_METHOD_RK4, MRC_METHOD_RODAS};
@@ -1575,6 +1579,40 @@ static void test_peaks_take_step_accuracy(void **state) {
     } else {
       assert_int_equal(with.calls, without.calls);
     }
+  }
+  {
+    mrc_net *net = NULL;
+    mrc_sim_options so;
+    mrc_result *r = NULL;
+    int64_t calls[2], acc[2];
+    int i, prev = -1, id, wall, all;
+    assert_ok(mrc_net_create(&net, NULL));
+    for (i = 0; i < 200; i++) {
+      assert_ok(mrc_net_add_mass(net, 1.0, 0.0, i == 0 ? 10.0 : 0.0, &id));
+      if (prev >= 0) {
+        assert_ok(mrc_net_add_spring(net, prev, id, 1e6, 0.0, NULL));
+        assert_ok(mrc_net_add_dashpot(net, prev, id, 10.0, NULL));
+      }
+      prev = id;
+    }
+    assert_ok(mrc_net_add_fixed(net, 0.0, &wall));
+    assert_ok(mrc_net_add_spring(net, prev, wall, 1e6, 0.0, NULL));
+    assert_ok(mrc_net_finalize(net));
+    for (all = 0; all < 2; all++) {
+      assert_ok(mrc_sim_options_init(&so, sizeof so));
+      so.t_end = 0.02;
+      so.sample_dt = 0.0;
+      so.peaks = all ? MRC_PEAKS_ALL : 0;
+      assert_ok(mrc_sim_run(net, &so, &r));
+      assert_ok(mrc_result_stat(r, MRC_STAT_RHS_CALLS, &calls[all]));
+      assert_ok(mrc_result_stat(r, MRC_STAT_ACCEPTED, &acc[all]));
+      mrc_result_free(r);
+    }
+    print_message("chain of 200: %lld RHS calls with every peak, %lld without, %lld steps\n", (long long)calls[1],
+                  (long long)calls[0], (long long)acc[0]);
+    assert_int_equal(acc[1], acc[0]);
+    assert_int_equal(calls[1] - calls[0], 6 * acc[0]);
+    mrc_net_free(net);
   }
 }
 
