@@ -601,7 +601,7 @@ typedef struct mrc_sim_options {
                           default 1e-3. The last sample is at t_end. */
   int64_t peaks;       /* which extrema to locate: bit (1 << p) for each mrc_peak p, default
                           MRC_PEAKS_ALL. Locating fewer saves their refinement (a design sweep
-                          that needs two peaks runs about 25 % faster). */
+                          that needs two peaks runs a third faster or more). */
   /* ---- appended after 1.0 (a 1.0-sized struct gets the defaults of what follows) ---- */
   int formulation;     /* mrc_formulation, default MRC_FORMULATION_PLAIN; ode.method =
                           MRC_METHOD_RK45_HYST means RK45 with MRC_FORMULATION_HYSTERESIS */
