@@ -5,10 +5,11 @@
  * step end or sample is followed by a lower step end, it is refined by Brent's method on the dense
  * output of the two steps around it, seeded with the best point seen, so a located maximum is
  * never below a stored value; inside a Dormand-Prince step its value is then that of the step
- * taken again to its time, of the steps' order (polish_at). A built-in quantity that reads a few states (any whose stencil has
- * no massless velocity) is evaluated at each trial point from those components alone: the dense
- * output of its stencil and the element contract, so a refinement costs O(1) and a step O(network
- * size), however many maxima fall in it. The others evaluate the network (and the monitor). A
+ * taken again to its time, of the steps' order (polish_at, at most one per accepted step). A
+ * built-in quantity that reads a few states (any whose stencil has no massless velocity) is
+ * evaluated at each trial point from those components alone: the dense output of its stencil and
+ * the element contract, so a refinement costs O(1) and a step O(network size), however many
+ * maxima fall in it. The others evaluate the network (and the monitor). A
  * user value's zero crossings are located where its sign differs between two step ends, by the
  * Illinois method. */
 #include "sim_impl.h"
