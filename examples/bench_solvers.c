@@ -580,6 +580,31 @@ static int measure(const crash *c, int method, double rtol, int min_rep, outcome
 
 static double rel_err(double v, double ref) { return fabs(v - ref) / fabs(ref); }
 
+/* The ratio timed again, interleaved: INTERLEAVE_ROUNDS rounds over the 32 crashes, each crash run
+ * with method a at rtol_a and then with method b at rtol_b (each the minimum of `measure`), and
+ * per method the sum over the crashes of each crash's fastest round. The sweep times one method
+ * minutes after the other, so a drift of the shared machine's speed in between moved the printed
+ * ratio by several per cent from run to run; interleaved, a drift hits both alike. */
+#define INTERLEAVE_ROUNDS 3
+static int interleaved_totals(const crash *cr, int a, double rtol_a, int b, double rtol_b, double *ta, double *tb) {
+  double best_a[N_CRASHES], best_b[N_CRASHES];
+  int round, ci;
+  *ta = *tb = 0.0;
+  for (round = 0; round < INTERLEAVE_ROUNDS; round++)
+    for (ci = 0; ci < N_CRASHES; ci++) {
+      outcome oa, ob;
+      if (measure(&cr[ci], a, rtol_a, g_min_rep, &oa) != 0 || measure(&cr[ci], b, rtol_b, g_min_rep, &ob) != 0)
+        return -1;
+      if (round == 0 || oa.seconds < best_a[ci]) best_a[ci] = oa.seconds;
+      if (round == 0 || ob.seconds < best_b[ci]) best_b[ci] = ob.seconds;
+    }
+  for (ci = 0; ci < N_CRASHES; ci++) {
+    *ta += best_a[ci];
+    *tb += best_b[ci];
+  }
+  return 0;
+}
+
 /* ---- RK4's largest stable step ----------------------------------------------------------------
  * RK4 is accepted at a step h when the run ends with a finite state and both peaks agree with the
  * reference within `accept` (default 1e-6). On every MRA model the worse of the two errors jumps
@@ -853,9 +878,14 @@ int main(int argc, char **argv) {
       /* the targets printed are those set for the default horizon; at another one the ratios alone */
       const int dflt = g_t_end == T_END_DEFAULT;
       say("\nBest mrcrash method: %s\n", method_name[best_mrc]);
-      if (at[M_CVODE] >= 0)
+      if (at[M_CVODE] >= 0) {
+        double tm, tc;
         say("  vs CVODE BDF:    %8.1fx faster%s\n", total[M_CVODE] / total[best_mrc], dflt ? " (target >= 20x)" : "");
-      else if (selected[M_CVODE])
+        if (interleaved_totals(crashes, best_mrc, tolerances[at[best_mrc]], M_CVODE, tolerances[at[M_CVODE]], &tm,
+                               &tc) == 0)
+          say("    interleaved, crash by crash (%d rounds): %.3f ms against %.3f ms, %.1fx\n", INTERLEAVE_ROUNDS,
+              tm * 1e3, tc * 1e3, tc / tm);
+      } else if (selected[M_CVODE])
         say("  vs CVODE BDF:    CVODE does not reach the accuracy at any tolerance run\n");
       if (at[M_RK45] >= 0)
         say("  vs mrcrash RK45: %8.1fx faster%s\n", total[M_RK45] / total[best_mrc], dflt ? " (target >= 100x)" : "");
