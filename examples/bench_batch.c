@@ -18,6 +18,7 @@
 #define _POSIX_C_SOURCE 199309L
 
 #include "mrcrash.h"
+#include "common/bench_clock.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -27,12 +28,6 @@
 
 enum { N_SPEED = 4, N_VOLT = 4, N_SIZE = 4, ROWS = N_SPEED * N_VOLT * N_SIZE, N_IN = 6, N_OUT = 2 };
 static const int scaled[4] = {MRC_MRA_C0A, MRC_MRA_C0B, MRC_MRA_ALPHA_A, MRC_MRA_ALPHA_B};
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int fail(const char *what, int rc, const char *msg) {
   fprintf(stderr, "bench_batch: %s: %s (%s)\n", what, mrc_strerror(rc), msg);
@@ -245,7 +240,7 @@ static int cvode_case(mrc_net *net, double t_end, double rtol, size_t ia, size_t
   A = SUNDenseMatrix((sunindextype)n, (sunindextype)n, ctx);
   LS = SUNLinSol_Dense(y, A, ctx);
   if (A == NULL || LS == NULL || CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS) goto done;
-  t0 = now();
+  t0 = cpu_now();
   tr.cur = 1;
   for (k = 0; k < 2; k++) {
     tr.best[k] = cv_value(&tr, k, 0.0, N_VGetArrayPointer(y));
@@ -277,7 +272,7 @@ static int cvode_case(mrc_net *net, double t_end, double rtol, size_t ia, size_t
   }
   for (k = 0; k < 2; k++)
     if (tr.pending[k] && tr.nsteps > 0) cv_settle(&tr, k, 1);
-  *seconds = now() - t0;
+  *seconds = cpu_now() - t0;
   out[0] = tr.best[0];
   out[1] = tr.best[1];
   rc = (isfinite(out[0]) && isfinite(out[1])) ? 0 : -1;
@@ -310,9 +305,9 @@ static int batch_cheapest(mrc_net *net, const mrc_sim_options *base, const doubl
     o.ode.atol = 1e-3 * ladder[i];
     if ((rc = make_batch(net, &o, mra, front, occupant, &b)) != MRC_OK) return rc;
     for (rep = 0; rep < reps; rep++) {
-      const double t0 = now();
+      const double t0 = cpu_now();
       rc = mrc_batch_run(b, ROWS, in, N_IN, out, N_OUT, status, &failed);
-      if (now() - t0 < best) best = now() - t0;
+      if (cpu_now() - t0 < best) best = cpu_now() - t0;
       if (rc != MRC_OK || failed != 0) break;
     }
     mrc_batch_free(b);
@@ -414,17 +409,17 @@ int main(int argc, char **argv) {
   if (rc != MRC_OK) return fail("batch", rc, mrc_net_errmsg(net));
   for (rep = 0; rep < reps; rep++) {
     /* alternate the two so that a change of machine load hits both alike */
-    double t0 = now(), t;
+    double t0 = cpu_now(), t;
     rc = mrc_batch_run(b, ROWS, in, N_IN, out_b, N_OUT, status, &failed);
-    t = now() - t0;
+    t = cpu_now() - t0;
     if (rc != MRC_OK || failed != 0) return fail("batch run", rc != MRC_OK ? rc : status[0], mrc_batch_errmsg(b));
     if (t < best_b) best_b = t;
-    t0 = now();
+    t0 = cpu_now();
     for (r = 0; r < ROWS; r++) {
       rc = standalone(net, &o, in + r * N_IN, mra, front, occupant, out_s + r * N_OUT);
       if (rc != MRC_OK) return fail("standalone run", rc, mrc_net_errmsg(net));
     }
-    t = now() - t0;
+    t = cpu_now() - t0;
     if (t < best_s) best_s = t;
   }
   if (memcmp(out_b, out_s, sizeof out_b) != 0) {

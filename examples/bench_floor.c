@@ -22,6 +22,7 @@
 #define _POSIX_C_SOURCE 199309L
 
 #include "mrcrash.h"
+#include "common/bench_clock.h"
 
 #include <float.h>
 #include <math.h>
@@ -31,21 +32,6 @@
 #include <string.h>
 #include <time.h>
 
-static double cpu_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* A single crash is timed on the monotonic clock: reading the process CPU clock is a system call
- * (about 1.2 us per read on a virtual machine, `examples/bench_floor --clock` measures it here),
- * and that much was added to every crash timed on it, 4 % of a 30 us crash. The minimum over
- * repeats leaves out the runs another process interrupted. */
-static double run_clock(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* ---- the mrcrash methods this benchmark can run ----------------------------------------------
  * One row per method: its name on the command line, its mrc_method id, the formulation it runs
