@@ -393,6 +393,10 @@ int main(int argc, char **argv) {
   int mra, front, occupant, rep, p, rc, status_cv = 0;
   size_t r, failed = 0;
   double worst = 0.0;
+  if (argc > 2 || reps < 1) {
+    fprintf(stderr, "usage: %s [repetitions]  (a whole number >= 1, default 5)\n", argv[0]);
+    return 2;
+  }
   mrc_sim_options_init(&o, sizeof o);
   o.formulation = MRC_FORMULATION_HYSTERESIS;
   o.t_end = 0.3;
