@@ -13,7 +13,10 @@
  * 1e-6 of a tight reference (mrcrash RK45_HYST at rtol 1e-12, itself checked against the fused
  * solver and plain RK45 at the same tolerance), and the time per crash and the ratio are printed per
  * speed. The mrcrash side is one mrc_sim_run call per crash (the cost of a single crash a user
- * pays, allocation of the run and its result included), with the method chosen by --method. A
+ * pays, allocation of the run and its result included), with the method chosen by --method. The
+ * fused solver runs once more with its stage evaluations behind a call through a function pointer,
+ * as an integrator calls a right-hand side, which splits the ratio into what calling costs and
+ * what is mrcrash's own. A
  * second section times the network right-hand side against hand-fused right-hand sides of the same
  * models in the network's state layout (ns per call).
  * (--api batch: per row of an mrc_batch_run instead, the cost a sweep pays per case.)
@@ -65,6 +68,9 @@ static const double tolerances[N_TOLS] = {1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e
 /* How far the fused solver at REF_RTOL may sit from the reference before the benchmark refuses to
  * compare (both integrate the same model; measured agreement is about 1e-13). */
 #define FUSED_CHECK 1e-10
+/* How far the fused solver with its stages called may sit from it (the same arithmetic: only a
+ * compiler contracting products differently in the two builds of a stage moves a last bit). */
+#define CALLED_CHECK 1e-12
 
 /* ==== the hand-fused model ======================================================================
  * Parameters as a hand-written solver keeps them, read from the library's defaults and the model
@@ -229,15 +235,19 @@ static double peak_slope(fused_run *F, int k, double t) {
  * six calls (the start's derivative and five stages) counted with the steps', and the end's
  * derivative for |a| as mrcrash evaluates the quantity there. dense: the value on the dense output,
  * kept at the step's ends. */
+/* A stage evaluation as a library makes one: the right-hand side reached through a function
+ * pointer, opaque to the stages around it (dp_attempt's `call`; NULL: hyst_rhs written into the
+ * stages, as a hand-fused solver has it). */
+typedef void (*stage_fn)(const fused_params *P, const turn_ref *R, const double *y, double *f);
 FUSED_INLINE double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
-                               double *y1, double rtol, double atol);
+                               double *y1, double rtol, double atol, stage_fn call);
 
 static double peak_polished(fused_run *F, int k, double t, double dense) {
   const saved_step *S = step_covering(F, t);
   double kk[7][4], y1[4];
   if (!(t > S->t0 && t < S->t0 + S->h)) return dense;
   (void)hyst_rhs(F->P, &S->ref, S->r[0], kk[0]);
-  (void)dp_attempt(F->P, &S->ref, t - S->t0, S->r[0], kk, y1, 1.0, 1.0);
+  (void)dp_attempt(F->P, &S->ref, t - S->t0, S->r[0], kk, y1, 1.0, 1.0, NULL);
   F->rhs += 6;
   return k == 0 ? y1[0] : fabs(kk[6][1]);
 }
@@ -408,30 +418,33 @@ static double start_step(const fused_params *P, const turn_ref *R, const double 
 #define PI_ALPHA (0.2 - 0.75 * PI_BETA)
 
 /* One attempted step of length h from (y, k[0] = f(y)) along the stretch R: the stages into k,
- * the solution into y1 (k[6] = f(y1)), and the error norm. */
+ * the solution into y1 (k[6] = f(y1)), and the error norm. Its six evaluations are hyst_rhs
+ * inlined, or `call` when it is not NULL. */
+#define DP_STAGE(ys, ks) (call != NULL ? call(P, R, ys, ks) : (void)hyst_rhs(P, R, ys, ks))
 FUSED_INLINE double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
-                               double *y1, double rtol, double atol) {
+                               double *y1, double rtol, double atol, stage_fn call) {
   double yt[4], e[4];
   int i;
   for (i = 0; i < 4; i++) yt[i] = y[i] + h * a21 * k[0][i];
-  (void)hyst_rhs(P, R, yt, k[1]);
+  DP_STAGE(yt, k[1]);
   for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a31 * k[0][i] + a32 * k[1][i]);
-  (void)hyst_rhs(P, R, yt, k[2]);
+  DP_STAGE(yt, k[2]);
   for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a41 * k[0][i] + a42 * k[1][i] + a43 * k[2][i]);
-  (void)hyst_rhs(P, R, yt, k[3]);
+  DP_STAGE(yt, k[3]);
   for (i = 0; i < 4; i++) yt[i] = y[i] + h * (a51 * k[0][i] + a52 * k[1][i] + a53 * k[2][i] + a54 * k[3][i]);
-  (void)hyst_rhs(P, R, yt, k[4]);
+  DP_STAGE(yt, k[4]);
   for (i = 0; i < 4; i++)
     yt[i] = y[i] + h * (a61 * k[0][i] + a62 * k[1][i] + a63 * k[2][i] + a64 * k[3][i] + a65 * k[4][i]);
-  (void)hyst_rhs(P, R, yt, k[5]);
+  DP_STAGE(yt, k[5]);
   for (i = 0; i < 4; i++)
     y1[i] = y[i] + h * (a71 * k[0][i] + a73 * k[2][i] + a74 * k[3][i] + a75 * k[4][i] + a76 * k[5][i]);
-  (void)hyst_rhs(P, R, y1, k[6]);
+  DP_STAGE(y1, k[6]);
   for (i = 0; i < 4; i++)
     e[i] = h * (e1 * k[0][i] + e3 * k[2][i] + e4 * k[3][i] + e5 * k[4][i] + e6 * k[5][i] + e7 * k[6][i]);
   if (!isfinite(y1[0] + y1[1] + y1[2] + y1[3])) return NAN;
   return err_norm(e, y, y1, rtol, atol);
 }
+#undef DP_STAGE
 
 /* An accepted step [t, tn] from y to y1 into slot S, with its dense coefficients. */
 static void dp_save(saved_step *S, double t, double tn, double h, const double *y, const double *y1,
@@ -499,9 +512,10 @@ static void fused_start(fused_run *F, const fused_params *P, double *y, double *
 }
 
 /* One crash by the fused solver from t = 0 to t_end: Dormand-Prince with the PI controller of
- * mrcrash's RK45. Returns 0, or -1 if it cannot finish. */
-static int fused_crash(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
-                       fused_run *F) {
+ * mrcrash's RK45, the stages evaluated as dp_attempt's `call` says. Returns 0, or -1 if it cannot
+ * finish. */
+FUSED_INLINE int fused_crash_with(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
+                                  fused_run *F, stage_fn call) {
   const double atol = ATOL_RATIO * rtol;
   double t = 0.0, y[4], k[7][4], y1[4], h, err_prev = 1e-4;
   int reject = 0, j;
@@ -512,7 +526,7 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
     const int last = t + 1.01 * h >= t_end;
     double err;
     if (last) h = t_end - t;
-    err = dp_attempt(P, &S->ref, h, y, k, y1, rtol, atol);
+    err = dp_attempt(P, &S->ref, h, y, k, y1, rtol, atol, call);
     F->rhs += 6;
     F->steps++;
     if (F->steps > 100000000) return -1;
@@ -544,6 +558,25 @@ static int fused_crash(const fused_params *P, double rtol, double t_end, double 
   *peak_x = F->best[0];
   *peak_a = F->best[1];
   return 0;
+}
+
+/* The fused solver as written by hand, and the same solver with its stage evaluations behind a
+ * call (hyst_rhs_called through a pointer the compiler cannot see through): the difference is
+ * what inlining the model into the stages is worth, which a library calling a right-hand side
+ * does not have. */
+static int fused_crash(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
+                       fused_run *F) {
+  return fused_crash_with(P, rtol, t_end, peak_x, peak_a, F, NULL);
+}
+
+static void hyst_rhs_called(const fused_params *P, const turn_ref *R, const double *y, double *f) {
+  (void)hyst_rhs(P, R, y, f);
+}
+static stage_fn volatile g_stage_call = hyst_rhs_called;
+
+static int fused_crash_called(const fused_params *P, double rtol, double t_end, double *peak_x, double *peak_a,
+                              fused_run *F) {
+  return fused_crash_with(P, rtol, t_end, peak_x, peak_a, F, g_stage_call);
 }
 
 /* ==== the network and its right-hand side against fused ones (the RHS section) =================== */
@@ -950,13 +983,15 @@ static int run_mrcrash(mrc_net *net, int occ, const mrc_method_row *M, double rt
   return o->ok ? MRC_OK : MRC_ERR_NONFINITE;
 }
 
-static int run_fused(const fused_params *P, double rtol, outcome *o) {
+/* called: the fused solver with its stage evaluations behind a call (fused_crash_called). */
+static int run_fused(const fused_params *P, double rtol, int called, outcome *o) {
   fused_run F;
   double t0, t1;
   int rc;
   memset(o, 0, sizeof *o);
   t0 = run_clock();
-  rc = fused_crash(P, rtol, g_t_end, &o->peak_x, &o->peak_a, &F);
+  rc = called ? fused_crash_called(P, rtol, g_t_end, &o->peak_x, &o->peak_a, &F)
+              : fused_crash(P, rtol, g_t_end, &o->peak_x, &o->peak_a, &F);
   t1 = run_clock();
   if (rc != 0) return -1;
   o->seconds = t1 - t0;
@@ -982,39 +1017,39 @@ static double worst_err(const outcome *o, const crash *c) {
   return fmax(rel_err(o->peak_x, c->ref_x), rel_err(o->peak_a, c->ref_a));
 }
 
-/* Each point: both solvers run alternately, at least min_rep times each and more while the pair
- * stays under REP_BUDGET seconds (up to MAX_REP); each keeps its fastest run. */
+/* Each point: the solvers asked for (om: mrcrash, of: the fused solver, oc: the fused solver with
+ * its stages called; NULL: not run) run alternately, at least min_rep times each and more while
+ * they stay under REP_BUDGET seconds together (up to MAX_REP); each keeps its fastest run. */
 #define MAX_REP 200
 #define REP_BUDGET 0.08
 static int g_min_rep = 3;
 
-static void measure_pair(const crash *c, const mrc_method_row *M, double rtol_m, double h_m, double rtol_f,
-                         outcome *om, outcome *of) {
+/* Keeps run x in *dst if it is the first or the fastest so far; a failed run clears *dst and
+ * ends that solver's runs (*dst = NULL). */
+static void keep_fastest(outcome **dst, int ok, const outcome *x, int rep, double *spent) {
+  if (*dst == NULL) return;
+  if (!ok) {
+    memset(*dst, 0, sizeof **dst);
+    *dst = NULL;
+    return;
+  }
+  if (rep == 0 || x->seconds < (*dst)->seconds) **dst = *x;
+  *spent += x->seconds;
+}
+
+static void measure(const crash *c, const mrc_method_row *M, double rtol_m, double h_m, double rtol_f, outcome *om,
+                    outcome *of, outcome *oc) {
   double spent = 0.0;
   int rep;
   for (rep = 0; rep < MAX_REP && (rep < g_min_rep || spent < REP_BUDGET); rep++) {
-    outcome a, b;
+    outcome a, b, d;
     const int ra = om != NULL ? run_mrcrash(c->net, c->occ, M, rtol_m, h_m, &a) : -1;
-    const int rb = of != NULL ? run_fused(&c->P, rtol_f, &b) : -1;
-    if (om != NULL) {
-      if (ra != MRC_OK) {
-        memset(om, 0, sizeof *om);
-        om = NULL;
-      } else if (rep == 0 || a.seconds < om->seconds) {
-        *om = a;
-      }
-      if (om != NULL) spent += a.seconds;
-    }
-    if (of != NULL) {
-      if (rb != 0) {
-        memset(of, 0, sizeof *of);
-        of = NULL;
-      } else if (rep == 0 || b.seconds < of->seconds) {
-        *of = b;
-      }
-      if (of != NULL) spent += b.seconds;
-    }
-    if (om == NULL && of == NULL) break;
+    const int rb = of != NULL ? run_fused(&c->P, rtol_f, 0, &b) : -1;
+    const int rd = oc != NULL ? run_fused(&c->P, rtol_f, 1, &d) : -1;
+    keep_fastest(&om, ra == MRC_OK, &a, rep, &spent);
+    keep_fastest(&of, rb == 0, &b, rep, &spent);
+    keep_fastest(&oc, rd == 0, &d, rep, &spent);
+    if (om == NULL && of == NULL && oc == NULL) break;
   }
 }
 
@@ -1086,7 +1121,7 @@ static int set_up(crash *cr) {
     }
     c->ref_x = ref.peak_x;
     c->ref_a = ref.peak_a;
-    if (run_fused(&c->P, REF_RTOL, &fz) != 0) {
+    if (run_fused(&c->P, REF_RTOL, 0, &fz) != 0) {
       fprintf(stderr, "the fused solver fails at %g km/h, rtol %g\n", c->kmh, REF_RTOL);
       return -1;
     }
@@ -1169,6 +1204,47 @@ static void print_choice(const mrc_method_row *M, const crash *cr, const outcome
   printf("(targets: mrcrash within 1.5x of the fused DOPRI5 at every speed; with stiffness switching, faster than it)\n");
 }
 
+/* The three at the chosen tolerances once more, interleaved: mrcrash, the fused solver, and the
+ * fused solver with its stage evaluations called (run_fused's `called`). The called solver does
+ * the same arithmetic, so it takes the same steps to the same peaks (checked); what it adds to the
+ * fused solver's time is what calling a right-hand side costs an integrator, any integrator that
+ * calls one, and the rest of mrcrash's ratio is its own. */
+static int called_section(const mrc_method_row *M, const crash *cr, double rtol_m, double rtol_f) {
+  outcome om[N_SPEEDS], of[N_SPEEDS], oc[N_SPEEDS];
+  double sm = 0.0, sf = 0.0, sc = 0.0, dev = 0.0;
+  int i;
+  for (i = 0; i < N_SPEEDS; i++) {
+    const double h = M->fixed_step ? cr[i].rk4_h : 0.0;
+    measure(&cr[i], M, rtol_m, h, rtol_f, &om[i], &of[i], &oc[i]);
+    if (!om[i].ok || !of[i].ok || !oc[i].ok || oc[i].steps != of[i].steps) {
+      fprintf(stderr, "at %g km/h: a run failed, or the called solver took %lld steps against %lld\n", cr[i].kmh,
+              (long long)oc[i].steps, (long long)of[i].steps);
+      return 1;
+    }
+    dev = fmax(dev, fmax(rel_err(oc[i].peak_x, of[i].peak_x), rel_err(oc[i].peak_a, of[i].peak_a)));
+    sm += om[i].seconds;
+    sf += of[i].seconds;
+    sc += oc[i].seconds;
+  }
+  if (!(dev <= CALLED_CHECK)) {
+    fprintf(stderr, "the called solver's peaks differ from the fused solver's by %.2e (> %.0e)\n", dev, CALLED_CHECK);
+    return 1;
+  }
+  printf("\nThe same, with the fused solver's six stage evaluations a step behind a call through a function\n"
+         "pointer (called_us), as an integrator calls a right-hand side: the same steps, peaks within %.1e of\n"
+         "the fused solver's; the three timed again, interleaved\n\n",
+         dev);
+  printf("%-9s %10s %10s %10s %13s %11s %10s\n", "speed_kmh", "mrc_us", "fused_us", "called_us", "called/fused",
+         "mrc/called", "mrc/fused");
+  for (i = 0; i < N_SPEEDS; i++)
+    printf("%-9.0f %10.1f %10.1f %10.1f %12.2fx %10.2fx %9.2fx\n", cr[i].kmh, om[i].seconds * 1e6,
+           of[i].seconds * 1e6, oc[i].seconds * 1e6, oc[i].seconds / of[i].seconds, om[i].seconds / oc[i].seconds,
+           om[i].seconds / of[i].seconds);
+  printf("%-9s %10.1f %10.1f %10.1f %12.2fx %10.2fx %9.2fx\n", "mean", sm * 1e6 / N_SPEEDS, sf * 1e6 / N_SPEEDS,
+         sc * 1e6 / N_SPEEDS, sc / sf, sm / sc, sm / sf);
+  return 0;
+}
+
 static int crash_section(const mrc_method_row *M) {
   static sweep om, of;
   crash cr[N_SPEEDS];
@@ -1189,8 +1265,8 @@ static int crash_section(const mrc_method_row *M) {
   for (j = 0; j < N_TOLS; j++)
     for (i = 0; i < N_SPEEDS; i++) {
       const int m_here = !M->fixed_step || j == 0; /* a fixed step is one point per speed */
-      measure_pair(&cr[i], M, tolerances[j], M->fixed_step ? cr[i].rk4_h : 0.0, tolerances[j],
-                   m_here && (!M->fixed_step || cr[i].rk4_h > 0.0) ? &om[j][i] : NULL, &of[j][i]);
+      measure(&cr[i], M, tolerances[j], M->fixed_step ? cr[i].rk4_h : 0.0, tolerances[j],
+              m_here && (!M->fixed_step || cr[i].rk4_h > 0.0) ? &om[j][i] : NULL, &of[j][i], NULL);
     }
   print_sweep(M, cr, (const outcome(*)[N_SPEEDS])om, (const outcome(*)[N_SPEEDS])of, &best_m, &sum_m, &best_f, &sum_f);
   if (best_m < 0 || best_f < 0) {
@@ -1199,6 +1275,7 @@ static int crash_section(const mrc_method_row *M) {
     rc = best_m < 0 ? 0 : 1;
   } else {
     print_choice(M, cr, om[best_m], of[best_f], tolerances[best_m], tolerances[best_f], sum_m, sum_f);
+    rc = called_section(M, cr, tolerances[best_m], tolerances[best_f]);
   }
   for (i = 0; i < N_SPEEDS; i++) mrc_net_free(cr[i].net);
   return rc;
