@@ -74,6 +74,25 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang" AND NOT APPLE)
   target_link_options(mrcrash PRIVATE "-Wl,--version-script=${MRC_MAP}" "-Wl,--no-undefined")
 endif()
 
+# Link-time optimisation of the shared library in optimised builds, where the toolchain has it: the
+# work of a crash run's step crosses files (the stepper, the run, its peaks and monitors, the
+# formulation), and inlined across them a crash costs 2-3 % less (docs/performance.md, "The
+# build"). The results are the same to the last bit. The static library stays without it: its
+# objects would carry one compiler's intermediate code, which another compiler, or a link without
+# that compiler's plugin, cannot use.
+option(MRC_LTO "Link-time optimisation of the shared library in optimised builds" ON)
+if(MRC_LTO AND NOT MRC_SANITIZE)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT MRC_LTO_SUPPORTED OUTPUT _mrc_lto_why LANGUAGES C)
+  if(MRC_LTO_SUPPORTED)
+    foreach(_mrc_config RELEASE RELWITHDEBINFO MINSIZEREL)
+      set_property(TARGET mrcrash PROPERTY INTERPROCEDURAL_OPTIMIZATION_${_mrc_config} TRUE)
+    endforeach()
+  else()
+    message(STATUS "mrcrash: the shared library is built without link-time optimisation: ${_mrc_lto_why}")
+  endif()
+endif()
+
 # Static library, same object code apart from the export attribute (MRC_API is empty here). libm is
 # named, not given as the path found here, so the exported package stays relocatable and a
 # fully static link (-static) picks libm.a.
