@@ -230,11 +230,6 @@ static double peak_slope(fused_run *F, int k, double t) {
   return (f[1] < 0.0 ? -1.0 : 1.0) * hyst_jerk(F->P, &S->ref, y);
 }
 
-/* The value of peak k at t inside a saved step from that step taken again from its start to t, as
- * mrcrash takes a located maximum's value (the dense output is of order 4, the step of order 5):
- * six calls (the start's derivative and five stages) counted with the steps', and the end's
- * derivative for |a| as mrcrash evaluates the quantity there. dense: the value on the dense output,
- * kept at the step's ends. */
 /* A stage evaluation as a library makes one: the right-hand side reached through a function
  * pointer, opaque to the stages around it (dp_attempt's `call`; NULL: hyst_rhs written into the
  * stages, as a hand-fused solver has it). */
@@ -242,6 +237,11 @@ typedef void (*stage_fn)(const fused_params *P, const turn_ref *R, const double 
 FUSED_INLINE double dp_attempt(const fused_params *P, const turn_ref *R, double h, const double *y, double k[7][4],
                                double *y1, double rtol, double atol, stage_fn call);
 
+/* The value of peak k at t inside a saved step from that step taken again from its start to t, as
+ * mrcrash takes a located maximum's value (the dense output is of order 4, the step of order 5):
+ * six calls (the start's derivative and five stages) counted with the steps', and the end's
+ * derivative for |a| as mrcrash evaluates the quantity there. dense: the value on the dense output,
+ * kept at the step's ends. */
 static double peak_polished(fused_run *F, int k, double t, double dense) {
   const saved_step *S = step_covering(F, t);
   double kk[7][4], y1[4];
